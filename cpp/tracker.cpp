@@ -1,0 +1,261 @@
+// vpMbGenericTracker (edge mode) behind vs_tracker.
+#include "shim_common.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <iostream>
+
+#include <visp3/core/vpCameraParameters.h>
+#include <visp3/mbt/vpMbGenericTracker.h>
+
+struct vs_tracker {
+  vpMbGenericTracker tracker{1, vpMbGenericTracker::EDGE_TRACKER};
+  bool model_loaded = false;
+  bool initialized = false;
+  unsigned int width = 0;
+  unsigned int height = 0;
+};
+
+namespace {
+
+// ViSP prints while it parses a .cao even with verbose off: keep the caller's stdout clean.
+class SilencedStdout {
+public:
+  SilencedStdout() {
+    std::cout.flush();
+    std::fflush(stdout);
+    saved_ = dup(STDOUT_FILENO);
+    int null_fd = open("/dev/null", O_WRONLY);
+    if (saved_ >= 0 && null_fd >= 0) dup2(null_fd, STDOUT_FILENO);
+    if (null_fd >= 0) close(null_fd);
+  }
+  ~SilencedStdout() {
+    std::cout.flush();
+    std::fflush(stdout);
+    if (saved_ >= 0) {
+      dup2(saved_, STDOUT_FILENO);
+      close(saved_);
+    }
+  }
+  SilencedStdout(const SilencedStdout &) = delete;
+  SilencedStdout &operator=(const SilencedStdout &) = delete;
+
+private:
+  int saved_ = -1;
+};
+
+int require_image(const vs_tracker *t, const unsigned char *image, unsigned int width, unsigned int height,
+                  vs_error *err) {
+  if (image == nullptr) return vs::fail(err, VS_INVALID, 0, "image buffer is null");
+  if (width == 0 || height == 0) return vs::fail(err, VS_INVALID, 0, "image has a zero dimension");
+  if (t->initialized && (width != t->width || height != t->height)) {
+    char message[200];
+    std::snprintf(message, sizeof message, "image is %ux%u but the tracker was initialized on %ux%u", width,
+                  height, t->width, t->height);
+    return vs::fail(err, VS_INVALID, 0, message);
+  }
+  return VS_OK;
+}
+
+}  // namespace
+
+extern "C" {
+
+int vs_tracker_new(vs_tracker **out, vs_error *err) {
+  VS_REQUIRE(out != nullptr, err, "output handle pointer is null");
+  VS_TRY {
+    auto *t = new vs_tracker();
+    t->tracker.setProjectionErrorComputation(true);
+    t->tracker.setDisplayFeatures(false);
+    *out = t;
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+void vs_tracker_free(vs_tracker *t) {
+  try {
+    delete t;
+  } catch (...) {
+  }
+}
+
+int vs_tracker_load_model(vs_tracker *t, const char *path, vs_error *err) {
+  VS_REQUIRE(t != nullptr && path != nullptr, err, "null tracker or path");
+  VS_TRY {
+    {
+      SilencedStdout quiet;
+      t->tracker.loadModel(path, false);
+    }
+    t->model_loaded = true;
+    t->initialized = false;
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_load_config(vs_tracker *t, const char *path, vs_error *err) {
+  VS_REQUIRE(t != nullptr && path != nullptr, err, "null tracker or path");
+  VS_TRY {
+    {
+      SilencedStdout quiet;
+      t->tracker.loadConfigFile(path, false);
+    }
+    t->tracker.setProjectionErrorComputation(true);
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_set_camera(vs_tracker *t, double px, double py, double u0, double v0, vs_error *err) {
+  VS_REQUIRE(t != nullptr, err, "null tracker");
+  VS_REQUIRE(px > 0 && py > 0, err, "focal lengths px and py must be positive");
+  VS_TRY {
+    t->tracker.setCameraParameters(vpCameraParameters(px, py, u0, v0));
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_camera(const vs_tracker *t, double out[4], vs_error *err) {
+  VS_REQUIRE(t != nullptr && out != nullptr, err, "null tracker or output");
+  VS_TRY {
+    vpCameraParameters cam;
+    t->tracker.getCameraParameters(cam);
+    out[0] = cam.get_px();
+    out[1] = cam.get_py();
+    out[2] = cam.get_u0();
+    out[3] = cam.get_v0();
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_set_moving_edge(vs_tracker *t, const vs_moving_edge *me, vs_error *err) {
+  VS_REQUIRE(t != nullptr && me != nullptr, err, "null tracker or settings");
+  VS_REQUIRE(me->mask_size >= 3 && me->mask_number >= 1 && me->range >= 1 && me->sample_step > 0, err,
+             "moving-edge settings out of range (mask size >= 3, mask number >= 1, range >= 1, step > 0)");
+  VS_TRY {
+    vpMe m;
+    m.setMaskSize(me->mask_size);
+    m.setMaskNumber(me->mask_number);
+    m.setRange(me->range);
+    m.setThreshold(me->threshold);
+    m.setMu1(me->mu1);
+    m.setMu2(me->mu2);
+    m.setSampleStep(me->sample_step);
+    t->tracker.setMovingEdge(m);
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_moving_edge(const vs_tracker *t, vs_moving_edge *out, vs_error *err) {
+  VS_REQUIRE(t != nullptr && out != nullptr, err, "null tracker or output");
+  VS_TRY {
+    vpMe m = t->tracker.getMovingEdge();
+    out->mask_size = m.getMaskSize();
+    out->mask_number = m.getMaskNumber();
+    out->range = m.getRange();
+    out->threshold = m.getThreshold();
+    out->mu1 = m.getMu1();
+    out->mu2 = m.getMu2();
+    out->sample_step = m.getSampleStep();
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_init_from_pose(vs_tracker *t, const unsigned char *image, unsigned int width,
+                              unsigned int height, const double c_m_o[16], vs_error *err) {
+  VS_REQUIRE(t != nullptr && c_m_o != nullptr, err, "null tracker or pose");
+  VS_REQUIRE(t->model_loaded, err, "no model loaded: load a .cao model before initializing");
+  t->initialized = false;
+  if (int status = require_image(t, image, width, height, err)) return status;
+  VS_TRY {
+    vpImage<unsigned char> I = vs::wrap_image(image, width, height);
+    t->tracker.initFromPose(I, vs::to_homogeneous(c_m_o));
+    t->initialized = true;
+    t->width = width;
+    t->height = height;
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_track(vs_tracker *t, const unsigned char *image, unsigned int width, unsigned int height,
+                     vs_error *err) {
+  VS_REQUIRE(t != nullptr, err, "null tracker");
+  VS_REQUIRE(t->initialized, err, "tracker not initialized: call init_from_pose first");
+  if (int status = require_image(t, image, width, height, err)) return status;
+  VS_TRY {
+    vpImage<unsigned char> I = vs::wrap_image(image, width, height);
+    t->tracker.track(I);
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_pose(const vs_tracker *t, double c_m_o[16], vs_error *err) {
+  VS_REQUIRE(t != nullptr && c_m_o != nullptr, err, "null tracker or output");
+  VS_REQUIRE(t->initialized, err, "tracker not initialized: no pose yet");
+  VS_TRY {
+    vpHomogeneousMatrix cMo;
+    t->tracker.getPose(cMo);
+    vs::from_homogeneous(cMo, c_m_o);
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_projection_error(const vs_tracker *t, double *out, vs_error *err) {
+  VS_REQUIRE(t != nullptr && out != nullptr, err, "null tracker or output");
+  VS_TRY {
+    *out = t->tracker.getProjectionError();
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_edge_features(const vs_tracker *t, unsigned int *out, vs_error *err) {
+  VS_REQUIRE(t != nullptr && out != nullptr, err, "null tracker or output");
+  VS_TRY {
+    *out = t->tracker.getNbFeaturesEdge();
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_model_segments(const vs_tracker *t, unsigned int width, unsigned int height,
+                              const double c_m_o[16], double *segments, size_t capacity, size_t *count,
+                              vs_error *err) {
+  VS_REQUIRE(t != nullptr && c_m_o != nullptr && count != nullptr, err, "null tracker, pose or count");
+  VS_REQUIRE(capacity == 0 || segments != nullptr, err, "null segment buffer");
+  VS_REQUIRE(t->model_loaded, err, "no model loaded");
+  VS_TRY {
+    vpCameraParameters cam;
+    t->tracker.getCameraParameters(cam);
+    // getModelForDisplay is not const in ViSP 3.5 although it does not change the tracker.
+    auto &tracker = const_cast<vpMbGenericTracker &>(t->tracker);
+    std::vector<std::vector<double> > model =
+        tracker.getModelForDisplay(width, height, vs::to_homogeneous(c_m_o), cam, false);
+    size_t n = 0;
+    for (const auto &primitive : model) {
+      // Lines are {0, i1, j1, i2, j2} with i the row: return (u, v) = (j, i).
+      if (primitive.size() < 5 || primitive[0] != 0) continue;
+      if (n < capacity) {
+        segments[4 * n + 0] = primitive[2];
+        segments[4 * n + 1] = primitive[1];
+        segments[4 * n + 2] = primitive[4];
+        segments[4 * n + 3] = primitive[3];
+      }
+      ++n;
+    }
+    *count = n;
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+}  // extern "C"

@@ -1,0 +1,169 @@
+/*
+ * C interface over the parts of ViSP 3.5 that constrained-servo uses.
+ *
+ * Conventions (the same for every function):
+ *  - Handles are opaque (vs_tracker, vs_servo, ...). vs_X_new creates one, vs_X_free
+ *    destroys it; vs_X_free(NULL) is a no-op. A handle is used by one thread at a time.
+ *  - Every fallible function returns 0 on success and a non-zero vs_kind on failure, and
+ *    then fills *err (which may be NULL) with the kind, ViSP's exception code and message.
+ *    No C++ exception ever leaves this interface.
+ *  - Homogeneous matrices are 16 doubles, row-major (ViSP's aMb: pose of b in a).
+ *    Matrices are row-major; their sizes are given in the function's comment.
+ *  - Images are caller-owned 8-bit grayscale buffers, row-major, width*height bytes,
+ *    wrapped without copy for the duration of the call.
+ */
+#ifndef CONSTRAINED_SERVO_VISP_SHIM_H
+#define CONSTRAINED_SERVO_VISP_SHIM_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* What kind of failure a function reports. */
+typedef enum vs_kind {
+  VS_OK = 0,
+  VS_VISP = 1,          /* vpException not covered below */
+  VS_TRACKING = 2,      /* vpTrackingException */
+  VS_IO = 3,            /* vpIoException */
+  VS_MATRIX = 4,        /* vpMatrixException */
+  VS_POSE = 5,          /* vpPoseException */
+  VS_ROBOT = 6,         /* vpRobotException */
+  VS_SERVO = 7,         /* vpServoException or vpFeatureException */
+  VS_STD = 8,           /* std::exception */
+  VS_UNKNOWN = 9,       /* anything else */
+  VS_INVALID = 10       /* rejected by the shim itself (bad size, wrong state) */
+} vs_kind;
+
+#define VS_MESSAGE_CAPACITY 1024
+
+typedef struct vs_error {
+  int kind;    /* a vs_kind */
+  int code;    /* the ViSP exception code, 0 when none */
+  char message[VS_MESSAGE_CAPACITY];
+} vs_error;
+
+/* ---------------------------------------------------------------- tracker
+ * vpMbGenericTracker in edge mode, projection-error computation on. */
+typedef struct vs_tracker vs_tracker;
+
+/* Moving-edge (vpMe) settings, as in a ViSP tracker XML <ecm> block. */
+typedef struct vs_moving_edge {
+  unsigned int mask_size;
+  unsigned int mask_number;
+  unsigned int range;
+  double threshold;
+  double mu1;
+  double mu2;
+  double sample_step;
+} vs_moving_edge;
+
+int vs_tracker_new(vs_tracker **out, vs_error *err);
+void vs_tracker_free(vs_tracker *t);
+int vs_tracker_load_model(vs_tracker *t, const char *path, vs_error *err);
+/* Loads a ViSP tracker XML (moving edges, camera, clipping). */
+int vs_tracker_load_config(vs_tracker *t, const char *path, vs_error *err);
+int vs_tracker_set_camera(vs_tracker *t, double px, double py, double u0, double v0, vs_error *err);
+/* out: px, py, u0, v0 */
+int vs_tracker_camera(const vs_tracker *t, double out[4], vs_error *err);
+int vs_tracker_set_moving_edge(vs_tracker *t, const vs_moving_edge *me, vs_error *err);
+int vs_tracker_moving_edge(const vs_tracker *t, vs_moving_edge *out, vs_error *err);
+int vs_tracker_init_from_pose(vs_tracker *t, const unsigned char *image, unsigned int width,
+                              unsigned int height, const double c_m_o[16], vs_error *err);
+int vs_tracker_track(vs_tracker *t, const unsigned char *image, unsigned int width, unsigned int height,
+                     vs_error *err);
+int vs_tracker_pose(const vs_tracker *t, double c_m_o[16], vs_error *err);
+/* Mean angle (degrees) between the model edges and the image gradient. */
+int vs_tracker_projection_error(const vs_tracker *t, double *out, vs_error *err);
+int vs_tracker_edge_features(const vs_tracker *t, unsigned int *out, vs_error *err);
+/* Visible model segments at c_m_o, 4 doubles each (u1, v1, u2, v2 in pixels).
+ * Writes at most capacity segments and the total count to *count. */
+int vs_tracker_model_segments(const vs_tracker *t, unsigned int width, unsigned int height,
+                              const double c_m_o[16], double *segments, size_t capacity, size_t *count,
+                              vs_error *err);
+
+/* ---------------------------------------------------------------- pose
+ * vpPose from n 2D-3D pairs: points (n*3, object frame, metres), image (n*2, normalized
+ * coordinates x = X/Z, y = Y/Z). DEMENTHON and LAGRANGE are tried, the one with the
+ * smaller residual is refined with VIRTUAL_VS. */
+int vs_pose_compute(const double *points, const double *image, size_t n, double c_m_o[16],
+                    double *residual, vs_error *err);
+
+/* ---------------------------------------------------------------- servo
+ * vpServo, eye-in-hand, joint-space form (EYEINHAND_L_cVe_eJe), with
+ * vpFeatureTranslation(cdMc) + vpFeatureThetaU(cdRc) and a stack of vpFeaturePoint. */
+typedef struct vs_servo vs_servo;
+
+typedef enum vs_interaction {
+  VS_INTERACTION_CURRENT = 0,
+  VS_INTERACTION_DESIRED = 1,
+  VS_INTERACTION_MEAN = 2
+} vs_interaction;
+
+int vs_servo_new_pbvs(vs_servo **out, int interaction, size_t points, vs_error *err);
+void vs_servo_free(vs_servo *s);
+int vs_servo_set_constant_gain(vs_servo *s, double lambda, vs_error *err);
+int vs_servo_set_adaptive_gain(vs_servo *s, double at_zero, double at_infinity, double slope_at_zero,
+                               vs_error *err);
+/* c_v_e: 6x6 velocity twist from effector to camera; e_j_e: 6x6 robot Jacobian. */
+int vs_servo_set_robot(vs_servo *s, const double c_v_e[36], const double e_j_e[36], vs_error *err);
+int vs_servo_set_pbvs(vs_servo *s, const double cd_m_c[16], vs_error *err);
+/* Current (x, y, Z) and desired (xd, yd, Zd) of point i, normalized coordinates. */
+int vs_servo_set_point(vs_servo *s, size_t i, double x, double y, double depth, double xd, double yd,
+                       double depth_desired, vs_error *err);
+/* Rows of the task: 6 + 2*points. */
+size_t vs_servo_rows(const vs_servo *s);
+/* qdot: 6 joint velocities. */
+int vs_servo_compute(vs_servo *s, double qdot[6], vs_error *err);
+/* After compute: the task Jacobian (rows x 6) and error (rows). */
+int vs_servo_task_jacobian(const vs_servo *s, double *out, size_t capacity, vs_error *err);
+int vs_servo_task_error(const vs_servo *s, double *out, size_t capacity, vs_error *err);
+/* vpServo::secondaryTaskJointLimitAvoidance after compute: out 6 joint velocities. */
+int vs_servo_joint_limit_avoidance(vs_servo *s, const double q[6], const double dq[6], const double q_min[6],
+                                   const double q_max[6], double rho, double rho1, double lambda_tune,
+                                   double out[6], vs_error *err);
+
+/* vpAdaptiveGain(at_zero, at_infinity, slope_at_zero).value(norm) */
+int vs_adaptive_gain_value(double at_zero, double at_infinity, double slope_at_zero, double norm, double *out,
+                           vs_error *err);
+
+/* ---------------------------------------------------------------- Afma6
+ * vpAfma6 kinematic model (Inria 6-DOF gantry), default tool. */
+typedef struct vs_afma6 vs_afma6;
+
+int vs_afma6_new(vs_afma6 **out, vs_error *err);
+void vs_afma6_free(vs_afma6 *r);
+int vs_afma6_f_m_c(const vs_afma6 *r, const double q[6], double f_m_c[16], vs_error *err);
+int vs_afma6_f_m_e(const vs_afma6 *r, const double q[6], double f_m_e[16], vs_error *err);
+int vs_afma6_e_m_c(const vs_afma6 *r, double e_m_c[16], vs_error *err);
+int vs_afma6_e_j_e(const vs_afma6 *r, const double q[6], double e_j_e[36], vs_error *err);
+int vs_afma6_c_v_e(const vs_afma6 *r, double c_v_e[36], vs_error *err);
+int vs_afma6_joint_limits(const vs_afma6 *r, double q_min[6], double q_max[6], vs_error *err);
+/* q: initial guess in, nearest solution out; *solutions: how many ViSP found (0: none). */
+int vs_afma6_inverse(const vs_afma6 *r, const double f_m_c[16], double q[6], int *solutions, vs_error *err);
+
+/* ---------------------------------------------------------------- QP
+ * vpQuadProg::solveQPi: min |Q x - r|^2 s.t. C x <= d. Q: rows x n, C: constraints x n.
+ * *feasible is 0 when ViSP found no solution. */
+int vs_quadprog_solve_qpi(const double *q_matrix, const double *r, size_t rows, size_t n, const double *c_matrix,
+                          const double *d, size_t constraints, double *x, int *feasible, vs_error *err);
+
+/* ---------------------------------------------------------------- dots
+ * vpDot2 blob tracking. */
+typedef struct vs_dot vs_dot;
+
+int vs_dot_new(vs_dot **out, vs_error *err);
+void vs_dot_free(vs_dot *d);
+int vs_dot_init(vs_dot *d, const unsigned char *image, unsigned int width, unsigned int height, double u,
+                double v, vs_error *err);
+int vs_dot_track(vs_dot *d, const unsigned char *image, unsigned int width, unsigned int height, vs_error *err);
+/* out: centre of gravity u, v (pixels) */
+int vs_dot_cog(const vs_dot *d, double out[2], vs_error *err);
+int vs_dot_area(const vs_dot *d, double *out, vs_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

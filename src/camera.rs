@@ -1,0 +1,172 @@
+//! Pinhole camera intrinsics (ViSP's `vpCameraParameters` without distortion) and the ViSP
+//! XML files that hold them.
+
+use nalgebra::{Vector2, Vector3};
+use std::path::Path;
+
+/// Perspective projection without distortion: u = u0 + px·x, v = v0 + py·y, with
+/// (x, y) = (X/Z, Y/Z) the normalized coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Intrinsics {
+    pub px: f64,
+    pub py: f64,
+    pub u0: f64,
+    pub v0: f64,
+}
+
+impl Intrinsics {
+    /// Pixel of normalized coordinates (x, y).
+    pub fn to_pixel(&self, normalized: &Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(self.u0 + self.px * normalized.x, self.v0 + self.py * normalized.y)
+    }
+
+    /// Normalized coordinates of pixel (u, v).
+    pub fn to_normalized(&self, pixel: &Vector2<f64>) -> Vector2<f64> {
+        Vector2::new((pixel.x - self.u0) / self.px, (pixel.y - self.v0) / self.py)
+    }
+
+    /// Pixel of a point in the camera frame; `None` when it is not in front of the camera.
+    pub fn project(&self, point: &Vector3<f64>) -> Option<Vector2<f64>> {
+        (point.z > 0.0).then(|| self.to_pixel(&Vector2::new(point.x / point.z, point.y / point.z)))
+    }
+}
+
+/// What a ViSP XML file says about a camera.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraFile {
+    pub intrinsics: Intrinsics,
+    /// (width, height) when the file gives it (camera XML does, tracker XML does not).
+    pub image_size: Option<(u32, u32)>,
+    /// True when the file is a tracker configuration (`<conf>` root, moving-edge settings).
+    pub is_tracker_config: bool,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum CameraFileError {
+    #[error("cannot read camera file {path}: {source}")]
+    Read { path: String, source: std::io::Error },
+    #[error("camera file {path} is not valid XML: {message}")]
+    Xml { path: String, message: String },
+    #[error("camera file {path}: {message}")]
+    Field { path: String, message: String },
+}
+
+/// Reads intrinsics from a ViSP XML file: either a tracker configuration (`<conf><camera>` with
+/// `px py u0 v0`, as `mbt/cube.xml`) or a `vpXmlParserCamera` file (`<root><camera>` with
+/// `image_width`, `image_height` and a `<model>` of type `perspectiveProjWithoutDistortion`).
+/// The first `<camera>` is used. A missing or non-numeric field is an error naming it.
+pub fn read_camera_xml(path: &Path) -> Result<CameraFile, CameraFileError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| CameraFileError::Read { path: shown.clone(), source })?;
+    parse_camera_xml(&text).map_err(|e| match e {
+        ParseError::Xml(message) => CameraFileError::Xml { path: shown, message },
+        ParseError::Field(message) => CameraFileError::Field { path: shown, message },
+    })
+}
+
+enum ParseError {
+    Xml(String),
+    Field(String),
+}
+
+fn parse_camera_xml(text: &str) -> Result<CameraFile, ParseError> {
+    let doc = roxmltree::Document::parse(text).map_err(|e| ParseError::Xml(e.to_string()))?;
+    let root = doc.root_element();
+    let camera = root
+        .children()
+        .find(|n| n.has_tag_name("camera"))
+        .ok_or_else(|| ParseError::Field(format!("no <camera> element under <{}>", root.tag_name().name())))?;
+    let is_tracker_config = root.has_tag_name("conf");
+    let number = |parent: roxmltree::Node, name: &str, at: &str| -> Result<f64, ParseError> {
+        let node = child(parent, name).ok_or_else(|| ParseError::Field(format!("missing field <{name}> in {at}")))?;
+        let text = node.text().unwrap_or("").trim();
+        text.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| ParseError::Field(format!("field <{name}> in {at} is `{text}`, not a number")))
+    };
+    if is_tracker_config || child(camera, "px").is_some() {
+        let at = "<camera>";
+        let intrinsics = Intrinsics {
+            px: number(camera, "px", at)?,
+            py: number(camera, "py", at)?,
+            u0: number(camera, "u0", at)?,
+            v0: number(camera, "v0", at)?,
+        };
+        check_focal(&intrinsics)?;
+        return Ok(CameraFile { intrinsics, image_size: None, is_tracker_config });
+    }
+    let model = camera
+        .children()
+        .filter(|n| n.has_tag_name("model"))
+        .find(|m| child(*m, "type").and_then(|t| t.text()).map(str::trim) == Some("perspectiveProjWithoutDistortion"))
+        .ok_or_else(|| {
+            ParseError::Field("missing <model> of type perspectiveProjWithoutDistortion in <camera>".into())
+        })?;
+    let at = "<camera><model>";
+    let intrinsics = Intrinsics {
+        px: number(model, "px", at)?,
+        py: number(model, "py", at)?,
+        u0: number(model, "u0", at)?,
+        v0: number(model, "v0", at)?,
+    };
+    check_focal(&intrinsics)?;
+    let width = number(camera, "image_width", "<camera>")?;
+    let height = number(camera, "image_height", "<camera>")?;
+    if width < 1.0 || height < 1.0 || width.fract() != 0.0 || height.fract() != 0.0 {
+        return Err(ParseError::Field(format!("image size {width}x{height} is not a positive whole number of pixels")));
+    }
+    Ok(CameraFile { intrinsics, image_size: Some((width as u32, height as u32)), is_tracker_config: false })
+}
+
+fn child<'a, 'input>(parent: roxmltree::Node<'a, 'input>, name: &str) -> Option<roxmltree::Node<'a, 'input>> {
+    parent.children().find(|n| n.has_tag_name(name))
+}
+
+fn check_focal(intrinsics: &Intrinsics) -> Result<(), ParseError> {
+    if intrinsics.px <= 0.0 || intrinsics.py <= 0.0 {
+        return Err(ParseError::Field(format!(
+            "focal lengths must be positive: px = {}, py = {}",
+            intrinsics.px, intrinsics.py
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tracker_config_camera() {
+        let xml = "<?xml version=\"1.0\"?><conf><camera><u0>338.7</u0><v0>234.5</v0><px>547.7</px><py>542.0</py></camera></conf>";
+        let file = parse_camera_xml(xml).ok().expect("valid");
+        assert_eq!(file.intrinsics.px, 547.7);
+        assert!(file.is_tracker_config);
+        assert_eq!(file.image_size, None);
+    }
+
+    #[test]
+    fn camera_xml_with_model() {
+        let xml = "<root><camera><name>c</name><image_width>640</image_width><image_height>480</image_height>\
+            <model><type>perspectiveProjWithoutDistortion</type><px>600</px><py>601</py><u0>320</u0><v0>240</v0></model>\
+            </camera></root>";
+        let file = parse_camera_xml(xml).ok().expect("valid");
+        assert_eq!(file.image_size, Some((640, 480)));
+        assert_eq!(file.intrinsics.py, 601.0);
+    }
+
+    #[test]
+    fn missing_field_is_named() {
+        let xml = "<conf><camera><u0>1</u0><v0>2</v0><px>3</px></camera></conf>";
+        match parse_camera_xml(xml) {
+            Err(ParseError::Field(m)) => assert!(m.contains("<py>"), "{m}"),
+            _ => panic!("expected a field error"),
+        }
+        let xml = "<conf><camera><u0>1</u0><v0>2</v0><px>3</px><py>abc</py></camera></conf>";
+        match parse_camera_xml(xml) {
+            Err(ParseError::Field(m)) => assert!(m.contains("abc"), "{m}"),
+            _ => panic!("expected a field error"),
+        }
+    }
+}

@@ -1,0 +1,3 @@
+//! The `cservo` subcommands, one module each; `main.rs` only parses arguments.
+
+pub mod track;

@@ -1,0 +1,14 @@
+//! constrained-servo: multi-sensor robot control under constraints, after Kermorgant &
+//! Chaumette, "Dealing with constraints in sensor-based robot control" (IEEE T-RO 2014).
+//!
+//! - [`visp`]: safe wrappers over ViSP (tracker, pose, servo, Afma6, QP, dots);
+//! - [`geometry`], [`camera`], [`image`]: poses and twists, intrinsics, grayscale images;
+//! - [`perception`]: from images to poses (model-based tracking of recorded streams).
+
+pub mod camera;
+pub mod commands;
+pub mod geometry;
+pub mod image;
+pub mod perception;
+pub mod render;
+pub mod visp;

@@ -1,0 +1,138 @@
+//! The eye-in-hand object: ViSP's edge tracker on a CAD model, with a health check that marks
+//! a frame lost instead of reporting a wrong pose.
+
+use crate::camera::{read_camera_xml, CameraFileError, Intrinsics};
+use crate::geometry::Pose;
+use crate::image::GrayImage;
+use crate::visp::{EdgeTracker, ErrorKind, MovingEdgeSettings, VispError};
+use std::path::Path;
+
+#[derive(Debug, thiserror::Error)]
+pub enum TrackerSetupError {
+    #[error(transparent)]
+    Camera(#[from] CameraFileError),
+    #[error(transparent)]
+    Visp(#[from] VispError),
+}
+
+/// Builds an edge tracker from a model file and a ViSP XML. A tracker configuration
+/// (`<conf>`, as `mbt/cube.xml`) is loaded by ViSP whole (moving edges, camera, clipping); a
+/// camera file sets the intrinsics and `moving_edge` (or the defaults) the edges.
+pub fn tracker_from_files(
+    model: &Path,
+    camera: &Path,
+    moving_edge: Option<&MovingEdgeSettings>,
+) -> Result<(EdgeTracker, Intrinsics), TrackerSetupError> {
+    let file = read_camera_xml(camera)?;
+    let mut tracker = EdgeTracker::new()?;
+    if file.is_tracker_config {
+        tracker.load_config(camera)?;
+    } else {
+        tracker.set_moving_edge(moving_edge.unwrap_or(&MovingEdgeSettings::default()))?;
+    }
+    if let Some(me) = moving_edge.filter(|_| file.is_tracker_config) {
+        tracker.set_moving_edge(me)?;
+    }
+    tracker.set_camera(&file.intrinsics)?;
+    tracker.load_model(model)?;
+    Ok((tracker, file.intrinsics))
+}
+
+/// When a tracked pose is trusted.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrackingHealth {
+    /// Largest mean angle between model edges and image gradients, degrees.
+    pub max_projection_error_deg: f64,
+    /// Fewest moving-edge features the pose may rest on.
+    pub min_edge_features: u32,
+}
+
+impl Default for TrackingHealth {
+    fn default() -> Self {
+        TrackingHealth { max_projection_error_deg: 30.0, min_edge_features: 20 }
+    }
+}
+
+/// The tracker's verdict on one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FrameStatus {
+    Ok,
+    /// Not trusted, with the reason; no pose is reported.
+    Lost(String),
+}
+
+/// One tracked frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackedFrame {
+    /// `cMo`, only when the frame is `Ok`.
+    pub c_m_o: Option<Pose>,
+    pub projection_error_deg: Option<f64>,
+    pub edge_features: u32,
+    pub status: FrameStatus,
+}
+
+/// Tracks a stream frame by frame. Once lost it stays lost: re-initialization needs a new pose.
+pub struct ObjectTracker {
+    tracker: EdgeTracker,
+    health: TrackingHealth,
+    lost: Option<String>,
+}
+
+impl ObjectTracker {
+    /// Starts at a known pose on the first image.
+    pub fn start(
+        mut tracker: EdgeTracker,
+        first: &GrayImage,
+        c_m_o: &Pose,
+        health: TrackingHealth,
+    ) -> Result<Self, VispError> {
+        tracker.init_from_pose(first, c_m_o)?;
+        Ok(ObjectTracker { tracker, health, lost: None })
+    }
+
+    pub fn tracker(&self) -> &EdgeTracker {
+        &self.tracker
+    }
+
+    /// Tracks one image. Tracking failures become `Lost`; misuse (wrong size) is an `Err`.
+    pub fn track(&mut self, image: &GrayImage) -> Result<TrackedFrame, VispError> {
+        if let Some(reason) = &self.lost {
+            return Ok(lost(format!("lost earlier: {reason}"), None, 0));
+        }
+        match self.tracker.track(image) {
+            Ok(()) => {}
+            Err(e) if e.kind == ErrorKind::Tracking || e.kind == ErrorKind::Matrix => {
+                let reason = format!("tracker failed: {}", e.message.trim());
+                self.lost = Some(reason.clone());
+                return Ok(lost(reason, None, 0));
+            }
+            Err(e) => return Err(e),
+        }
+        let error = self.tracker.projection_error()?;
+        let features = self.tracker.edge_features()?;
+        let pose = self.tracker.pose()?;
+        let reason = if !error.is_finite() || error > self.health.max_projection_error_deg {
+            Some(format!("projection error {error:.1}° above {}°", self.health.max_projection_error_deg))
+        } else if features < self.health.min_edge_features {
+            Some(format!("{features} moving edges, fewer than {}", self.health.min_edge_features))
+        } else if !pose.translation.vector.iter().all(|v| v.is_finite()) || pose.translation.vector.z <= 0.0 {
+            Some("pose is not in front of the camera".to_owned())
+        } else {
+            None
+        };
+        if let Some(reason) = reason {
+            self.lost = Some(reason.clone());
+            return Ok(lost(reason, Some(error), features));
+        }
+        Ok(TrackedFrame {
+            c_m_o: Some(pose),
+            projection_error_deg: Some(error),
+            edge_features: features,
+            status: FrameStatus::Ok,
+        })
+    }
+}
+
+fn lost(reason: String, projection_error_deg: Option<f64>, edge_features: u32) -> TrackedFrame {
+    TrackedFrame { c_m_o: None, projection_error_deg, edge_features, status: FrameStatus::Lost(reason) }
+}

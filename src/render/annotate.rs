@@ -1,0 +1,82 @@
+//! Annotated colour copies of grayscale images (model overlays, features), written as PNG.
+
+use crate::image::{write_mat, GrayImage, ImageError};
+use opencv::core::{Mat, Point, Scalar};
+use opencv::imgproc;
+use std::path::Path;
+
+/// BGR colours used across the overlays.
+pub mod colour {
+    use opencv::core::Scalar;
+    pub fn green() -> Scalar {
+        Scalar::new(0.0, 200.0, 0.0, 0.0)
+    }
+    /// Active constraint features, as in the paper's figures.
+    pub fn orange() -> Scalar {
+        Scalar::new(0.0, 140.0, 255.0, 0.0)
+    }
+    pub fn red() -> Scalar {
+        Scalar::new(0.0, 0.0, 255.0, 0.0)
+    }
+    pub fn blue() -> Scalar {
+        Scalar::new(255.0, 120.0, 0.0, 0.0)
+    }
+    pub fn white() -> Scalar {
+        Scalar::new(255.0, 255.0, 255.0, 0.0)
+    }
+}
+
+/// A colour copy of a grayscale image to draw on.
+pub struct Canvas {
+    mat: Mat,
+}
+
+fn cv(e: opencv::Error) -> String {
+    e.message
+}
+
+impl Canvas {
+    pub fn from_gray(image: &GrayImage) -> Result<Self, String> {
+        let gray = image.to_mat()?;
+        let mut mat = Mat::default();
+        imgproc::cvt_color(&gray, &mut mat, imgproc::COLOR_GRAY2BGR, 0).map_err(cv)?;
+        Ok(Canvas { mat })
+    }
+
+    /// A segment between pixels (u1, v1) and (u2, v2).
+    pub fn segment(&mut self, s: &[f64; 4], colour: Scalar, thickness: i32) -> Result<(), String> {
+        let a = Point::new(s[0].round() as i32, s[1].round() as i32);
+        let b = Point::new(s[2].round() as i32, s[3].round() as i32);
+        imgproc::line(&mut self.mat, a, b, colour, thickness, imgproc::LINE_AA, 0).map_err(cv)
+    }
+
+    /// A filled disc at pixel (u, v).
+    pub fn disc(&mut self, u: f64, v: f64, radius: i32, colour: Scalar) -> Result<(), String> {
+        let centre = Point::new(u.round() as i32, v.round() as i32);
+        imgproc::circle(&mut self.mat, centre, radius, colour, -1, imgproc::LINE_AA, 0).map_err(cv)
+    }
+
+    /// A text label at pixel (u, v) (bottom-left corner).
+    pub fn label(&mut self, text: &str, u: i32, v: i32, colour: Scalar) -> Result<(), String> {
+        imgproc::put_text(
+            &mut self.mat,
+            text,
+            Point::new(u, v),
+            imgproc::FONT_HERSHEY_SIMPLEX,
+            0.5,
+            colour,
+            1,
+            imgproc::LINE_AA,
+            false,
+        )
+        .map_err(cv)
+    }
+
+    pub fn mat(&self) -> &Mat {
+        &self.mat
+    }
+
+    pub fn write(&self, path: &Path) -> Result<(), ImageError> {
+        write_mat(&self.mat, path)
+    }
+}

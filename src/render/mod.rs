@@ -1,0 +1,3 @@
+//! Drawing for people: annotated copies of camera images.
+
+pub mod annotate;

@@ -1,0 +1,53 @@
+//! `vpDot2`: a blob tracked frame to frame from a pixel inside it.
+
+use super::error::{call, Result, VispError};
+use crate::image::GrayImage;
+use std::ptr::NonNull;
+use visp_sys as sys;
+
+pub struct Dot2 {
+    raw: NonNull<sys::vs_dot>,
+}
+
+unsafe impl Send for Dot2 {}
+
+impl Dot2 {
+    pub fn new() -> Result<Self> {
+        let mut raw = std::ptr::null_mut();
+        call("vpDot2::vpDot2", |e| unsafe { sys::vs_dot_new(&mut raw, e) })?;
+        NonNull::new(raw).map(|raw| Dot2 { raw }).ok_or_else(|| VispError::invalid("vpDot2::vpDot2", "null handle"))
+    }
+
+    /// Starts tracking the blob that contains pixel (u, v).
+    pub fn init(&mut self, image: &GrayImage, u: f64, v: f64) -> Result<()> {
+        call("vpDot2::initTracking", |e| unsafe {
+            sys::vs_dot_init(self.raw.as_ptr(), image.pixels().as_ptr(), image.width(), image.height(), u, v, e)
+        })
+    }
+
+    pub fn track(&mut self, image: &GrayImage) -> Result<()> {
+        call("vpDot2::track", |e| unsafe {
+            sys::vs_dot_track(self.raw.as_ptr(), image.pixels().as_ptr(), image.width(), image.height(), e)
+        })
+    }
+
+    /// Centre of gravity (u, v) in pixels.
+    pub fn cog(&self) -> Result<(f64, f64)> {
+        let mut out = [0.0; 2];
+        call("vpDot2::getCog", |e| unsafe { sys::vs_dot_cog(self.raw.as_ptr(), out.as_mut_ptr(), e) })?;
+        Ok((out[0], out[1]))
+    }
+
+    /// Area in pixels.
+    pub fn area(&self) -> Result<f64> {
+        let mut out = 0.0;
+        call("vpDot2::getArea", |e| unsafe { sys::vs_dot_area(self.raw.as_ptr(), &mut out, e) })?;
+        Ok(out)
+    }
+}
+
+impl Drop for Dot2 {
+    fn drop(&mut self) {
+        unsafe { sys::vs_dot_free(self.raw.as_ptr()) }
+    }
+}

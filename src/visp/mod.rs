@@ -1,0 +1,19 @@
+//! Safe wrappers over ViSP (through `visp-sys`). Every ViSP handle is owned here and freed on
+//! drop; every call returns `Result<_, VispError>` carrying ViSP's message. This module and
+//! `visp-sys` are the only places with `unsafe`.
+
+mod afma6;
+mod dot;
+mod error;
+mod pose;
+mod quadprog;
+mod servo;
+mod tracker;
+
+pub use afma6::Afma6;
+pub use dot::Dot2;
+pub use error::{ErrorKind, Result, VispError};
+pub use pose::{pose_from_points, PoseEstimate};
+pub use quadprog::solve_qpi;
+pub use servo::{adaptive_gain_value, Servo, ServoInteraction};
+pub use tracker::{EdgeTracker, MovingEdgeSettings};

@@ -1,0 +1,223 @@
+//! `vpMbGenericTracker` in edge mode: a CAD model (.cao) tracked on grayscale images.
+
+use super::error::{call, Result, VispError};
+use crate::camera::Intrinsics;
+use crate::geometry::{from_row_major, to_row_major, Pose};
+use crate::image::GrayImage;
+use std::ffi::CString;
+use std::path::Path;
+use std::ptr::NonNull;
+use visp_sys as sys;
+
+/// Moving-edge settings (`vpMe`), as in a tracker XML `<ecm>` block.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MovingEdgeSettings {
+    pub mask_size: u32,
+    pub mask_number: u32,
+    /// Search range along the normal, pixels.
+    pub range: u32,
+    /// Likelihood threshold (`edge_threshold`).
+    pub threshold: f64,
+    pub mu1: f64,
+    pub mu2: f64,
+    /// Distance between sample points along an edge, pixels.
+    pub sample_step: f64,
+}
+
+impl Default for MovingEdgeSettings {
+    /// The settings of ViSP's `mbt/cube.xml`.
+    fn default() -> Self {
+        MovingEdgeSettings {
+            mask_size: 5,
+            mask_number: 180,
+            range: 7,
+            threshold: 5000.0,
+            mu1: 0.5,
+            mu2: 0.5,
+            sample_step: 4.0,
+        }
+    }
+}
+
+pub struct EdgeTracker {
+    raw: NonNull<sys::vs_tracker>,
+}
+
+unsafe impl Send for EdgeTracker {}
+
+fn path_string(call: &'static str, path: &Path) -> Result<CString> {
+    let text =
+        path.to_str().ok_or_else(|| VispError::invalid(call, format!("path {} is not UTF-8", path.display())))?;
+    CString::new(text).map_err(|_| VispError::invalid(call, format!("path {} contains a NUL byte", path.display())))
+}
+
+impl EdgeTracker {
+    /// An edge tracker with projection-error computation on.
+    pub fn new() -> Result<Self> {
+        let mut raw = std::ptr::null_mut();
+        call("vpMbGenericTracker::vpMbGenericTracker", |e| unsafe { sys::vs_tracker_new(&mut raw, e) })?;
+        NonNull::new(raw)
+            .map(|raw| EdgeTracker { raw })
+            .ok_or_else(|| VispError::invalid("vpMbGenericTracker::vpMbGenericTracker", "null handle"))
+    }
+
+    /// Loads a `.cao` (or `.wrl`) model.
+    pub fn load_model(&mut self, path: &Path) -> Result<()> {
+        const CALL: &str = "vpMbGenericTracker::loadModel";
+        if !path.is_file() {
+            return Err(VispError {
+                call: CALL,
+                kind: super::ErrorKind::Io,
+                code: 0,
+                message: format!("model file {} does not exist", path.display()),
+            });
+        }
+        let c_path = path_string(CALL, path)?;
+        call(CALL, |e| unsafe { sys::vs_tracker_load_model(self.raw.as_ptr(), c_path.as_ptr(), e) }).map_err(
+            |mut err| {
+                err.message = format!("{}: {}", path.display(), err.message.trim());
+                err
+            },
+        )
+    }
+
+    /// Loads a ViSP tracker XML (moving edges, camera, clipping).
+    pub fn load_config(&mut self, path: &Path) -> Result<()> {
+        const CALL: &str = "vpMbGenericTracker::loadConfigFile";
+        let c_path = path_string(CALL, path)?;
+        call(CALL, |e| unsafe { sys::vs_tracker_load_config(self.raw.as_ptr(), c_path.as_ptr(), e) })
+    }
+
+    pub fn set_camera(&mut self, camera: &Intrinsics) -> Result<()> {
+        call("vpMbGenericTracker::setCameraParameters", |e| unsafe {
+            sys::vs_tracker_set_camera(self.raw.as_ptr(), camera.px, camera.py, camera.u0, camera.v0, e)
+        })
+    }
+
+    /// Camera parameters (px, py, u0, v0) the tracker uses.
+    pub fn camera(&self) -> Result<[f64; 4]> {
+        let mut out = [0.0; 4];
+        call("vpMbGenericTracker::getCameraParameters", |e| unsafe {
+            sys::vs_tracker_camera(self.raw.as_ptr(), out.as_mut_ptr(), e)
+        })?;
+        Ok(out)
+    }
+
+    pub fn set_moving_edge(&mut self, me: &MovingEdgeSettings) -> Result<()> {
+        let raw = sys::vs_moving_edge {
+            mask_size: me.mask_size,
+            mask_number: me.mask_number,
+            range: me.range,
+            threshold: me.threshold,
+            mu1: me.mu1,
+            mu2: me.mu2,
+            sample_step: me.sample_step,
+        };
+        call("vpMbGenericTracker::setMovingEdge", |e| unsafe {
+            sys::vs_tracker_set_moving_edge(self.raw.as_ptr(), &raw, e)
+        })
+    }
+
+    pub fn moving_edge(&self) -> Result<MovingEdgeSettings> {
+        let mut raw = sys::vs_moving_edge::default();
+        call("vpMbGenericTracker::getMovingEdge", |e| unsafe {
+            sys::vs_tracker_moving_edge(self.raw.as_ptr(), &mut raw, e)
+        })?;
+        Ok(MovingEdgeSettings {
+            mask_size: raw.mask_size,
+            mask_number: raw.mask_number,
+            range: raw.range,
+            threshold: raw.threshold,
+            mu1: raw.mu1,
+            mu2: raw.mu2,
+            sample_step: raw.sample_step,
+        })
+    }
+
+    /// Starts tracking at a known pose `cMo` on the first image.
+    pub fn init_from_pose(&mut self, image: &GrayImage, c_m_o: &Pose) -> Result<()> {
+        let m = to_row_major(c_m_o);
+        call("vpMbGenericTracker::initFromPose", |e| unsafe {
+            sys::vs_tracker_init_from_pose(
+                self.raw.as_ptr(),
+                image.pixels().as_ptr(),
+                image.width(),
+                image.height(),
+                m.as_ptr(),
+                e,
+            )
+        })
+    }
+
+    /// Tracks one image; `Err` with kind `Tracking` when too few moving edges remain.
+    pub fn track(&mut self, image: &GrayImage) -> Result<()> {
+        call("vpMbGenericTracker::track", |e| unsafe {
+            sys::vs_tracker_track(self.raw.as_ptr(), image.pixels().as_ptr(), image.width(), image.height(), e)
+        })
+    }
+
+    /// The current pose `cMo`.
+    pub fn pose(&self) -> Result<Pose> {
+        let mut m = [0.0; 16];
+        call("vpMbGenericTracker::getPose", |e| unsafe { sys::vs_tracker_pose(self.raw.as_ptr(), m.as_mut_ptr(), e) })?;
+        Ok(from_row_major(&m))
+    }
+
+    /// Mean angle in degrees between projected model edges and image gradients (0: perfect).
+    pub fn projection_error(&self) -> Result<f64> {
+        let mut out = 0.0;
+        call("vpMbGenericTracker::getProjectionError", |e| unsafe {
+            sys::vs_tracker_projection_error(self.raw.as_ptr(), &mut out, e)
+        })?;
+        Ok(out)
+    }
+
+    /// Number of moving-edge features used at the last iteration.
+    pub fn edge_features(&self) -> Result<u32> {
+        let mut out = 0;
+        call("vpMbGenericTracker::getNbFeaturesEdge", |e| unsafe {
+            sys::vs_tracker_edge_features(self.raw.as_ptr(), &mut out, e)
+        })?;
+        Ok(out)
+    }
+
+    /// Visible model segments at `c_m_o` as (u1, v1, u2, v2) pixels, for overlays.
+    pub fn model_segments(&self, width: u32, height: u32, c_m_o: &Pose) -> Result<Vec<[f64; 4]>> {
+        const CALL: &str = "vpMbGenericTracker::getModelForDisplay";
+        let m = to_row_major(c_m_o);
+        let mut count = 0usize;
+        call(CALL, |e| unsafe {
+            sys::vs_tracker_model_segments(
+                self.raw.as_ptr(),
+                width,
+                height,
+                m.as_ptr(),
+                std::ptr::null_mut(),
+                0,
+                &mut count,
+                e,
+            )
+        })?;
+        let mut flat = vec![0.0; 4 * count];
+        let mut written = 0usize;
+        call(CALL, |e| unsafe {
+            sys::vs_tracker_model_segments(
+                self.raw.as_ptr(),
+                width,
+                height,
+                m.as_ptr(),
+                flat.as_mut_ptr(),
+                count,
+                &mut written,
+                e,
+            )
+        })?;
+        Ok(flat.chunks_exact(4).take(written.min(count)).map(|c| [c[0], c[1], c[2], c[3]]).collect())
+    }
+}
+
+impl Drop for EdgeTracker {
+    fn drop(&mut self) {
+        unsafe { sys::vs_tracker_free(self.raw.as_ptr()) }
+    }
+}
