@@ -12,3 +12,4 @@ pub mod image;
 pub mod perception;
 pub mod render;
 pub mod visp;
+pub mod world;

@@ -1,3 +1,5 @@
 //! Drawing for people: annotated copies of camera images.
 
 pub mod annotate;
+pub mod raster;
+pub mod scene;

@@ -3,6 +3,7 @@
 //! `visp-sys` are the only places with `unsafe`.
 
 mod afma6;
+mod apriltag;
 mod dot;
 mod error;
 mod pose;
@@ -11,6 +12,7 @@ mod servo;
 mod tracker;
 
 pub use afma6::Afma6;
+pub use apriltag::{AprilTagError, DetectorSettings, TagDetection, TagDetector, TagFamily, TagPattern};
 pub use dot::Dot2;
 pub use error::{ErrorKind, Result, VispError};
 pub use pose::{pose_from_points, PoseEstimate};

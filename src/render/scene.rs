@@ -1,0 +1,277 @@
+//! Both camera images of the world, rendered from its true state in pure Rust: shaded object
+//! faces (back faces culled, the rest drawn front to back by [`Raster`]), the landmark plate
+//! with its dots and tag, over a backdrop that is not uniform; then optional blur and noise.
+//!
+//! Object faces get three gray levels so that every edge has contrast: faces that look up or down
+//! (|n_z| > 0.7 in the object frame) are mid-gray, the others alternate dark and light by index,
+//! and all are brighter than the backdrop. A little Lambertian shading (light fixed in the base
+//! frame) varies them with the pose.
+
+use crate::camera::Intrinsics;
+use crate::geometry::Pose;
+use crate::image::GrayImage;
+use crate::render::raster::{clip_near, Raster, NEAR};
+use crate::visp::{AprilTagError, TagFamily, TagPattern};
+use crate::world::scenario::{CameraModel, RenderSection};
+use crate::world::scene::Scene;
+use nalgebra::{Matrix3, Vector2, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Gray levels of the scene.
+pub mod shade {
+    pub const PLATE: f32 = 215.0;
+    pub const DOT: f32 = 25.0;
+    pub const TAG: f32 = 20.0;
+    /// Albedos of object faces: horizontal faces, then the two alternating side levels.
+    pub const ALBEDO_LEVEL: f64 = 0.62;
+    pub const ALBEDO_DARK: f64 = 0.40;
+    pub const ALBEDO_LIGHT: f64 = 0.95;
+}
+
+/// Vertices of the polygon standing for a dot.
+const DOT_SIDES: usize = 24;
+/// Sub-samples per pixel side for the tag.
+const TAG_SAMPLES: usize = 4;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error(transparent)]
+    Tag(#[from] AprilTagError),
+    #[error("render: {0}")]
+    Invalid(String),
+}
+
+/// One camera's buffers.
+struct View {
+    camera: CameraModel,
+    raster: Raster,
+    background: Vec<u8>,
+}
+
+impl View {
+    fn new(camera: CameraModel, phase: f64) -> Self {
+        View {
+            camera,
+            raster: Raster::new(camera.width, camera.height),
+            background: backdrop(camera.width, camera.height, phase),
+        }
+    }
+}
+
+/// Renders the scene's two cameras.
+pub struct SceneRenderer {
+    scene: Scene,
+    settings: RenderSection,
+    eye_in_hand: View,
+    eye_to_hand: View,
+    tag: TagPattern,
+    /// Direction towards the light, base frame.
+    light: Vector3<f64>,
+    rng: ChaCha8Rng,
+}
+
+impl SceneRenderer {
+    pub fn new(scene: &Scene, settings: RenderSection) -> Result<Self, RenderError> {
+        if !(settings.noise_sigma >= 0.0 && settings.blur_sigma >= 0.0) {
+            return Err(RenderError::Invalid(format!(
+                "noise_sigma {} and blur_sigma {} must be non-negative",
+                settings.noise_sigma, settings.blur_sigma
+            )));
+        }
+        let tag = TagFamily::tag36h11()?.pattern(scene.landmark.tag_id)?;
+        Ok(SceneRenderer {
+            scene: scene.clone(),
+            settings,
+            eye_in_hand: View::new(scene.eye_in_hand, 0.0),
+            eye_to_hand: View::new(scene.eye_to_hand, 1.7),
+            tag,
+            light: Vector3::new(0.3, -0.2, -1.0).normalize(),
+            rng: ChaCha8Rng::seed_from_u64(settings.seed),
+        })
+    }
+
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The eye-in-hand image with the camera at `f_m_c`.
+    pub fn render_eye_in_hand(&mut self, f_m_c: &Pose) -> Result<GrayImage, RenderError> {
+        let c_m_f = f_m_c.inverse();
+        let c_m_o2 = self.scene.c_m_o2.truth;
+        self.render_view(true, &c_m_f, &c_m_o2)
+    }
+
+    /// The eye-to-hand image with the eye-in-hand camera (carrying the landmark) at `f_m_c`.
+    pub fn render_eye_to_hand(&mut self, f_m_c: &Pose) -> Result<GrayImage, RenderError> {
+        let c2_m_f = self.scene.f_m_c2.truth.inverse();
+        let c2_m_o2 = self.scene.c2_m_o2(f_m_c);
+        self.render_view(false, &c2_m_f, &c2_m_o2)
+    }
+
+    /// Both images: (eye-in-hand, eye-to-hand).
+    pub fn render(&mut self, f_m_c: &Pose) -> Result<(GrayImage, GrayImage), RenderError> {
+        Ok((self.render_eye_in_hand(f_m_c)?, self.render_eye_to_hand(f_m_c)?))
+    }
+
+    fn render_view(&mut self, eye_in_hand: bool, x_m_f: &Pose, x_m_o2: &Pose) -> Result<GrayImage, RenderError> {
+        let x_m_o = x_m_f * self.scene.f_m_o;
+        let light = x_m_f.rotation * self.light;
+        let view = if eye_in_hand { &mut self.eye_in_hand } else { &mut self.eye_to_hand };
+        let intrinsics = view.camera.intrinsics;
+        view.raster.clear();
+        let object_depth = nearest_depth(self.scene.object.nodes.iter().map(|n| x_m_o * nalgebra::Point3::from(*n)));
+        let landmark_depth =
+            nearest_depth(self.scene.landmark.plate_corners().iter().map(|p| x_m_o2 * nalgebra::Point3::from(*p)));
+        if landmark_depth < object_depth {
+            draw_landmark(&mut view.raster, &intrinsics, &self.scene, &self.tag, x_m_o2);
+            draw_object(&mut view.raster, &intrinsics, &self.scene, &x_m_o, &light);
+        } else {
+            draw_object(&mut view.raster, &intrinsics, &self.scene, &x_m_o, &light);
+            draw_landmark(&mut view.raster, &intrinsics, &self.scene, &self.tag, x_m_o2);
+        }
+        let mut pixels = vec![0u8; view.background.len()];
+        view.raster.resolve(&view.background, &mut pixels);
+        let (width, height) = (view.camera.width, view.camera.height);
+        let mut image =
+            GrayImage::from_pixels(width, height, pixels).map_err(|e| RenderError::Invalid(e.to_string()))?;
+        if self.settings.blur_sigma > 0.0 {
+            image = blur(&image, self.settings.blur_sigma)?;
+        }
+        if self.settings.noise_sigma > 0.0 {
+            add_noise(image.pixels_mut(), self.settings.noise_sigma, &mut self.rng);
+        }
+        Ok(image)
+    }
+}
+
+fn nearest_depth(points: impl Iterator<Item = nalgebra::Point3<f64>>) -> f64 {
+    points.map(|p| p.z).filter(|z| *z > 0.0).fold(f64::INFINITY, f64::min)
+}
+
+/// Gray level of an object face (see the module doc).
+fn face_intensity(scene: &Scene, face: usize, normal_in_view: &Vector3<f64>, light: &Vector3<f64>) -> f32 {
+    let n_object = scene.object.face_normal(face);
+    let albedo = if n_object.z.abs() > 0.7 {
+        shade::ALBEDO_LEVEL
+    } else if face % 2 == 0 {
+        shade::ALBEDO_LIGHT
+    } else {
+        shade::ALBEDO_DARK
+    };
+    let lambert = normal_in_view.dot(light).max(0.0);
+    (255.0 * albedo * (0.85 + 0.15 * lambert)) as f32
+}
+
+fn draw_object(raster: &mut Raster, intrinsics: &Intrinsics, scene: &Scene, x_m_o: &Pose, light: &Vector3<f64>) {
+    let nodes: Vec<Vector3<f64>> =
+        scene.object.nodes.iter().map(|n| (x_m_o * nalgebra::Point3::from(*n)).coords).collect();
+    for (f, face) in scene.object.faces.iter().enumerate() {
+        let normal = x_m_o.rotation * scene.object.face_normal(f);
+        // Back faces: the camera (the origin) is behind the face's plane.
+        if normal.dot(&nodes[face[0]]) >= 0.0 {
+            continue;
+        }
+        let vertices: Vec<Vector3<f64>> = face.iter().map(|&i| nodes[i]).collect();
+        raster.polygon(intrinsics, &vertices, face_intensity(scene, f, &normal, light));
+    }
+}
+
+/// Dots and tag first (they lie on the plate, in front of it), then the plate.
+fn draw_landmark(raster: &mut Raster, intrinsics: &Intrinsics, scene: &Scene, tag: &TagPattern, x_m_o2: &Pose) {
+    let layout = &scene.landmark;
+    let to_view = |p: &Vector3<f64>| (x_m_o2 * nalgebra::Point3::from(*p)).coords;
+    let plate: Vec<Vector3<f64>> = layout.plate_corners().iter().map(to_view).collect();
+    let normal = x_m_o2.rotation * Vector3::new(0.0, 0.0, -1.0);
+    if normal.dot(&plate[0]) >= 0.0 {
+        return;
+    }
+    for dot in layout.dots() {
+        let outline: Vec<Vector3<f64>> = (0..DOT_SIDES)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / DOT_SIDES as f64;
+                to_view(&(dot + layout.dot_radius * Vector3::new(a.cos(), a.sin(), 0.0)))
+            })
+            .collect();
+        raster.polygon(intrinsics, &outline, shade::DOT);
+    }
+    draw_tag(raster, intrinsics, scene, tag, x_m_o2);
+    raster.polygon(intrinsics, &plate, shade::PLATE);
+}
+
+/// The tag as a supersampled decal; skipped when any of its corners is behind the near plane
+/// (its homography would fold the image).
+fn draw_tag(raster: &mut Raster, intrinsics: &Intrinsics, scene: &Scene, tag: &TagPattern, x_m_o2: &Pose) {
+    let layout = &scene.landmark;
+    let (total, at_border) = (tag.total_width, tag.width_at_border);
+    let origin = layout.tag_cell_origin(total, at_border, 0, 0);
+    let cell = layout.tag_size / at_border as f64;
+    let extent = cell * total as f64;
+    let corners = [(0.0, 0.0), (extent, 0.0), (extent, extent), (0.0, extent)]
+        .map(|(dx, dy)| (x_m_o2 * nalgebra::Point3::new(origin.x + dx, origin.y + dy, 0.0)).coords);
+    if corners.iter().any(|c| c.z < NEAR) || clip_near(&corners).len() < 4 {
+        return;
+    }
+    let pixels: Vec<Vector2<f64>> =
+        corners.iter().map(|c| intrinsics.to_pixel(&Vector2::new(c.x / c.z, c.y / c.z))).collect();
+    let bbox = pixels.iter().fold([f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY], |b, p| {
+        [b[0].min(p.x), b[1].min(p.y), b[2].max(p.x), b[3].max(p.y)]
+    });
+    let Some(image_to_plane) = plane_to_image(intrinsics, x_m_o2).try_inverse() else { return };
+    raster.textured(bbox, &image_to_plane, TAG_SAMPLES, shade::TAG, |x, y| {
+        let column = ((x - origin.x) / cell).floor();
+        let row = ((y - origin.y) / cell).floor();
+        column >= 0.0 && row >= 0.0 && tag.is_black(column as u32, row as u32)
+    });
+}
+
+/// Homography from the plane z = 0 of frame o2 to pixels: K [r1 r2 t].
+fn plane_to_image(intrinsics: &Intrinsics, x_m_o2: &Pose) -> Matrix3<f64> {
+    let r = x_m_o2.rotation.to_rotation_matrix().into_inner();
+    let t = x_m_o2.translation.vector;
+    let k = Matrix3::new(intrinsics.px, 0.0, intrinsics.u0, 0.0, intrinsics.py, intrinsics.v0, 0.0, 0.0, 1.0);
+    let mut m = Matrix3::zeros();
+    m.set_column(0, &r.column(0));
+    m.set_column(1, &r.column(1));
+    m.set_column(2, &t);
+    k * m
+}
+
+/// A dark backdrop with smooth variations and a fine fixed texture (no strong edges).
+fn backdrop(width: u32, height: u32, phase: f64) -> Vec<u8> {
+    use std::f64::consts::TAU;
+    let mut out = Vec::with_capacity(width as usize * height as usize);
+    for v in 0..height {
+        for u in 0..width {
+            let (uf, vf) = (u as f64, v as f64);
+            let smooth = 35.0
+                + 14.0 * (TAU * uf / 211.0 + 1.3 * (TAU * vf / 173.0 + phase).sin()).sin()
+                + 7.0 * (TAU * vf / 97.0 + phase).cos();
+            let hash = (u.wrapping_mul(73_856_093) ^ v.wrapping_mul(19_349_663)).wrapping_mul(2_654_435_761) >> 28;
+            out.push((smooth + hash as f64 * 0.5 - 4.0).round().clamp(0.0, 255.0) as u8);
+        }
+    }
+    out
+}
+
+fn blur(image: &GrayImage, sigma: f64) -> Result<GrayImage, RenderError> {
+    use opencv::core::{Mat, Size, BORDER_REPLICATE};
+    let src = image.to_mat().map_err(RenderError::Invalid)?;
+    let mut dst = Mat::default();
+    opencv::imgproc::gaussian_blur(&src, &mut dst, Size::new(0, 0), sigma, sigma, BORDER_REPLICATE)
+        .map_err(|e| RenderError::Invalid(format!("blur: {}", e.message)))?;
+    GrayImage::from_mat(&dst).map_err(RenderError::Invalid)
+}
+
+/// Additive Gaussian noise (Box–Muller), saturated to 0–255.
+fn add_noise(pixels: &mut [u8], sigma: f64, rng: &mut ChaCha8Rng) {
+    for pair in pixels.chunks_mut(2) {
+        let u1: f64 = rng.random::<f64>().max(f64::MIN_POSITIVE);
+        let u2: f64 = rng.random();
+        let radius = sigma * (-2.0 * u1.ln()).sqrt();
+        let angle = std::f64::consts::TAU * u2;
+        for (p, n) in pair.iter_mut().zip([radius * angle.cos(), radius * angle.sin()]) {
+            *p = (*p as f64 + n).round().clamp(0.0, 255.0) as u8;
+        }
+    }
+}

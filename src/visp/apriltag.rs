@@ -1,0 +1,223 @@
+//! AprilTag (tag36h11) over Debian's libapriltag 3.3 through `apriltag-sys`: an owned detector
+//! and the family's code bits (for rendering tags).
+//!
+//! Only fields whose layout is the same in the crate's 3.4.5 headers and Debian's 3.3 are read
+//! (detection id, hamming, margin, corners, centre; family codes and bit positions). The
+//! homography (`matd_t`) differs between the two and is never touched: poses come from the
+//! corners through `vpPose`.
+
+use crate::image::GrayImage;
+use apriltag_sys as sys;
+use nalgebra::Vector2;
+use std::ptr::NonNull;
+
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum AprilTagError {
+    #[error("apriltag: {call} returned null")]
+    Null { call: &'static str },
+    #[error("apriltag: tag id {id} is not in {family} ({count} codes)")]
+    NoSuchTag { family: &'static str, id: u32, count: u32 },
+    #[error("apriltag: image of {width}x{height} is too large for the detector")]
+    ImageSize { width: u32, height: u32 },
+}
+
+/// The tag36h11 family, owned.
+pub struct TagFamily {
+    raw: NonNull<sys::apriltag_family_t>,
+}
+
+// The family is read-only once created.
+unsafe impl Send for TagFamily {}
+
+/// One tag's pattern: `total_width²` cells, row by row, `true` where the cell is black.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TagPattern {
+    pub total_width: u32,
+    /// Side of the black square, in cells (AprilTag's tag size).
+    pub width_at_border: u32,
+    black: Vec<bool>,
+}
+
+impl TagPattern {
+    pub fn is_black(&self, column: u32, row: u32) -> bool {
+        column < self.total_width && row < self.total_width && self.black[(row * self.total_width + column) as usize]
+    }
+}
+
+impl TagFamily {
+    pub fn tag36h11() -> Result<Self, AprilTagError> {
+        // SAFETY: a constructor without arguments; null is checked.
+        let raw = unsafe { sys::tag36h11_create() };
+        NonNull::new(raw).map(|raw| TagFamily { raw }).ok_or(AprilTagError::Null { call: "tag36h11_create" })
+    }
+
+    fn family(&self) -> &sys::apriltag_family_t {
+        // SAFETY: the pointer is valid and unaliased-mutably for the lifetime of self.
+        unsafe { self.raw.as_ref() }
+    }
+
+    pub fn code_count(&self) -> u32 {
+        self.family().ncodes
+    }
+
+    /// The cell pattern of tag `id`, laid out as libapriltag's `apriltag_to_image` does: a
+    /// one-cell white ring around the black border (for non-reversed families), data bits set
+    /// white where the code has a 1.
+    pub fn pattern(&self, id: u32) -> Result<TagPattern, AprilTagError> {
+        let f = self.family();
+        if id >= f.ncodes {
+            return Err(AprilTagError::NoSuchTag { family: "tag36h11", id, count: f.ncodes });
+        }
+        let total = f.total_width.max(0) as u32;
+        let at_border = f.width_at_border.max(0) as u32;
+        let nbits = f.nbits as usize;
+        // SAFETY: libapriltag allocates `ncodes` codes and `nbits` bit positions.
+        let (code, bit_x, bit_y) = unsafe {
+            (
+                *f.codes.add(id as usize),
+                std::slice::from_raw_parts(f.bit_x, nbits),
+                std::slice::from_raw_parts(f.bit_y, nbits),
+            )
+        };
+        let mut black = vec![true; (total * total) as usize];
+        let mut set_white = |x: u32, y: u32| {
+            if x < total && y < total {
+                black[(y * total + x) as usize] = false;
+            }
+        };
+        let white_width = at_border + if f.reversed_border { 0 } else { 2 };
+        let white_start = (total.saturating_sub(white_width)) / 2;
+        for i in 0..white_width.saturating_sub(1) {
+            set_white(white_start + i, white_start);
+            set_white(total - 1 - white_start, white_start + i);
+            set_white(white_start + i + 1, total - white_start - 1);
+            set_white(white_start, white_start + 1 + i);
+        }
+        let border_start = (total.saturating_sub(at_border)) / 2;
+        for i in 0..nbits {
+            if code & (1u64 << (nbits - i - 1)) != 0 {
+                set_white(bit_x[i] + border_start, bit_y[i] + border_start);
+            }
+        }
+        Ok(TagPattern { total_width: total, width_at_border: at_border, black })
+    }
+}
+
+impl Drop for TagFamily {
+    fn drop(&mut self) {
+        // SAFETY: created by tag36h11_create, freed once.
+        unsafe { sys::tag36h11_destroy(self.raw.as_ptr()) }
+    }
+}
+
+/// Detector settings (libapriltag's fields of the same names).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DetectorSettings {
+    /// Quad detection on an image decimated by this factor (1: full resolution, most accurate).
+    pub quad_decimate: f32,
+    /// Gaussian blur before quad detection, pixels (0: none).
+    pub quad_sigma: f32,
+    pub refine_edges: bool,
+    pub threads: i32,
+    /// Largest number of corrected bits accepted.
+    pub max_hamming: u32,
+}
+
+impl Default for DetectorSettings {
+    fn default() -> Self {
+        DetectorSettings { quad_decimate: 1.0, quad_sigma: 0.0, refine_edges: true, threads: 1, max_hamming: 0 }
+    }
+}
+
+/// One detected tag.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TagDetection {
+    pub id: u32,
+    pub hamming: u32,
+    pub decision_margin: f32,
+    /// Corners in pixels, libapriltag's order (counter-clockwise in the image, starting at the
+    /// tag's bottom-left corner, (−s, +s) in a tag frame with x right, y down).
+    pub corners: [Vector2<f64>; 4],
+    pub centre: Vector2<f64>,
+}
+
+/// A tag36h11 detector. Field order matters: the detector is dropped before its family.
+pub struct TagDetector {
+    raw: NonNull<sys::apriltag_detector_t>,
+    family: TagFamily,
+    max_hamming: u32,
+}
+
+unsafe impl Send for TagDetector {}
+
+impl TagDetector {
+    pub fn new(settings: &DetectorSettings) -> Result<Self, AprilTagError> {
+        let family = TagFamily::tag36h11()?;
+        // SAFETY: constructor; null checked below.
+        let raw = NonNull::new(unsafe { sys::apriltag_detector_create() })
+            .ok_or(AprilTagError::Null { call: "apriltag_detector_create" })?;
+        // SAFETY: both handles are valid; `add_family` (inline in the header) is
+        // `add_family_bits(td, fam, 2)`; the detector does not take ownership of the family.
+        unsafe {
+            let td = &mut *raw.as_ptr();
+            td.quad_decimate = settings.quad_decimate;
+            td.quad_sigma = settings.quad_sigma;
+            td.refine_edges = settings.refine_edges;
+            td.nthreads = settings.threads.max(1);
+            sys::apriltag_detector_add_family_bits(raw.as_ptr(), family.raw.as_ptr(), 2);
+        }
+        Ok(TagDetector { raw, family, max_hamming: settings.max_hamming })
+    }
+
+    pub fn family(&self) -> &TagFamily {
+        &self.family
+    }
+
+    /// Tags found in `image`.
+    pub fn detect(&mut self, image: &GrayImage) -> Result<Vec<TagDetection>, AprilTagError> {
+        let (width, height) = (image.width(), image.height());
+        let too_large = AprilTagError::ImageSize { width, height };
+        let w = i32::try_from(width).map_err(|_| too_large.clone())?;
+        let h = i32::try_from(height).map_err(|_| too_large)?;
+        // A private copy: the C API takes a mutable image.
+        let mut pixels = image.pixels().to_vec();
+        let mut frame = sys::image_u8_t { width: w, height: h, stride: w, buf: pixels.as_mut_ptr() };
+        // SAFETY: `frame` points at width·height bytes alive for the call.
+        let list = unsafe { sys::apriltag_detector_detect(self.raw.as_ptr(), &mut frame) };
+        if list.is_null() {
+            return Err(AprilTagError::Null { call: "apriltag_detector_detect" });
+        }
+        let mut found = Vec::new();
+        // SAFETY: the zarray holds `size` pointers to detections, owned by the list until
+        // `apriltag_detections_destroy`.
+        unsafe {
+            let array = &*list;
+            let entries = std::slice::from_raw_parts(
+                array.data as *const *mut sys::apriltag_detection_t,
+                array.size.max(0) as usize,
+            );
+            for &entry in entries {
+                let Some(d) = entry.as_ref() else { continue };
+                if d.id < 0 || d.hamming < 0 || d.hamming as u32 > self.max_hamming {
+                    continue;
+                }
+                found.push(TagDetection {
+                    id: d.id as u32,
+                    hamming: d.hamming as u32,
+                    decision_margin: d.decision_margin,
+                    corners: d.p.map(|p| Vector2::new(p[0], p[1])),
+                    centre: Vector2::new(d.c[0], d.c[1]),
+                });
+            }
+            sys::apriltag_detections_destroy(list);
+        }
+        Ok(found)
+    }
+}
+
+impl Drop for TagDetector {
+    fn drop(&mut self) {
+        // SAFETY: created by apriltag_detector_create, freed once; the family outlives it.
+        unsafe { sys::apriltag_detector_destroy(self.raw.as_ptr()) }
+    }
+}

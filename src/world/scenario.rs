@@ -1,0 +1,302 @@
+//! Scenario files (TOML): robot, cameras, object, landmark and rendering of one experiment.
+//!
+//! Poses are ViSP pose vectors `[tx, ty, tz, θux, θuy, θuz]` (metres, radians). Rough
+//! calibration (§V) is a pose offset `[dx, dy, dz, rx, ry, rz]` in millimetres and degrees:
+//! the calibrated pose the controller believes is `true ∘ offset` (the offset expressed in the
+//! true pose's own frame). Relative paths are relative to the scenario file.
+
+use crate::camera::Intrinsics;
+use crate::geometry::{pose_from_vector, Pose};
+use crate::world::cad::{CadError, CadModel};
+use crate::world::landmark::LandmarkLayout;
+use crate::world::robot::{JointLimits, RobotSettings};
+use nalgebra::Vector6;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub robot: RobotSection,
+    pub eye_in_hand: CameraSection,
+    pub object: ObjectSection,
+    pub landmark: LandmarkSection,
+    pub eye_to_hand: EyeToHandSection,
+    #[serde(default)]
+    pub render: RenderSection,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSection {
+    /// Initial joint positions (m, m, m, rad, rad, rad).
+    pub q_start: [f64; 6],
+    /// Integration period, s.
+    #[serde(default = "default_period")]
+    pub period: f64,
+    /// Per-joint speed saturation (m/s, rad/s).
+    pub max_joint_velocity: [f64; 6],
+    /// The experiment's joint limits (inside `vpAfma6`'s physical ones).
+    pub experiment_q_min: [f64; 6],
+    pub experiment_q_max: [f64; 6],
+}
+
+fn default_period() -> f64 {
+    1.0 / 30.0
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSection {
+    pub px: f64,
+    pub py: f64,
+    pub u0: f64,
+    pub v0: f64,
+    pub width: u32,
+    pub height: u32,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSection {
+    /// The `.cao` model (12 nodes in the paper's experiment).
+    pub model: PathBuf,
+    /// Object pose in the base frame, `fMo`.
+    pub f_m_o: [f64; 6],
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LandmarkSection {
+    /// True landmark pose in the eye-in-hand camera frame, `cMo2` (used for rendering).
+    pub c_m_o2: [f64; 6],
+    /// Calibration error `[mm, mm, mm, deg, deg, deg]`: calibrated = true ∘ offset.
+    #[serde(default)]
+    pub calibration_error: [f64; 6],
+    /// Plate, dots and tag (`[landmark.layout]`).
+    pub layout: LandmarkLayout,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EyeToHandSection {
+    /// Intrinsics and image size (`[eye_to_hand.camera]`).
+    pub camera: CameraSection,
+    /// True pose of the eye-to-hand camera in the base frame, `fMc2`.
+    pub f_m_c2: [f64; 6],
+    /// Calibration error `[mm, mm, mm, deg, deg, deg]`: calibrated = true ∘ offset.
+    #[serde(default)]
+    pub calibration_error: [f64; 6],
+}
+
+/// Image degradations applied after rendering.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RenderSection {
+    /// Standard deviation of additive Gaussian noise, gray levels (0: none).
+    #[serde(default)]
+    pub noise_sigma: f64,
+    /// Standard deviation of a Gaussian blur, pixels (0: none).
+    #[serde(default)]
+    pub blur_sigma: f64,
+    /// Seed of the noise.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+impl Default for RenderSection {
+    fn default() -> Self {
+        RenderSection { noise_sigma: 0.0, blur_sigma: 0.0, seed: 0 }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("cannot read scenario {path}: {source}")]
+    Read { path: String, source: std::io::Error },
+    #[error("scenario {path}: {message}")]
+    Parse { path: String, message: String },
+    #[error("scenario {path}: field `{field}`: {message}")]
+    Field { path: String, field: String, message: String },
+    #[error("scenario {path}: object model: {source}")]
+    Model { path: String, source: CadError },
+}
+
+/// A camera: intrinsics and image size.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraModel {
+    pub intrinsics: Intrinsics,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// A pose as it is (rendering) and as the controller believes it (rough calibration).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Calibrated {
+    pub truth: Pose,
+    pub calibrated: Pose,
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file.
+    pub fn read(path: &Path) -> Result<Self, ScenarioError> {
+        let shown = path.display().to_string();
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ScenarioError::Read { path: shown.clone(), source })?;
+        let mut scenario: Scenario =
+            toml::from_str(&text).map_err(|e| ScenarioError::Parse { path: shown.clone(), message: e.to_string() })?;
+        if scenario.object.model.is_relative() {
+            let base = path.parent().unwrap_or(Path::new("."));
+            scenario.object.model = base.join(&scenario.object.model);
+        }
+        scenario.validate().map_err(|(field, message)| ScenarioError::Field { path: shown, field, message })?;
+        Ok(scenario)
+    }
+
+    /// Range checks; the error names the field (`section.key`).
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let field = |name: &str, message: String| Err((name.to_owned(), message));
+        let finite = |name: &str, v: &[f64]| -> Result<(), (String, String)> {
+            match v.iter().position(|x| !x.is_finite()) {
+                Some(i) => field(name, format!("component {i} is {}", v[i])),
+                None => Ok(()),
+            }
+        };
+        let r = &self.robot;
+        finite("robot.q_start", &r.q_start)?;
+        finite("robot.experiment_q_min", &r.experiment_q_min)?;
+        finite("robot.experiment_q_max", &r.experiment_q_max)?;
+        if !(r.period.is_finite() && r.period > 0.0) {
+            return field("robot.period", format!("{} s is not positive", r.period));
+        }
+        if let Some(i) = r.max_joint_velocity.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
+            return field(
+                "robot.max_joint_velocity",
+                format!("joint {} speed {} is not positive", i + 1, r.max_joint_velocity[i]),
+            );
+        }
+        if let Some(i) = (0..6).find(|&i| r.experiment_q_min[i] >= r.experiment_q_max[i]) {
+            return field(
+                "robot.experiment_q_min",
+                format!(
+                    "joint {}: {} is not below experiment_q_max {}",
+                    i + 1,
+                    r.experiment_q_min[i],
+                    r.experiment_q_max[i]
+                ),
+            );
+        }
+        check_camera("eye_in_hand", &self.eye_in_hand)?;
+        check_camera("eye_to_hand", &self.eye_to_hand.camera)?;
+        finite("object.f_m_o", &self.object.f_m_o)?;
+        finite("landmark.c_m_o2", &self.landmark.c_m_o2)?;
+        finite("landmark.calibration_error", &self.landmark.calibration_error)?;
+        finite("eye_to_hand.f_m_c2", &self.eye_to_hand.f_m_c2)?;
+        finite("eye_to_hand.calibration_error", &self.eye_to_hand.calibration_error)?;
+        self.landmark.layout.validate().map_err(|m| ("landmark".to_owned(), m))?;
+        let render = &self.render;
+        if !(render.noise_sigma.is_finite() && render.noise_sigma >= 0.0) {
+            return field("render.noise_sigma", format!("{} is not a standard deviation", render.noise_sigma));
+        }
+        if !(render.blur_sigma.is_finite() && render.blur_sigma >= 0.0) {
+            return field("render.blur_sigma", format!("{} is not a standard deviation", render.blur_sigma));
+        }
+        Ok(())
+    }
+
+    pub fn q_start(&self) -> Vector6<f64> {
+        Vector6::from_row_slice(&self.robot.q_start)
+    }
+
+    pub fn robot_settings(&self) -> RobotSettings {
+        let r = &self.robot;
+        RobotSettings {
+            period: r.period,
+            max_joint_velocity: Vector6::from_row_slice(&r.max_joint_velocity),
+            experiment_limits: JointLimits {
+                lower: Vector6::from_row_slice(&r.experiment_q_min),
+                upper: Vector6::from_row_slice(&r.experiment_q_max),
+            },
+        }
+    }
+
+    pub fn eye_in_hand_camera(&self) -> CameraModel {
+        self.eye_in_hand.model()
+    }
+
+    pub fn eye_to_hand_camera(&self) -> CameraModel {
+        self.eye_to_hand.camera.model()
+    }
+
+    /// `fMo`.
+    pub fn f_m_o(&self) -> Pose {
+        pose_from_vector(&self.object.f_m_o)
+    }
+
+    /// `cMo2`, true and calibrated.
+    pub fn c_m_o2(&self) -> Calibrated {
+        calibrated(&self.landmark.c_m_o2, &self.landmark.calibration_error)
+    }
+
+    /// `fMc2`, true and calibrated.
+    pub fn f_m_c2(&self) -> Calibrated {
+        calibrated(&self.eye_to_hand.f_m_c2, &self.eye_to_hand.calibration_error)
+    }
+
+    /// Reads the object model named by the scenario.
+    pub fn object_model(&self) -> Result<CadModel, ScenarioError> {
+        CadModel::read(&self.object.model)
+            .map_err(|source| ScenarioError::Model { path: self.object.model.display().to_string(), source })
+    }
+}
+
+impl CameraSection {
+    pub fn model(&self) -> CameraModel {
+        CameraModel {
+            intrinsics: Intrinsics { px: self.px, py: self.py, u0: self.u0, v0: self.v0 },
+            width: self.width,
+            height: self.height,
+        }
+    }
+}
+
+fn check_camera(section: &str, c: &CameraSection) -> Result<(), (String, String)> {
+    for (name, value) in [("px", c.px), ("py", c.py)] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err((format!("{section}.{name}"), format!("focal length {value} is not positive")));
+        }
+    }
+    for (name, value) in [("u0", c.u0), ("v0", c.v0)] {
+        if !value.is_finite() {
+            return Err((format!("{section}.{name}"), format!("{value} is not finite")));
+        }
+    }
+    if c.width == 0 || c.height == 0 {
+        return Err((format!("{section}.width"), format!("image size {}x{} is empty", c.width, c.height)));
+    }
+    Ok(())
+}
+
+/// Pose offset from millimetres and degrees (see the module doc).
+pub fn calibration_offset(error: &[f64; 6]) -> Pose {
+    let mm = 1e-3;
+    let deg = std::f64::consts::PI / 180.0;
+    pose_from_vector(&[error[0] * mm, error[1] * mm, error[2] * mm, error[3] * deg, error[4] * deg, error[5] * deg])
+}
+
+fn calibrated(truth: &[f64; 6], error: &[f64; 6]) -> Calibrated {
+    let truth = pose_from_vector(truth);
+    Calibrated { truth, calibrated: truth * calibration_offset(error) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn calibration_offset_has_the_asked_size() {
+        let c = calibrated(&[0.1, 0.2, 0.3, 0.0, 0.5, 0.0], &[3.0, 4.0, 0.0, 0.0, 0.0, 2.0]);
+        let delta = c.truth.inverse() * c.calibrated;
+        assert!((delta.translation.vector.norm() - 0.005).abs() < 1e-12);
+        assert!((delta.rotation.angle().to_degrees() - 2.0).abs() < 1e-9);
+    }
+}
