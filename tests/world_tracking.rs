@@ -1,0 +1,60 @@
+//! Issue 4: ViSP's edge tracker, started at the true pose, follows a rendered 300-frame smooth
+//! camera motion around the object, every frame within 3 mm and 1.5° of the truth.
+
+use constrained_servo::geometry::Pose;
+use constrained_servo::perception::model_tracking::{FrameStatus, ObjectTracker, TrackingHealth};
+use constrained_servo::render::scene::SceneRenderer;
+use constrained_servo::visp::EdgeTracker;
+use constrained_servo::world::robot::Robot;
+use constrained_servo::world::scene::Scene;
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
+use std::path::Path;
+
+/// The camera orbits the vertical axis through the object (±20°) while moving along its optical
+/// axis (±6 cm) and rolling (±10°): smooth, periodic, back to the start after 300 frames.
+fn camera_motion(scene: &Scene, f_m_c0: &Pose, frame: usize, frames: usize) -> Pose {
+    let phase = std::f64::consts::TAU * frame as f64 / frames as f64;
+    let centre = scene.f_m_o.translation.vector + Vector3::new(0.0, 0.0, -0.04);
+    let to_centre = Translation3::from(centre);
+    let orbit = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.35 * phase.sin());
+    let orbit = Pose::from_parts(to_centre, orbit) * Pose::from_parts(to_centre.inverse(), UnitQuaternion::identity());
+    let along_axis = Pose::from_parts(
+        Translation3::new(0.0, 0.0, 0.06 * (2.0 * phase).sin()),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.17 * (1.0 - phase.cos())),
+    );
+    orbit * f_m_c0 * along_axis
+}
+
+#[test]
+fn edge_tracker_follows_a_rendered_orbit() {
+    let (scenario, scene) = Scene::load(Path::new("data/scenarios/world_default.toml")).expect("default scenario");
+    let robot = Robot::new(scenario.q_start(), scenario.robot_settings()).expect("robot");
+    let f_m_c0 = robot.f_m_c().expect("fMc");
+    let mut renderer = SceneRenderer::new(&scene, scenario.render).expect("renderer");
+
+    let mut tracker = EdgeTracker::new().expect("tracker");
+    tracker.load_config(Path::new("data/models/hex_prism.xml")).expect("tracker settings");
+    tracker.set_camera(&scene.eye_in_hand.intrinsics).expect("camera");
+    tracker.load_model(&scenario.object.model).expect("model");
+
+    let frames = 300;
+    let first = renderer.render_eye_in_hand(&f_m_c0).expect("render");
+    let mut tracker =
+        ObjectTracker::start(tracker, &first, &scene.c_m_o(&f_m_c0), TrackingHealth::default()).expect("start");
+    let (mut worst_mm, mut worst_deg) = (0.0f64, 0.0f64);
+    for frame in 0..frames {
+        let f_m_c = camera_motion(&scene, &f_m_c0, frame, frames);
+        let image = renderer.render_eye_in_hand(&f_m_c).expect("render");
+        let tracked = tracker.track(&image).expect("track");
+        assert_eq!(tracked.status, FrameStatus::Ok, "frame {frame}");
+        let estimate = tracked.c_m_o.expect("pose of an ok frame");
+        let truth = scene.c_m_o(&f_m_c);
+        let error = truth.inverse() * estimate;
+        let mm = 1e3 * (estimate.translation.vector - truth.translation.vector).norm();
+        let deg = error.rotation.angle().to_degrees();
+        worst_mm = worst_mm.max(mm);
+        worst_deg = worst_deg.max(deg);
+        assert!(mm <= 3.0 && deg <= 1.5, "frame {frame}: {mm:.2} mm, {deg:.3}°");
+    }
+    println!("300 frames tracked: worst {worst_mm:.3} mm, {worst_deg:.4}°");
+}
