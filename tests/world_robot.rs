@@ -45,7 +45,10 @@ fn constant_velocity_for_one_second_lands_where_expected() {
     let moved = robot.f_m_c().expect("fMc").translation.vector - start.f_m_c().expect("fMc").translation.vector;
     assert!(moved.norm() > 0.05);
     start.set_q(expected).expect("within limits");
-    assert!((start.f_m_c().expect("fMc").translation.vector - robot.f_m_c().expect("fMc").translation.vector).norm() < 1e-12);
+    assert!(
+        (start.f_m_c().expect("fMc").translation.vector - robot.f_m_c().expect("fMc").translation.vector).norm()
+            < 1e-12
+    );
 }
 
 #[test]
