@@ -192,10 +192,11 @@ impl TagDetector {
         // `apriltag_detections_destroy`.
         unsafe {
             let array = &*list;
-            let entries = std::slice::from_raw_parts(
-                array.data as *const *mut sys::apriltag_detection_t,
-                array.size.max(0) as usize,
-            );
+            let entries: &[*mut sys::apriltag_detection_t] = if array.data.is_null() || array.size <= 0 {
+                &[]
+            } else {
+                std::slice::from_raw_parts(array.data as *const *mut sys::apriltag_detection_t, array.size as usize)
+            };
             for &entry in entries {
                 let Some(d) = entry.as_ref() else { continue };
                 if d.id < 0 || d.hamming < 0 || d.hamming as u32 > self.max_hamming {
