@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use constrained_servo::commands;
+use constrained_servo::perception::landmark::LandmarkQuality;
 use constrained_servo::perception::model_tracking::TrackingHealth;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -43,6 +44,21 @@ enum Command {
         #[arg(long, default_value_t = TrackingHealth::default().max_projection_error_deg)]
         max_projection_error: f64,
     },
+    /// Localize the landmark (tag + 30 dots) in a recorded eye-to-hand stream.
+    Landmark {
+        /// printf pattern (e.g. `dir/image%04d.png`) or a folder of images.
+        #[arg(long)]
+        images: String,
+        /// ViSP camera XML with the eye-to-hand intrinsics.
+        #[arg(long)]
+        camera: PathBuf,
+        /// Scenario holding the landmark layout.
+        #[arg(long, default_value = "data/scenarios/world_default.toml")]
+        scenario: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "out/landmark")]
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -59,6 +75,21 @@ fn main() -> ExitCode {
                         report.lost_frames(),
                         report.mean_track_ms,
                         report.csv.display()
+                    );
+                })
+                .map_err(|e| e.to_string())
+        }
+        Command::Landmark { images, camera, scenario, out } => {
+            let quality = LandmarkQuality::default();
+            let request = commands::landmark::LandmarkRequest { images, camera, scenario, out, quality };
+            commands::landmark::run(&request)
+                .map(|report| {
+                    println!(
+                        "{} frames ({} lost); poses in {}, dots in {}",
+                        report.frames.len(),
+                        report.lost_frames(),
+                        report.poses_csv.display(),
+                        report.dots_csv.display()
                     );
                 })
                 .map_err(|e| e.to_string())
