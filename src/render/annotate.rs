@@ -80,3 +80,51 @@ impl Canvas {
         write_mat(&self.mat, path)
     }
 }
+
+/// What an annotated copy highlights (as the paper's Fig. 16/17).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Highlights<'a> {
+    /// Tracked model, (u1, v1, u2, v2) pixels, drawn in green.
+    pub model_segments: &'a [[f64; 4]],
+    /// Constrained image points (pixels); `active[i]` ones in orange, the others small and green.
+    pub points: &'a [nalgebra::Vector2<f64>],
+    pub active: &'a [bool],
+    /// Borders of the safe region (u_min, v_min, u_max, v_max), pixels, drawn in blue.
+    pub safe_region: Option<[f64; 4]>,
+}
+
+impl Canvas {
+    /// The outline of the rectangle (u_min, v_min, u_max, v_max).
+    pub fn rectangle(&mut self, r: &[f64; 4], colour: Scalar, thickness: i32) -> Result<(), String> {
+        let [u0, v0, u1, v1] = *r;
+        for s in [[u0, v0, u1, v0], [u1, v0, u1, v1], [u1, v1, u0, v1], [u0, v1, u0, v0]] {
+            self.segment(&s, colour, thickness)?;
+        }
+        Ok(())
+    }
+
+    /// Draws the tracked model, the safe region and the constrained points, active ones last.
+    pub fn highlight(&mut self, h: &Highlights) -> Result<(), String> {
+        for s in h.model_segments {
+            self.segment(s, colour::green(), 1)?;
+        }
+        if let Some(region) = &h.safe_region {
+            self.rectangle(region, colour::blue(), 1)?;
+        }
+        let is_active = |i: usize| h.active.get(i).copied().unwrap_or(false);
+        for (_, p) in h.points.iter().enumerate().filter(|(i, _)| !is_active(*i)) {
+            self.disc(p.x, p.y, 2, colour::green())?;
+        }
+        for (_, p) in h.points.iter().enumerate().filter(|(i, _)| is_active(*i)) {
+            self.disc(p.x, p.y, 5, colour::orange())?;
+        }
+        Ok(())
+    }
+}
+
+/// An annotated colour copy of `image`.
+pub fn annotate(image: &GrayImage, highlights: &Highlights) -> Result<Canvas, String> {
+    let mut canvas = Canvas::from_gray(image)?;
+    canvas.highlight(highlights)?;
+    Ok(canvas)
+}
