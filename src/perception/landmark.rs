@@ -91,6 +91,11 @@ impl LandmarkFrame {
     }
 }
 
+/// Dots found so far (model order) and why the frame is not trusted.
+type Failure = (Vec<Option<Vector2<f64>>>, String);
+/// Dots started at initialization with their first centres.
+type Started = (Vec<Dot2>, Vec<Vector2<f64>>);
+
 /// Localizes the landmark frame after frame.
 pub struct LandmarkTracker {
     model: LandmarkModel,
@@ -141,11 +146,7 @@ impl LandmarkTracker {
     }
 
     /// Tag detection, pose from its corners, dots started at their predicted pixels.
-    #[allow(clippy::type_complexity)]
-    fn initialize(
-        &mut self,
-        image: &GrayImage,
-    ) -> Result<Result<(Vec<Dot2>, Vec<Vector2<f64>>), (Vec<Option<Vector2<f64>>>, String)>, LandmarkError> {
+    fn initialize(&mut self, image: &GrayImage) -> Result<Result<Started, Failure>, LandmarkError> {
         let none = vec![None; self.model.dots.len()];
         let detections = self.detector.detect(image)?;
         let Some(tag) = detections.iter().find(|d| d.id == self.model.tag_id) else {
@@ -182,12 +183,7 @@ impl LandmarkTracker {
     }
 
     /// Tracks the dots; fails when one is lost or comes too close to the border.
-    fn track(
-        &self,
-        image: &GrayImage,
-        dots: &mut [Dot2],
-        last: &Pose,
-    ) -> Result<Vec<Vector2<f64>>, (Vec<Option<Vector2<f64>>>, String)> {
+    fn track(&self, image: &GrayImage, dots: &mut [Dot2], last: &Pose) -> Result<Vec<Vector2<f64>>, Failure> {
         let mut found: Vec<Option<Vector2<f64>>> = vec![None; dots.len()];
         let mut failure = None;
         for (i, dot) in dots.iter_mut().enumerate() {

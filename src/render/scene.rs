@@ -154,7 +154,7 @@ fn face_intensity(scene: &Scene, face: usize, normal_in_view: &Vector3<f64>, lig
     let n_object = scene.object.face_normal(face);
     let albedo = if n_object.z.abs() > 0.7 {
         shade::ALBEDO_LEVEL
-    } else if face % 2 == 0 {
+    } else if face.is_multiple_of(2) {
         shade::ALBEDO_LIGHT
     } else {
         shade::ALBEDO_DARK

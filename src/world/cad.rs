@@ -102,7 +102,7 @@ mod tests {
     #[test]
     fn reads_a_cube_and_its_normals() {
         let text = "V1\n8\n0 0 0\n-1 0 0\n-1 1 0\n0 1 0\n0 0 1\n-1 0 1\n-1 1 1\n0 1 1\n0\n0\n1\n4 0 4 5 1\n0\n0\n";
-        let model = parse_cao(text).ok().expect("valid cube");
+        let model = parse_cao(text).expect("valid cube");
         assert_eq!(model.nodes.len(), 8);
         assert!((model.face_normal(0) - Vector3::new(0.0, -1.0, 0.0)).norm() < 1e-12);
     }

@@ -81,7 +81,7 @@ impl Robot {
         }
         let experiment = settings.experiment_limits;
         for i in 0..6 {
-            if !(experiment.lower[i] < experiment.upper[i]) {
+            if experiment.lower[i].partial_cmp(&experiment.upper[i]) != Some(std::cmp::Ordering::Less) {
                 return Err(RobotError::Invalid(format!(
                     "experiment limits of joint {}: lower {} is not below upper {}",
                     i + 1,
