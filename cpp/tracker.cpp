@@ -19,31 +19,83 @@ struct vs_tracker {
 
 namespace {
 
-// ViSP prints while it parses a .cao even with verbose off: keep the caller's stdout clean.
-class SilencedStdout {
+// ViSP prints while it parses a .cao even with verbose off, and on a malformed file prints the
+// real cause to stderr before rethrowing a bare "cannot read line". Capture both streams for the
+// duration of the call: the caller's output stays clean and the cause goes into the error.
+class CapturedOutput {
 public:
-  SilencedStdout() {
-    std::cout.flush();
-    std::fflush(stdout);
-    saved_ = dup(STDOUT_FILENO);
+  CapturedOutput() {
+    flush();
+    capture_ = std::tmpfile();
+    saved_out_ = dup(STDOUT_FILENO);
+    saved_err_ = dup(STDERR_FILENO);
     int null_fd = open("/dev/null", O_WRONLY);
-    if (saved_ >= 0 && null_fd >= 0) dup2(null_fd, STDOUT_FILENO);
+    if (saved_out_ >= 0 && null_fd >= 0) dup2(null_fd, STDOUT_FILENO);
     if (null_fd >= 0) close(null_fd);
+    if (saved_err_ >= 0 && capture_ != nullptr) dup2(fileno(capture_), STDERR_FILENO);
   }
-  ~SilencedStdout() {
-    std::cout.flush();
-    std::fflush(stdout);
-    if (saved_ >= 0) {
-      dup2(saved_, STDOUT_FILENO);
-      close(saved_);
+  ~CapturedOutput() { restore(); }
+  CapturedOutput(const CapturedOutput &) = delete;
+  CapturedOutput &operator=(const CapturedOutput &) = delete;
+
+  // Restores both streams and returns what was written to stderr, on one line.
+  std::string finish() {
+    restore();
+    std::string text;
+    if (capture_ != nullptr) {
+      std::rewind(capture_);
+      char buffer[512];
+      size_t n;
+      while ((n = std::fread(buffer, 1, sizeof buffer, capture_)) > 0) text.append(buffer, n);
+      std::fclose(capture_);
+      capture_ = nullptr;
     }
+    for (char &c : text)
+      if (c == '\n' || c == '\r') c = ' ';
+    return text;
   }
-  SilencedStdout(const SilencedStdout &) = delete;
-  SilencedStdout &operator=(const SilencedStdout &) = delete;
 
 private:
-  int saved_ = -1;
+  static void flush() {
+    std::cout.flush();
+    std::cerr.flush();
+    std::fflush(stdout);
+    std::fflush(stderr);
+  }
+  void restore() {
+    if (restored_) return;
+    restored_ = true;
+    flush();
+    if (saved_out_ >= 0) {
+      dup2(saved_out_, STDOUT_FILENO);
+      close(saved_out_);
+    }
+    if (saved_err_ >= 0) {
+      dup2(saved_err_, STDERR_FILENO);
+      close(saved_err_);
+    }
+  }
+
+  std::FILE *capture_ = nullptr;
+  int saved_out_ = -1;
+  int saved_err_ = -1;
+  bool restored_ = false;
 };
+
+// Runs a ViSP loader with its output captured; on failure the message carries what ViSP printed.
+template <class Load> int load_quietly(Load load, vs_error *err) {
+  CapturedOutput captured;
+  try {
+    load();
+  } catch (const vpException &e) {
+    std::string said = captured.finish();
+    std::string message = e.getStringMessage();
+    if (!said.empty()) message += " (ViSP printed: " + said + ")";
+    return vs::fail(err, VS_IO, e.getCode(), message.c_str());
+  }
+  captured.finish();
+  return VS_OK;
+}
 
 int require_image(const vs_tracker *t, const unsigned char *image, unsigned int width, unsigned int height,
                   vs_error *err) {
@@ -84,10 +136,9 @@ void vs_tracker_free(vs_tracker *t) {
 int vs_tracker_load_model(vs_tracker *t, const char *path, vs_error *err) {
   VS_REQUIRE(t != nullptr && path != nullptr, err, "null tracker or path");
   VS_TRY {
-    {
-      SilencedStdout quiet;
-      t->tracker.loadModel(path, false);
-    }
+    t->model_loaded = false;
+    t->initialized = false;
+    if (int status = load_quietly([&] { t->tracker.loadModel(path, false); }, err)) return status;
     t->model_loaded = true;
     t->initialized = false;
     return vs::ok(err);
@@ -98,10 +149,7 @@ int vs_tracker_load_model(vs_tracker *t, const char *path, vs_error *err) {
 int vs_tracker_load_config(vs_tracker *t, const char *path, vs_error *err) {
   VS_REQUIRE(t != nullptr && path != nullptr, err, "null tracker or path");
   VS_TRY {
-    {
-      SilencedStdout quiet;
-      t->tracker.loadConfigFile(path, false);
-    }
+    if (int status = load_quietly([&] { t->tracker.loadConfigFile(path, false); }, err)) return status;
     t->tracker.setProjectionErrorComputation(true);
     return vs::ok(err);
   }

@@ -64,6 +64,7 @@ pub fn read_camera_xml(path: &Path) -> Result<CameraFile, CameraFileError> {
     })
 }
 
+#[derive(Debug)]
 enum ParseError {
     Xml(String),
     Field(String),
@@ -140,7 +141,7 @@ mod tests {
     #[test]
     fn tracker_config_camera() {
         let xml = "<?xml version=\"1.0\"?><conf><camera><u0>338.7</u0><v0>234.5</v0><px>547.7</px><py>542.0</py></camera></conf>";
-        let file = parse_camera_xml(xml).ok().expect("valid");
+        let file = parse_camera_xml(xml).expect("valid");
         assert_eq!(file.intrinsics.px, 547.7);
         assert!(file.is_tracker_config);
         assert_eq!(file.image_size, None);
@@ -151,7 +152,7 @@ mod tests {
         let xml = "<root><camera><name>c</name><image_width>640</image_width><image_height>480</image_height>\
             <model><type>perspectiveProjWithoutDistortion</type><px>600</px><py>601</py><u0>320</u0><v0>240</v0></model>\
             </camera></root>";
-        let file = parse_camera_xml(xml).ok().expect("valid");
+        let file = parse_camera_xml(xml).expect("valid");
         assert_eq!(file.image_size, Some((640, 480)));
         assert_eq!(file.intrinsics.py, 601.0);
     }

@@ -39,10 +39,11 @@ pub fn to_row_major(pose: &Pose) -> [f64; 16] {
     out
 }
 
-/// Pose from a row-major 4×4 homogeneous matrix; the rotation is re-orthonormalized.
+/// Pose from a row-major 4×4 homogeneous matrix. The rotation goes through a unit quaternion
+/// (direct, non-iterative), which absorbs rounding in an almost orthonormal matrix.
 pub fn from_row_major(m: &[f64; 16]) -> Pose {
     let r = Matrix3::new(m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]);
-    let rotation = Rotation3::from_matrix(&r);
+    let rotation = Rotation3::from_matrix_unchecked(r);
     Isometry3::from_parts(Translation3::new(m[3], m[7], m[11]), UnitQuaternion::from_rotation_matrix(&rotation))
 }
 

@@ -91,9 +91,9 @@ mod tests {
 
     #[test]
     fn pattern_formats_with_width() {
-        let p = Pattern::parse("/a/image%04d.pgm").ok().expect("valid pattern");
+        let p = Pattern::parse("/a/image%04d.pgm").expect("valid pattern");
         assert_eq!(p.path(7), PathBuf::from("/a/image0007.pgm"));
-        let p = Pattern::parse("f%d.png").ok().expect("valid pattern");
+        let p = Pattern::parse("f%d.png").expect("valid pattern");
         assert_eq!(p.path(12), PathBuf::from("f12.png"));
     }
 

@@ -1,0 +1,86 @@
+//! `vpPose` recovers exact poses from noise-free points; too few points is an error.
+
+use constrained_servo::geometry::{pose_from_vector, Pose};
+use constrained_servo::visp::{pose_from_points, ErrorKind};
+use nalgebra::{Vector2, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn project(c_m_o: &Pose, points: &[Vector3<f64>]) -> Vec<Vector2<f64>> {
+    points
+        .iter()
+        .map(|p| {
+            let c = c_m_o.transform_point(&(*p).into());
+            Vector2::new(c.x / c.z, c.y / c.z)
+        })
+        .collect()
+}
+
+fn assert_pose_close(found: &Pose, truth: &Pose, tolerance: f64) {
+    let t = (found.translation.vector - truth.translation.vector).norm();
+    let r = (found.rotation.inverse() * truth.rotation).angle();
+    assert!(t < tolerance && r < tolerance, "translation error {t:e} m, rotation error {r:e} rad");
+}
+
+#[test]
+fn square_corners_and_centre() {
+    let half = 0.05;
+    let square = [
+        Vector3::new(-half, -half, 0.0),
+        Vector3::new(half, -half, 0.0),
+        Vector3::new(half, half, 0.0),
+        Vector3::new(-half, half, 0.0),
+        Vector3::new(0.0, 0.0, 0.0),
+    ];
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for _ in 0..20 {
+        let truth = pose_from_vector(&[
+            rng.random_range(-0.1..0.1),
+            rng.random_range(-0.1..0.1),
+            rng.random_range(0.3..1.0),
+            rng.random_range(-0.5..0.5),
+            rng.random_range(-0.5..0.5),
+            rng.random_range(-3.0..3.0),
+        ]);
+        let estimate = pose_from_points(&square, &project(&truth, &square)).expect("pose of a square");
+        assert_pose_close(&estimate.c_m_o, &truth, 1e-6);
+        assert!(estimate.residual < 1e-12, "residual {}", estimate.residual);
+    }
+}
+
+#[test]
+fn thirty_random_points() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for _ in 0..20 {
+        let points: Vec<Vector3<f64>> = (0..30)
+            .map(|_| {
+                Vector3::new(rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1))
+            })
+            .collect();
+        let truth = pose_from_vector(&[
+            rng.random_range(-0.1..0.1),
+            rng.random_range(-0.1..0.1),
+            rng.random_range(0.5..1.5),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-3.0..3.0),
+        ]);
+        let estimate = pose_from_points(&points, &project(&truth, &points)).expect("pose of 30 points");
+        assert_pose_close(&estimate.c_m_o, &truth, 1e-6);
+    }
+}
+
+#[test]
+fn three_points_are_not_enough() {
+    let points = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.1, 0.0, 0.0), Vector3::new(0.0, 0.1, 0.0)];
+    let truth = pose_from_vector(&[0.0, 0.0, 0.5, 0.1, 0.2, 0.3]);
+    let err = pose_from_points(&points, &project(&truth, &points)).expect_err("3 points");
+    assert_eq!(err.kind, ErrorKind::Pose, "{err}");
+    assert!(!err.message.is_empty());
+}
+
+#[test]
+fn mismatched_counts_are_refused() {
+    let err = pose_from_points(&[Vector3::zeros(); 4], &[Vector2::zeros(); 3]).expect_err("4 vs 3");
+    assert_eq!(err.kind, ErrorKind::InvalidArgument);
+}

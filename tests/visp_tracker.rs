@@ -1,0 +1,149 @@
+//! The edge tracker on ViSP's own `mbt/cube` sequence, and its error paths.
+
+use constrained_servo::commands::track::{run, TrackRequest};
+use constrained_servo::geometry::{pose_from_vector, read_pose_file};
+use constrained_servo::image::GrayImage;
+use constrained_servo::perception::model_tracking::{tracker_from_files, FrameStatus, TrackingHealth};
+use constrained_servo::visp::{EdgeTracker, ErrorKind};
+use std::path::{Path, PathBuf};
+
+const MBT: &str = "/usr/share/visp-images-data/ViSP-images/mbt";
+
+fn mbt(file: &str) -> PathBuf {
+    Path::new(MBT).join(file)
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("cservo-test-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+fn cube_request(out: PathBuf) -> TrackRequest {
+    TrackRequest {
+        images: mbt("cube/image%04d.pgm").to_string_lossy().into_owned(),
+        model: mbt("cube.cao"),
+        camera: mbt("cube.xml"),
+        init: mbt("cube.0.pos"),
+        out,
+        overlay: false,
+        health: TrackingHealth::default(),
+    }
+}
+
+#[test]
+fn whole_cube_sequence_is_tracked_and_repeatable() {
+    let first = run(&cube_request(scratch("cube-a"))).expect("tracking the cube sequence");
+    assert_eq!(first.rows.len(), 218, "the sequence has 218 frames");
+    for row in &first.rows {
+        assert_eq!(row.tracked.status, FrameStatus::Ok, "frame {} lost", row.frame);
+        let error = row.tracked.projection_error_deg.expect("projection error reported");
+        assert!(error > 0.0 && error < 30.0, "frame {}: projection error {error}", row.frame);
+        let pose = row.tracked.c_m_o.expect("pose of an ok frame");
+        assert!(pose.translation.vector.z > 0.3 && pose.translation.vector.z < 0.8);
+    }
+    let second = run(&cube_request(scratch("cube-b"))).expect("second run");
+    let a = std::fs::read(&first.csv).expect("first csv");
+    let b = std::fs::read(&second.csv).expect("second csv");
+    assert_eq!(a, b, "two runs must write identical poses.csv");
+    let text = String::from_utf8(a).expect("utf8");
+    assert!(text.starts_with("frame,tx,ty,tz,tux,tuy,tuz,projection_error_deg,status\n"));
+}
+
+fn loaded_tracker() -> EdgeTracker {
+    let (tracker, _) = tracker_from_files(&mbt("cube.cao"), &mbt("cube.xml"), None).expect("cube tracker");
+    tracker
+}
+
+#[test]
+fn missing_model_is_an_error_naming_the_file() {
+    let mut tracker = EdgeTracker::new().expect("tracker");
+    let err = tracker.load_model(Path::new("/nonexistent/model.cao")).expect_err("missing model");
+    assert_eq!(err.kind, ErrorKind::Io);
+    assert!(err.message.contains("/nonexistent/model.cao"), "{err}");
+}
+
+#[test]
+fn malformed_models_are_errors_with_visps_cause() {
+    let dir = scratch("malformed");
+    let cases = [
+        ("garbage.cao", "hello world\n", "Bad parameter header"),
+        ("truncated.cao", "V1\n# 3D points\n8\n0 0 0\n1 2\n", "cannot read line"),
+        ("bad_index.cao", "V1\n4\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0\n0\n1\n4 0 1 2 9\n0\n0\n", "max number of points"),
+    ];
+    for (name, text, cause) in cases {
+        let path = dir.join(name);
+        std::fs::write(&path, text).expect("write model");
+        let mut tracker = EdgeTracker::new().expect("tracker");
+        let err = tracker.load_model(&path).expect_err(name);
+        assert!(err.message.contains(name), "{err}");
+        assert!(err.message.contains(cause), "{name}: {err}");
+        // A tracker whose model failed to load refuses to start.
+        let image = GrayImage::filled(640, 480, 128);
+        assert!(tracker.init_from_pose(&image, &pose_from_vector(&[0.0, 0.0, 0.5, 0.0, 0.0, 0.0])).is_err());
+    }
+}
+
+#[test]
+fn tracking_before_init_is_refused() {
+    let mut tracker = loaded_tracker();
+    let err = tracker.track(&GrayImage::filled(640, 480, 0)).expect_err("not initialized");
+    assert_eq!(err.kind, ErrorKind::InvalidArgument);
+    assert!(err.message.contains("not initialized"), "{err}");
+    assert!(tracker.pose().is_err());
+}
+
+#[test]
+fn black_image_loses_the_object() {
+    let mut tracker = loaded_tracker();
+    let first = GrayImage::read(&mbt("cube/image0000.pgm")).expect("first image");
+    let init = read_pose_file(&mbt("cube.0.pos")).expect("init pose");
+    tracker.init_from_pose(&first, &init).expect("init");
+    let err = tracker.track(&GrayImage::filled(640, 480, 0)).expect_err("black image");
+    assert_eq!(err.kind, ErrorKind::Tracking, "{err}");
+    assert!(!err.message.is_empty());
+}
+
+#[test]
+fn wrong_image_size_is_refused() {
+    let mut tracker = loaded_tracker();
+    let first = GrayImage::read(&mbt("cube/image0000.pgm")).expect("first image");
+    let init = read_pose_file(&mbt("cube.0.pos")).expect("init pose");
+    tracker.init_from_pose(&first, &init).expect("init");
+    let err = tracker.track(&GrayImage::filled(320, 240, 128)).expect_err("wrong size");
+    assert_eq!(err.kind, ErrorKind::InvalidArgument);
+    assert!(err.message.contains("320x240") && err.message.contains("640x480"), "{err}");
+    // The tracker still works after the refusal.
+    let next = GrayImage::read(&mbt("cube/image0001.pgm")).expect("second image");
+    tracker.track(&next).expect("tracking continues");
+}
+
+#[test]
+fn cli_reports_bad_input_and_fails() {
+    let out = scratch("cli");
+    let binary = env!("CARGO_BIN_EXE_cservo");
+    let run = |model: &str, init: &str| {
+        std::process::Command::new(binary)
+            .args(["track", "--images"])
+            .arg(mbt("cube/image%04d.pgm"))
+            .arg("--model")
+            .arg(model)
+            .arg("--camera")
+            .arg(mbt("cube.xml"))
+            .arg("--init")
+            .arg(init)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("run cservo")
+    };
+    let missing = run("/nonexistent.cao", &mbt("cube.0.pos").to_string_lossy());
+    assert!(!missing.status.success());
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent.cao"));
+    let bad_pose = out.join("bad.pos");
+    std::fs::write(&bad_pose, "0.1 0.2\n").expect("write pose");
+    let output = run(&mbt("cube.cao").to_string_lossy(), &bad_pose.to_string_lossy());
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("bad.pos") && stderr.contains("found 2"), "{stderr}");
+}
