@@ -5,7 +5,9 @@
 //! - [`geometry`], [`camera`], [`image`]: poses and twists, intrinsics, grayscale images;
 //! - [`perception`]: from images to poses (model-based tracking of recorded streams).
 
+pub mod baselines;
 pub mod camera;
+pub mod campaign;
 pub mod commands;
 pub mod geometry;
 pub mod image;

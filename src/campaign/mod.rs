@@ -1,0 +1,3 @@
+//! The Monte-Carlo campaign of §V-F: servoings between every ordered pair of N camera poses.
+
+pub mod poses;
