@@ -7,6 +7,7 @@
 
 pub mod camera;
 pub mod commands;
+pub mod control;
 pub mod geometry;
 pub mod image;
 pub mod perception;

@@ -1,0 +1,472 @@
+//! The weighted control law q̇ = −λ (H Ĵ)⁺ H e (eq 17) and the [`Controller`] that computes the
+//! weights of every group at each step.
+
+use super::error::ControlError;
+use super::group::{FeatureGroup, Weighting};
+use super::weights::{
+    adaptive_gain, adjugate_symmetric, constraint_weight, minimal_coefficients, progress, AdaptiveGain, Escape,
+    EscapeSettings, MinimalWeight, Progress,
+};
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+
+/// Which interaction matrix Ĵ uses (§III-A a).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Interaction {
+    /// L(s)
+    #[default]
+    Current,
+    /// L(s*); groups without a `desired_jacobian` use their current one.
+    Desired,
+    /// ½ (L(s) + L(s*))
+    Mean,
+}
+
+/// The gain λ of eq 17.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Gain {
+    Constant(f64),
+    /// eq 50, evaluated on ‖H_c‖ (see [`Controller::step`]).
+    Adaptive(AdaptiveGain),
+}
+
+/// When H Ĵ is treated as rank-deficient and how the command is then bounded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RankSettings {
+    /// H Ĵ is rank-deficient when σ_min < `tolerance` σ_max.
+    pub tolerance: f64,
+    /// Damped least squares when rank-deficient: (H Ĵ)ᵀ H Ĵ + δ² I with δ = `damping` σ_max,
+    /// so each singular direction is amplified by at most 1 / (2δ).
+    pub damping: f64,
+}
+
+impl Default for RankSettings {
+    fn default() -> Self {
+        RankSettings { tolerance: 1e-6, damping: 1e-3 }
+    }
+}
+
+/// Rank of H Ĵ at a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RankStatus {
+    /// Full column rank: the exact pseudo-inverse of eq 17 was used.
+    Full { condition: f64 },
+    /// Rank below n: the damped least-squares fallback was used (or q̇ = 0 when H Ĵ = 0).
+    Deficient { rank: usize, condition: f64 },
+}
+
+/// The solution of eq 17 for given weights.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LawSolution {
+    pub q_dot: DVector<f64>,
+    pub rank: RankStatus,
+}
+
+/// eq 17: q̇ = −λ (H Ĵ)⁺ H e, H = diag(`weights`).
+///
+/// Computed as (H Ĵ)⁺ = ((H Ĵ)ᵀ H Ĵ)⁺ (H Ĵ)ᵀ through the n × n eigen-decomposition, which gives the
+/// rank and, when deficient, the damped least-squares fallback of [`RankSettings`].
+pub fn control_law(
+    jacobian: &DMatrix<f64>,
+    weights: &DVector<f64>,
+    error: &DVector<f64>,
+    gain: f64,
+    rank: &RankSettings,
+) -> LawSolution {
+    let mut workspace = Workspace::new(jacobian.nrows(), jacobian.ncols());
+    workspace.jacobian.copy_from(jacobian);
+    workspace.error.copy_from(error);
+    workspace.solve(weights, gain, rank)
+}
+
+/// Buffers of one step, reused while the sizes stay the same.
+#[derive(Debug, Clone)]
+struct Workspace {
+    jacobian: DMatrix<f64>,
+    error: DVector<f64>,
+    weighted_jacobian: DMatrix<f64>,
+    weighted_error: DVector<f64>,
+    normal: DMatrix<f64>,
+    rhs: DVector<f64>,
+}
+
+impl Workspace {
+    fn new(rows: usize, joints: usize) -> Self {
+        Workspace {
+            jacobian: DMatrix::zeros(rows, joints),
+            error: DVector::zeros(rows),
+            weighted_jacobian: DMatrix::zeros(rows, joints),
+            weighted_error: DVector::zeros(rows),
+            normal: DMatrix::zeros(joints, joints),
+            rhs: DVector::zeros(joints),
+        }
+    }
+
+    /// normal = (H Ĵ)ᵀ H Ĵ = Ĵᵀ H² Ĵ, rhs = (H Ĵ)ᵀ H e = Ĵᵀ H² e.
+    fn weigh(&mut self, weights: &DVector<f64>) {
+        self.weighted_jacobian.copy_from(&self.jacobian);
+        for (i, mut row) in self.weighted_jacobian.row_iter_mut().enumerate() {
+            row *= weights[i];
+        }
+        self.weighted_error.copy_from(&self.error);
+        self.weighted_error.component_mul_assign(weights);
+        self.normal.gemm_tr(1.0, &self.weighted_jacobian, &self.weighted_jacobian, 0.0);
+        self.rhs.gemv_tr(1.0, &self.weighted_jacobian, &self.weighted_error, 0.0);
+    }
+
+    fn solve(&mut self, weights: &DVector<f64>, gain: f64, settings: &RankSettings) -> LawSolution {
+        self.weigh(weights);
+        let joints = self.normal.nrows();
+        let eigen = SymmetricEigen::new(self.normal.clone());
+        let singular = eigen.eigenvalues.map(|l| l.max(0.0).sqrt());
+        let sigma_max = singular.max();
+        let sigma_min = singular.min();
+        if sigma_max <= f64::MIN_POSITIVE {
+            return LawSolution {
+                q_dot: DVector::zeros(joints),
+                rank: RankStatus::Deficient { rank: 0, condition: f64::INFINITY },
+            };
+        }
+        let rank = singular.iter().filter(|&&s| s >= settings.tolerance * sigma_max).count();
+        let condition = if sigma_min > 0.0 { sigma_max / sigma_min } else { f64::INFINITY };
+        let delta2 = if rank < joints { (settings.damping * sigma_max).powi(2) } else { 0.0 };
+        let projected = eigen.eigenvectors.tr_mul(&self.rhs);
+        let scaled = DVector::from_fn(joints, |k, _| projected[k] / (eigen.eigenvalues[k].max(0.0) + delta2));
+        let q_dot = &eigen.eigenvectors * scaled * (-gain);
+        let rank = if rank < joints { RankStatus::Deficient { rank, condition } } else { RankStatus::Full { condition } };
+        LawSolution { q_dot, rank }
+    }
+}
+
+/// Everything the controller is configured with (see `config` for the TOML form).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerSettings {
+    pub interaction: Interaction,
+    pub gain: Gain,
+    pub escape: EscapeSettings,
+    /// eq 49 on the groups with `progress`; `None` keeps ξ = 1.
+    pub progress: Option<Progress>,
+    /// Saturation of every constraint weight (eq 12 → ∞ at the bound, and beyond it).
+    pub max_weight: f64,
+    pub rank: RankSettings,
+}
+
+impl Default for ControllerSettings {
+    fn default() -> Self {
+        ControllerSettings {
+            interaction: Interaction::Current,
+            gain: Gain::Adaptive(AdaptiveGain::default()),
+            escape: EscapeSettings::default(),
+            progress: None,
+            max_weight: 1e4,
+            rank: RankSettings::default(),
+        }
+    }
+}
+
+/// A minimal weight computed at a step, for row `row` of its group.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MinimalRow {
+    pub row: usize,
+    /// μ(s) (eq 44)
+    pub injection: f64,
+    pub weight: MinimalWeight,
+}
+
+/// Per-group result of a step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroupOutput {
+    /// h_i = hᵗ + α ξ hᶜ as applied.
+    pub weights: DVector<f64>,
+    /// e = s − s*
+    pub errors: DVector<f64>,
+    /// Rows where the injected minimal weight was used.
+    pub minimal: Vec<MinimalRow>,
+}
+
+/// A feature at or beyond its physical bound (a crossing between two steps): its weight was
+/// saturated at `max_weight`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoundCrossing {
+    pub group: usize,
+    pub row: usize,
+    pub value: f64,
+    /// Negative or null distance to the bound.
+    pub margin: f64,
+}
+
+/// The result of [`Controller::step`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepOutput {
+    pub q_dot: DVector<f64>,
+    pub lambda: f64,
+    pub alpha: f64,
+    /// ξ (eq 49), 1 without progress settings.
+    pub progress: f64,
+    /// In the order of the groups given to `step`.
+    pub groups: Vec<GroupOutput>,
+    pub rank: RankStatus,
+    pub crossings: Vec<BoundCrossing>,
+    /// ‖H e‖ with the applied weights.
+    pub weighted_error_norm: f64,
+    /// ‖e_t‖ over the groups with hᵗ > 0.
+    pub task_error_norm: f64,
+    /// eq 46 held (before α was applied).
+    pub local_minimum: bool,
+}
+
+/// The weighted multi-sensor controller: weights (eq 9–12, 39–44, 49), Algorithm 1, gain (eq 50)
+/// and the law (eq 17).
+#[derive(Debug, Clone)]
+pub struct Controller {
+    pub settings: ControllerSettings,
+    escape: Escape,
+    workspace: Workspace,
+    /// hᶜ of the last step per row, standing in for the other minimal weights (see `step`).
+    previous_constraint: DVector<f64>,
+    task: DVector<f64>,
+    constraint: DVector<f64>,
+    scale: DVector<f64>,
+    weights: DVector<f64>,
+}
+
+impl Controller {
+    pub fn new(settings: ControllerSettings) -> Self {
+        Controller {
+            settings,
+            escape: Escape::new(settings.escape),
+            workspace: Workspace::new(0, 0),
+            previous_constraint: DVector::zeros(0),
+            task: DVector::zeros(0),
+            constraint: DVector::zeros(0),
+            scale: DVector::zeros(0),
+            weights: DVector::zeros(0),
+        }
+    }
+
+    /// The current escape factor α.
+    pub fn alpha(&self) -> f64 {
+        self.escape.alpha
+    }
+
+    /// One control step over `groups` (all with the same number n of joint columns).
+    ///
+    /// Order: e and Ĵ; hᶜ of each constraint row (generic, or injected minimal inside the
+    /// activation interval); h = hᵗ + ξ hᶜ; with the escape enabled, q̇ from these weights feeds
+    /// Algorithm 1; then h = hᵗ + α ξ hᶜ, λ, and eq 17.
+    ///
+    /// Minimal weights are computed one feature at a time as in §III-C2, the other features at
+    /// their current weight; other *minimal* weights enter at their previous-step value (exact
+    /// when a single constraint is active, a fixed-point iteration over time otherwise, §III-C5).
+    ///
+    /// The adaptive gain (eq 50) takes the norm of the constraint weights ‖α ξ H_c‖ (largest
+    /// hᶜ, the spectral norm of a diagonal matrix), so λ = λ0 while no constraint is active.
+    pub fn step(&mut self, groups: &[FeatureGroup]) -> Result<StepOutput, ControlError> {
+        let (rows, joints) = check(groups)?;
+        self.resize(rows, joints);
+        self.fill(groups);
+        let settings = self.settings;
+        let task_error_norm = groups
+            .iter()
+            .filter(|g| g.task_weight > 0.0)
+            .map(|g| (&g.value - &g.desired).norm_squared())
+            .sum::<f64>()
+            .sqrt();
+        let xi = settings.progress.map_or(1.0, |p| progress(task_error_norm, &p));
+
+        let mut crossings = Vec::new();
+        let mut pending = Vec::new();
+        let mut offset = 0;
+        for (g, group) in groups.iter().enumerate() {
+            let scale = if group.progress { xi } else { 1.0 };
+            for r in 0..group.rows() {
+                let i = offset + r;
+                self.task[i] = group.task_weight;
+                self.scale[i] = scale;
+                self.constraint[i] = 0.0;
+                if let Some(constraint) = &group.constraint {
+                    let limits = &constraint.limits[r];
+                    let s = group.value[r];
+                    if limits.violated(s) {
+                        crossings.push(BoundCrossing { group: g, row: r, value: s, margin: limits.margin(s) });
+                    }
+                    if constraint.weighting == Weighting::Minimal && limits.in_activation(s) {
+                        let mu = super::weights::injection(s, limits);
+                        if mu > 0.0 {
+                            pending.push((g, r, i, mu));
+                            self.constraint[i] = self.previous_constraint[i];
+                        }
+                    } else {
+                        self.constraint[i] = constraint_weight(s, limits, constraint.weighting, None, settings.max_weight);
+                    }
+                }
+            }
+            offset += group.rows();
+        }
+
+        let mut minimal_rows: Vec<Vec<MinimalRow>> = vec![Vec::new(); groups.len()];
+        if !pending.is_empty() {
+            self.compose(1.0);
+            self.workspace.weigh(&self.weights);
+            let adjugate = adjugate_symmetric(&self.workspace.normal);
+            let mut results = Vec::with_capacity(pending.len());
+            for &(_, _, i, mu) in &pending {
+                let row = self.workspace.jacobian.row(i).transpose();
+                let h2 = self.weights[i] * self.weights[i];
+                let others = &self.workspace.rhs - &row * (h2 * self.workspace.error[i]);
+                let weight = minimal_coefficients(&row, &adjugate, &others, self.workspace.error[i]);
+                results.push((weight, mu));
+            }
+            for (&(g, r, i, mu), &(weight, _)) in pending.iter().zip(&results) {
+                self.constraint[i] = (mu * weight.value).min(settings.max_weight);
+                minimal_rows[g].push(MinimalRow { row: r, injection: mu, weight });
+            }
+        }
+        self.previous_constraint.copy_from(&self.constraint);
+
+        let local_minimum = if settings.escape.enabled {
+            self.compose(1.0);
+            let lambda = self.gain(1.0);
+            let probe = self.workspace.solve(&self.weights, lambda, &settings.rank);
+            let weighted = self.workspace.weighted_error.norm();
+            self.escape.update(probe.q_dot.norm(), weighted)
+        } else {
+            false
+        };
+        let alpha = self.escape.alpha;
+        self.compose(alpha);
+        let lambda = self.gain(alpha);
+        let solution = self.workspace.solve(&self.weights, lambda, &settings.rank);
+        let weighted_error_norm = self.workspace.weighted_error.norm();
+        let local_minimum =
+            if settings.escape.enabled { local_minimum } else { self.escape.update(solution.q_dot.norm(), weighted_error_norm) };
+
+        let mut outputs = Vec::with_capacity(groups.len());
+        let mut offset = 0;
+        for (group, minimal) in groups.iter().zip(minimal_rows) {
+            let m = group.rows();
+            outputs.push(GroupOutput {
+                weights: self.weights.rows(offset, m).into_owned(),
+                errors: self.workspace.error.rows(offset, m).into_owned(),
+                minimal,
+            });
+            offset += m;
+        }
+        Ok(StepOutput {
+            q_dot: solution.q_dot,
+            lambda,
+            alpha,
+            progress: xi,
+            groups: outputs,
+            rank: solution.rank,
+            crossings,
+            weighted_error_norm,
+            task_error_norm,
+            local_minimum,
+        })
+    }
+
+    /// h = hᵗ + α ξ hᶜ, capped at `max_weight`.
+    fn compose(&mut self, alpha: f64) {
+        let max = self.settings.max_weight;
+        for i in 0..self.weights.len() {
+            self.weights[i] = self.task[i] + (alpha * self.scale[i] * self.constraint[i]).min(max);
+        }
+    }
+
+    /// λ from the settings, on ‖α ξ H_c‖.
+    fn gain(&self, alpha: f64) -> f64 {
+        match self.settings.gain {
+            Gain::Constant(lambda) => lambda,
+            Gain::Adaptive(parameters) => {
+                let norm = self
+                    .constraint
+                    .iter()
+                    .zip(self.scale.iter())
+                    .map(|(c, s)| (alpha * s * c).min(self.settings.max_weight))
+                    .fold(0.0, f64::max);
+                adaptive_gain(norm, &parameters)
+            }
+        }
+    }
+
+    fn resize(&mut self, rows: usize, joints: usize) {
+        if self.workspace.jacobian.shape() != (rows, joints) {
+            self.workspace = Workspace::new(rows, joints);
+            self.previous_constraint = DVector::zeros(rows);
+            self.task = DVector::zeros(rows);
+            self.constraint = DVector::zeros(rows);
+            self.scale = DVector::zeros(rows);
+            self.weights = DVector::zeros(rows);
+        }
+    }
+
+    /// Stacks e and the chosen Ĵ (eq 6).
+    fn fill(&mut self, groups: &[FeatureGroup]) {
+        let mut offset = 0;
+        for group in groups {
+            let m = group.rows();
+            let mut block = self.workspace.jacobian.rows_mut(offset, m);
+            match (self.settings.interaction, &group.desired_jacobian) {
+                (Interaction::Desired, Some(desired)) => block.copy_from(desired),
+                (Interaction::Mean, Some(desired)) => {
+                    block.copy_from(&group.jacobian);
+                    block += desired;
+                    block *= 0.5;
+                }
+                _ => block.copy_from(&group.jacobian),
+            }
+            let mut error = self.workspace.error.rows_mut(offset, m);
+            error.copy_from(&group.value);
+            error -= &group.desired;
+            offset += m;
+        }
+    }
+}
+
+/// Sizes and finiteness of the groups: (m, n).
+fn check(groups: &[FeatureGroup]) -> Result<(usize, usize), ControlError> {
+    let first = groups.first().ok_or(ControlError::NoGroups)?;
+    let joints = first.jacobian.ncols();
+    let mut rows = 0;
+    for g in groups {
+        let m = g.rows();
+        let mismatch = |what, found| ControlError::RowMismatch { group: g.name.clone(), what, found, expected: m };
+        if g.desired.len() != m {
+            return Err(mismatch("desired", g.desired.len()));
+        }
+        if g.jacobian.nrows() != m {
+            return Err(mismatch("jacobian", g.jacobian.nrows()));
+        }
+        if g.jacobian.ncols() != joints {
+            return Err(ControlError::ColumnMismatch { group: g.name.clone(), found: g.jacobian.ncols(), expected: joints });
+        }
+        if let Some(d) = &g.desired_jacobian {
+            if d.shape() != g.jacobian.shape() {
+                return Err(mismatch("desired_jacobian", d.nrows()));
+            }
+        }
+        if let Some(c) = &g.constraint {
+            if c.limits.len() != m {
+                return Err(mismatch("limits", c.limits.len()));
+            }
+        }
+        let non_finite = |what, row: usize, value: f64| ControlError::NonFinite { group: g.name.clone(), row, what, value };
+        for r in 0..m {
+            if !g.value[r].is_finite() {
+                return Err(non_finite("value", r, g.value[r]));
+            }
+            if !g.desired[r].is_finite() {
+                return Err(non_finite("desired", r, g.desired[r]));
+            }
+            if let Some(v) = g.jacobian.row(r).iter().find(|v| !v.is_finite()) {
+                return Err(non_finite("jacobian", r, *v));
+            }
+        }
+        if !(g.task_weight.is_finite() && g.task_weight >= 0.0) {
+            return Err(non_finite("task_weight", 0, g.task_weight));
+        }
+        rows += m;
+    }
+    Ok((rows, joints))
+}

@@ -1,0 +1,33 @@
+/// Thresholds of the progress parameter (eq 49): constraints ignored below `e0`, full above `e1`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Progress {
+    pub e0: f64,
+    pub e1: f64,
+}
+
+/// eq 49: ξ(‖e_t‖), 0 when ‖e_t‖ ≤ e0, 1 when ‖e_t‖ ≥ e1, a smooth sigmoid between.
+pub fn progress(task_error_norm: f64, thresholds: &Progress) -> f64 {
+    let Progress { e0, e1 } = *thresholds;
+    if task_error_norm <= e0 {
+        0.0
+    } else if task_error_norm >= e1 {
+        1.0
+    } else {
+        0.5 * (1.0 + (1.0 / (e1 - task_error_norm) - 1.0 / (task_error_norm - e0)).tanh())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fades_between_e0_and_e1() {
+        let p = Progress { e0: 0.1, e1: 0.5 };
+        assert_eq!(progress(0.05, &p), 0.0);
+        assert_eq!(progress(0.6, &p), 1.0);
+        assert!((progress(0.3, &p) - 0.5).abs() < 1e-15);
+        assert!(progress(0.2, &p) < progress(0.4, &p));
+    }
+}
