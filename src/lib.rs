@@ -9,6 +9,7 @@ pub mod baselines;
 pub mod camera;
 pub mod campaign;
 pub mod commands;
+pub mod control;
 pub mod geometry;
 pub mod image;
 pub mod perception;
