@@ -63,6 +63,23 @@ pub fn twist_transform(a_m_b: &Pose) -> Matrix6<f64> {
     w
 }
 
+/// The displacement of a frame moving at the constant twist (v, ω), expressed in itself, during
+/// `dt` (ViSP's `vpExponentialMap::direct`): the new frame's pose in the old one.
+pub fn exponential_map(twist: &Vector6<f64>, dt: f64) -> Pose {
+    let v = Vector3::new(twist[0], twist[1], twist[2]) * dt;
+    let w = Vector3::new(twist[3], twist[4], twist[5]) * dt;
+    let theta = w.norm();
+    let wx = skew(&w);
+    // V = I + (1 − cos θ)/θ² [w]× + (θ − sin θ)/θ³ [w]×², with its series near θ = 0.
+    let (a, b) = if theta < 1e-6 {
+        (0.5 - theta * theta / 24.0, 1.0 / 6.0 - theta * theta / 120.0)
+    } else {
+        ((1.0 - theta.cos()) / (theta * theta), (theta - theta.sin()) / (theta * theta * theta))
+    };
+    let translation = (Matrix3::identity() + a * wx + b * wx * wx) * v;
+    Isometry3::from_parts(Translation3::from(translation), UnitQuaternion::from_scaled_axis(w))
+}
+
 /// Row-major 6×6 matrix as ViSP exchanges it.
 pub fn matrix6_to_row_major(m: &Matrix6<f64>) -> [f64; 36] {
     let mut out = [0.0; 36];
@@ -153,6 +170,19 @@ mod tests {
         let r = a_m_b.rotation * omega_b;
         let expected = a_m_b.translation.vector.cross(&r);
         assert_relative_eq!(Vector3::new(v[0], v[1], v[2]), expected, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn exponential_map_integrates_a_constant_twist() {
+        let twist = Vector6::new(0.1, -0.2, 0.3, 0.4, -0.1, 0.2);
+        let whole = exponential_map(&twist, 1.0);
+        let mut steps = Pose::identity();
+        for _ in 0..1000 {
+            steps *= exponential_map(&twist, 1e-3);
+        }
+        assert_relative_eq!(whole.to_homogeneous(), steps.to_homogeneous(), epsilon = 1e-12);
+        let pure = exponential_map(&Vector6::new(1.0, 2.0, 3.0, 0.0, 0.0, 0.0), 0.5);
+        assert_relative_eq!(pure.translation.vector, Vector3::new(0.5, 1.0, 1.5), epsilon = 1e-15);
     }
 
     #[test]

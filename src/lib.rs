@@ -14,4 +14,5 @@ pub mod geometry;
 pub mod image;
 pub mod perception;
 pub mod render;
+pub mod tasks;
 pub mod visp;

@@ -33,7 +33,13 @@ pub struct GainConfig {
 impl Default for GainConfig {
     fn default() -> Self {
         let a = AdaptiveGain::default();
-        GainConfig { adaptive: true, constant: 1.0, at_zero: a.at_zero, at_infinity: a.at_infinity, slope_at_zero: a.slope_at_zero }
+        GainConfig {
+            adaptive: true,
+            constant: 1.0,
+            at_zero: a.at_zero,
+            at_infinity: a.at_infinity,
+            slope_at_zero: a.slope_at_zero,
+        }
     }
 }
 
@@ -84,7 +90,11 @@ impl ControllerConfig {
             if !(positive(&f("gain.at_zero"), g.at_zero)? > g.at_infinity) {
                 return Err(invalid(&f("gain.at_zero"), g.at_zero, "must exceed gain.at_infinity"));
             }
-            Gain::Adaptive(AdaptiveGain { at_zero: g.at_zero, at_infinity: g.at_infinity, slope_at_zero: g.slope_at_zero })
+            Gain::Adaptive(AdaptiveGain {
+                at_zero: g.at_zero,
+                at_infinity: g.at_infinity,
+                slope_at_zero: g.slope_at_zero,
+            })
         } else {
             Gain::Constant(positive(&f("gain.constant"), g.constant)?)
         };
@@ -144,7 +154,9 @@ impl RatioConstraintConfig {
             return Err(invalid(&f("rho"), self.rho, "must be in [0, 0.5]"));
         }
         let rho_a = match (self.weighting, self.rho_a) {
-            (Weighting::Minimal, None) => return Err(invalid(&f("rho_a"), "missing", "required by the minimal weighting")),
+            (Weighting::Minimal, None) => {
+                return Err(invalid(&f("rho_a"), "missing", "required by the minimal weighting"))
+            }
             (_, Some(r)) if !(r >= 0.0 && r < self.rho) => return Err(invalid(&f("rho_a"), r, "must be in [0, rho)")),
             (_, r) => r.unwrap_or(0.0),
         };
@@ -153,10 +165,15 @@ impl RatioConstraintConfig {
             .enumerate()
             .map(|(k, &(lower, upper))| {
                 if !(lower < upper && lower.is_finite() && upper.is_finite()) {
-                    return Err(invalid(&format!("{prefix}.bounds[{k}]"), format!("[{lower}, {upper}]"), "need s⁻ < s⁺"));
+                    return Err(invalid(
+                        &format!("{prefix}.bounds[{k}]"),
+                        format!("[{lower}, {upper}]"),
+                        "need s⁻ < s⁺",
+                    ));
                 }
-                Limits::from_ratios(lower, upper, self.rho, rho_a)
-                    .map_err(|e| invalid(&format!("{prefix}.bounds[{k}]"), format!("[{lower}, {upper}]"), leak_reason(e)))
+                Limits::from_ratios(lower, upper, self.rho, rho_a).map_err(|e| {
+                    invalid(&format!("{prefix}.bounds[{k}]"), format!("[{lower}, {upper}]"), leak_reason(e))
+                })
             })
             .collect()
     }

@@ -133,7 +133,8 @@ impl Workspace {
         let projected = eigen.eigenvectors.tr_mul(&self.rhs);
         let scaled = DVector::from_fn(joints, |k, _| projected[k] / (eigen.eigenvalues[k].max(0.0) + delta2));
         let q_dot = &eigen.eigenvectors * scaled * (-gain);
-        let rank = if rank < joints { RankStatus::Deficient { rank, condition } } else { RankStatus::Full { condition } };
+        let rank =
+            if rank < joints { RankStatus::Deficient { rank, condition } } else { RankStatus::Full { condition } };
         LawSolution { q_dot, rank }
     }
 }
@@ -297,7 +298,8 @@ impl Controller {
                             self.constraint[i] = self.previous_constraint[i];
                         }
                     } else {
-                        self.constraint[i] = constraint_weight(s, limits, constraint.weighting, None, settings.max_weight);
+                        self.constraint[i] =
+                            constraint_weight(s, limits, constraint.weighting, None, settings.max_weight);
                     }
                 }
             }
@@ -338,8 +340,11 @@ impl Controller {
         let lambda = self.gain(alpha);
         let solution = self.workspace.solve(&self.weights, lambda, &settings.rank);
         let weighted_error_norm = self.workspace.weighted_error.norm();
-        let local_minimum =
-            if settings.escape.enabled { local_minimum } else { self.escape.update(solution.q_dot.norm(), weighted_error_norm) };
+        let local_minimum = if settings.escape.enabled {
+            local_minimum
+        } else {
+            self.escape.update(solution.q_dot.norm(), weighted_error_norm)
+        };
 
         let mut outputs = Vec::with_capacity(groups.len());
         let mut offset = 0;
@@ -439,7 +444,11 @@ fn check(groups: &[FeatureGroup]) -> Result<(usize, usize), ControlError> {
             return Err(mismatch("jacobian", g.jacobian.nrows()));
         }
         if g.jacobian.ncols() != joints {
-            return Err(ControlError::ColumnMismatch { group: g.name.clone(), found: g.jacobian.ncols(), expected: joints });
+            return Err(ControlError::ColumnMismatch {
+                group: g.name.clone(),
+                found: g.jacobian.ncols(),
+                expected: joints,
+            });
         }
         if let Some(d) = &g.desired_jacobian {
             if d.shape() != g.jacobian.shape() {
@@ -451,7 +460,8 @@ fn check(groups: &[FeatureGroup]) -> Result<(usize, usize), ControlError> {
                 return Err(mismatch("limits", c.limits.len()));
             }
         }
-        let non_finite = |what, row: usize, value: f64| ControlError::NonFinite { group: g.name.clone(), row, what, value };
+        let non_finite =
+            |what, row: usize, value: f64| ControlError::NonFinite { group: g.name.clone(), row, what, value };
         for r in 0..m {
             if !g.value[r].is_finite() {
                 return Err(non_finite("value", r, g.value[r]));

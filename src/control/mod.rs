@@ -31,3 +31,4 @@ pub use law::{
     control_law, BoundCrossing, Controller, ControllerSettings, Gain, GroupOutput, Interaction, LawSolution,
     MinimalRow, RankSettings, RankStatus, StepOutput,
 };
+pub mod step_guard;

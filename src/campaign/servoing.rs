@@ -1,0 +1,210 @@
+//! One campaign servoing: a free-flying camera driven from cMo_i to cMo_j by the weighted law
+//! (its velocity applied directly, as in the paper's simulations), with ideal perception.
+
+use crate::camera::Intrinsics;
+use crate::control::step_guard::step_scale;
+use crate::control::{ControlError, Controller, ControllerSettings, FeatureGroup, Limits, Weighting};
+use crate::geometry::{exponential_map, Pose};
+use crate::tasks::{free_flying, observe, pbvs_group, visibility_group, ImageBounds};
+use nalgebra::{Point3, Vector6};
+
+/// Which features the law uses (§V): PBVS alone, or PBVS with the visibility constraint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum CampaignCase {
+    /// Case 0: H = I₆.
+    Pbvs,
+    /// Case 1: + the nodes' image coordinates, hᵗ = 0, generic weights.
+    Visibility,
+}
+
+/// Everything a servoing needs besides its two poses.
+#[derive(Debug, Clone)]
+pub struct ServoingSetup {
+    pub case: CampaignCase,
+    pub nodes: Vec<Point3<f64>>,
+    pub camera: Intrinsics,
+    pub image_size: (u32, u32),
+    /// Image borders of each node row with ρ = 5 % (eq 11).
+    pub limits: Vec<Limits>,
+    pub controller: ControllerSettings,
+    /// Control period, seconds.
+    pub period: f64,
+    pub max_iterations: usize,
+    /// Convergence: PBVS translation error below this (metres) ...
+    pub translation_tolerance: f64,
+    /// ... and rotation error below this (radians).
+    pub rotation_tolerance: f64,
+    /// When set, q̇ is scaled so that no node moves by more than this fraction of its unsafe
+    /// band in one period (see `control::step_guard`); `None` applies the law as is.
+    pub step_guard: Option<f64>,
+}
+
+impl ServoingSetup {
+    /// The paper's settings: ρ = 5 %, λ adaptive (1, 0.1, 0.5), 30 Hz, 3000 iterations,
+    /// 1 mm and 0.1°.
+    pub fn paper(
+        case: CampaignCase,
+        nodes: Vec<Point3<f64>>,
+        camera: Intrinsics,
+        image_size: (u32, u32),
+    ) -> Result<Self, ControlError> {
+        let bounds = ImageBounds::of_image(&camera, image_size.0, image_size.1);
+        let limits = bounds
+            .per_row(nodes.len())
+            .into_iter()
+            .map(|(lower, upper)| Limits::from_ratios(lower, upper, 0.05, 0.0))
+            .collect::<Result<_, _>>()?;
+        Ok(ServoingSetup {
+            case,
+            nodes,
+            camera,
+            image_size,
+            limits,
+            controller: ControllerSettings::default(),
+            period: 1.0 / 30.0,
+            max_iterations: 3000,
+            translation_tolerance: 1e-3,
+            rotation_tolerance: 0.1f64.to_radians(),
+            step_guard: Some(0.5),
+        })
+    }
+}
+
+/// Why a servoing ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    Converged,
+    /// A node left the image: a real tracker would have lost the object.
+    ObjectLeftImage,
+    IterationLimit,
+    /// The law gave a non-finite command (never sent).
+    NonFiniteCommand,
+    /// The run was interrupted before it ended (Ctrl-C).
+    Interrupted,
+}
+
+impl StopReason {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            StopReason::Converged => "converged",
+            StopReason::ObjectLeftImage => "object_left_image",
+            StopReason::IterationLimit => "iteration_limit",
+            StopReason::NonFiniteCommand => "non_finite_command",
+            StopReason::Interrupted => "interrupted",
+        }
+    }
+}
+
+/// What one servoing did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServoingOutcome {
+    pub stop_reason: StopReason,
+    pub iterations: usize,
+    /// Final PBVS errors: metres, radians.
+    pub translation_error: f64,
+    pub rotation_error: f64,
+    /// Largest visibility weight over the run (0 in case 0).
+    pub max_weight: f64,
+    /// Smallest distance of a node to the image border over the run, pixels (negative: outside).
+    pub min_margin_px: f64,
+    /// Steps with a node beyond the image border.
+    pub violations: usize,
+}
+
+impl ServoingOutcome {
+    pub fn converged(&self) -> bool {
+        self.stop_reason == StopReason::Converged
+    }
+}
+
+/// Smallest distance (pixels) of the observed points to the image border.
+fn margin_px(points: &[nalgebra::Vector3<f64>], setup: &ServoingSetup) -> f64 {
+    let (w, h) = (setup.image_size.0 as f64, setup.image_size.1 as f64);
+    points
+        .iter()
+        .map(|p| {
+            if p.z <= 0.0 {
+                return f64::NEG_INFINITY;
+            }
+            let px = setup.camera.to_pixel(&nalgebra::Vector2::new(p.x, p.y));
+            px.x.min(w - px.x).min(px.y).min(h - px.y)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Servoes from `c_m_o` to `cd_m_o`; `interrupted` is polled every iteration.
+pub fn servo(start: &Pose, cd_m_o: &Pose, setup: &ServoingSetup, interrupted: &dyn Fn() -> bool) -> ServoingOutcome {
+    let desired = observe(cd_m_o, &setup.nodes);
+    let robot = free_flying();
+    let mut controller = Controller::new(setup.controller);
+    let mut c_m_o = *start;
+    let mut outcome = ServoingOutcome {
+        stop_reason: StopReason::IterationLimit,
+        iterations: 0,
+        translation_error: f64::INFINITY,
+        rotation_error: f64::INFINITY,
+        max_weight: 0.0,
+        min_margin_px: f64::INFINITY,
+        violations: 0,
+    };
+    let mut groups: Vec<FeatureGroup> = Vec::with_capacity(2);
+    for iteration in 0..=setup.max_iterations {
+        outcome.iterations = iteration;
+        let cd_m_c = cd_m_o * c_m_o.inverse();
+        outcome.translation_error = cd_m_c.translation.vector.norm();
+        outcome.rotation_error = cd_m_c.rotation.angle();
+        let points = observe(&c_m_o, &setup.nodes);
+        let margin = margin_px(&points, setup);
+        outcome.min_margin_px = outcome.min_margin_px.min(margin);
+        if margin < 0.0 {
+            outcome.violations += 1;
+            outcome.stop_reason = StopReason::ObjectLeftImage;
+            return outcome;
+        }
+        if outcome.translation_error < setup.translation_tolerance && outcome.rotation_error < setup.rotation_tolerance
+        {
+            outcome.stop_reason = StopReason::Converged;
+            return outcome;
+        }
+        if iteration == setup.max_iterations {
+            break;
+        }
+        if interrupted() {
+            outcome.stop_reason = StopReason::Interrupted;
+            return outcome;
+        }
+        groups.clear();
+        groups.push(pbvs_group(&cd_m_c, &robot));
+        if setup.case == CampaignCase::Visibility {
+            groups.push(visibility_group(
+                "visibility",
+                &points,
+                &desired,
+                &robot,
+                setup.limits.clone(),
+                Weighting::Generic,
+            ));
+        }
+        let step = match controller.step(&groups) {
+            Ok(step) => step,
+            Err(_) => {
+                outcome.stop_reason = StopReason::NonFiniteCommand;
+                return outcome;
+            }
+        };
+        if let Some(visibility) = step.groups.get(1) {
+            outcome.max_weight = visibility.weights.iter().copied().fold(outcome.max_weight, f64::max);
+        }
+        if !step.q_dot.iter().all(|v| v.is_finite()) {
+            outcome.stop_reason = StopReason::NonFiniteCommand;
+            return outcome;
+        }
+        let scale = setup.step_guard.map_or(1.0, |fraction| step_scale(&groups, &step.q_dot, setup.period, fraction));
+        let twist = Vector6::from_column_slice(step.q_dot.as_slice()) * scale;
+        // The camera moves by exp(v dt) in its own frame: c'Mo = exp(v dt)⁻¹ cMo.
+        c_m_o = exponential_map(&twist, setup.period).inverse() * c_m_o;
+    }
+    outcome.stop_reason = StopReason::IterationLimit;
+    outcome
+}

@@ -1,0 +1,50 @@
+//! The free-flying campaign: deterministic whatever the threads, and the visibility constraint
+//! keeps the object in view where PBVS alone loses it.
+
+use constrained_servo::camera::Intrinsics;
+use constrained_servo::campaign::poses::{random_poses, PoseSampling};
+use constrained_servo::campaign::run::{run_pairs, summarize};
+use constrained_servo::campaign::servoing::{CampaignCase, ServoingSetup};
+use nalgebra::Point3;
+use std::sync::atomic::AtomicBool;
+
+/// An extruded L: 6 profile vertices at two heights, 12 nodes (centred on the origin).
+fn l_block() -> Vec<Point3<f64>> {
+    let profile = [(0.0, 0.0), (0.12, 0.0), (0.12, 0.05), (0.05, 0.05), (0.05, 0.12), (0.0, 0.12)];
+    [0.0, 0.06].iter().flat_map(|&z| profile.iter().map(move |&(x, y)| Point3::new(x - 0.05, y - 0.05, z))).collect()
+}
+
+fn setup(case: CampaignCase) -> ServoingSetup {
+    let camera = Intrinsics { px: 600.0, py: 600.0, u0: 320.0, v0: 240.0 };
+    ServoingSetup::paper(case, l_block(), camera, (640, 480)).expect("setup")
+}
+
+#[test]
+fn same_seed_same_rows_whatever_the_threads() {
+    let setup = setup(CampaignCase::Visibility);
+    let poses =
+        random_poses(8, 42, &setup.nodes, &setup.camera, setup.image_size, &PoseSampling::default()).expect("poses");
+    let never = AtomicBool::new(false);
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
+    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("pool");
+    let a = one.install(|| run_pairs(&poses, &setup, &never, &|| {}));
+    let b = two.install(|| run_pairs(&poses, &setup, &never, &|| {}));
+    assert_eq!(a.len(), 56);
+    assert_eq!(a, b);
+}
+
+#[test]
+fn visibility_keeps_the_object_in_view() {
+    let poses =
+        random_poses(12, 5, &l_block(), &setup(CampaignCase::Pbvs).camera, (640, 480), &PoseSampling::default())
+            .expect("poses");
+    let never = AtomicBool::new(false);
+    let with = run_pairs(&poses, &setup(CampaignCase::Visibility), &never, &|| {});
+    let without = run_pairs(&poses, &setup(CampaignCase::Pbvs), &never, &|| {});
+    let with = summarize(&with, 132, 0.0, false);
+    let without = summarize(&without, 132, 0.0, false);
+    eprintln!("with visibility: {with:?}\nPBVS alone: {without:?}");
+    assert_eq!(with.violations, 0, "the constraint must hold in every run");
+    assert!(with.converged_ratio >= 0.9, "converged {}", with.converged_ratio);
+    assert!(without.violations > 0, "PBVS alone should lose the object in some runs");
+}
