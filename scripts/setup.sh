@@ -3,7 +3,7 @@
 # Root runs apt-get directly; another user goes through sudo.
 set -euo pipefail
 
-packages=(libvisp-dev libopencv-dev libapriltag-dev libclang-dev clang g++ pkg-config visp-images-data)
+packages=(libvisp-dev libopencv-dev libapriltag-dev libclang-dev clang g++ pkg-config visp-images-data fonts-dejavu-core)
 
 missing=()
 for package in "${packages[@]}"; do

@@ -10,6 +10,7 @@ pub mod camera;
 pub mod campaign;
 pub mod commands;
 pub mod control;
+pub mod experiment;
 pub mod geometry;
 pub mod image;
 pub mod perception;

@@ -1,0 +1,55 @@
+//! The four cases of §V: which feature groups the law uses.
+
+use serde::Serialize;
+
+/// §V-A to §V-D.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+pub enum Case {
+    /// PBVS alone, H = I₆ (§V-A).
+    Pbvs,
+    /// + eye-in-hand visibility of the object nodes (§V-B).
+    EyeInHandVisibility,
+    /// + eye-to-hand visibility of the landmark dots (§V-C).
+    EyeToHandVisibility,
+    /// + joint positions with minimal weights and the progress parameter (§V-D).
+    JointLimits,
+}
+
+impl Case {
+    pub const ALL: [Case; 4] = [Case::Pbvs, Case::EyeInHandVisibility, Case::EyeToHandVisibility, Case::JointLimits];
+
+    /// The paper's number of the case.
+    pub fn number(&self) -> u8 {
+        match self {
+            Case::Pbvs => 0,
+            Case::EyeInHandVisibility => 1,
+            Case::EyeToHandVisibility => 2,
+            Case::JointLimits => 3,
+        }
+    }
+
+    pub fn from_number(n: u8) -> Option<Case> {
+        Case::ALL.into_iter().find(|c| c.number() == n)
+    }
+
+    pub fn uses_eye_in_hand_visibility(&self) -> bool {
+        *self >= Case::EyeInHandVisibility
+    }
+
+    pub fn uses_eye_to_hand(&self) -> bool {
+        *self >= Case::EyeToHandVisibility
+    }
+
+    pub fn uses_joints(&self) -> bool {
+        *self == Case::JointLimits
+    }
+
+    pub fn description(&self) -> &'static str {
+        match self {
+            Case::Pbvs => "PBVS alone",
+            Case::EyeInHandVisibility => "PBVS + eye-in-hand visibility",
+            Case::EyeToHandVisibility => "+ eye-to-hand visibility",
+            Case::JointLimits => "+ joint limits (minimal weights)",
+        }
+    }
+}

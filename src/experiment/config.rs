@@ -1,0 +1,234 @@
+//! The experiment file (TOML): which world, the desired pose, the controller and the constraint
+//! settings of §V, the perception and the stopping rules. Every error names the field at fault.
+
+use crate::control::config::{ConfigError, ControllerConfig, RatioConstraintConfig};
+use crate::control::{ControllerSettings, Weighting};
+use crate::geometry::{pose_from_vector, Pose};
+use crate::perception::model_tracking::TrackingHealth;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// How feature values are obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum PerceptionMode {
+    /// Rendered images, ViSP's edge tracker and the landmark localizer.
+    Images,
+    /// The analytic values from the true world state (control isolated from perception).
+    Ideal,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// The world scenario (robot, cameras, object, landmark), relative to this file.
+    pub world: PathBuf,
+    /// Desired object pose in the eye-in-hand camera, c*Mo (tx ty tz θux θuy θuz).
+    pub desired_c_m_o: [f64; 6],
+    #[serde(default = "default_iterations")]
+    pub max_iterations: usize,
+    #[serde(default)]
+    pub convergence: Convergence,
+    #[serde(default = "default_perception")]
+    pub perception: PerceptionMode,
+    #[serde(default)]
+    pub tracking: TrackingHealthConfig,
+    #[serde(default)]
+    pub controller: ControllerConfig,
+    /// Eye-in-hand visibility (§V-B): ρ = 5 %, generic weights.
+    #[serde(default = "default_visibility")]
+    pub visibility: RatioConstraintConfig,
+    /// Eye-to-hand visibility (§V-C): as the eye-in-hand one.
+    #[serde(default = "default_visibility")]
+    pub eye_to_hand: RatioConstraintConfig,
+    /// Joint limits (§V-D): ρ = 10 %, ρᵃ = 5 %, minimal weights, progress parameter.
+    #[serde(default = "default_joints")]
+    pub joints: RatioConstraintConfig,
+    /// Discrete-time guard (`control::step_guard`): fraction of an unsafe band a constrained
+    /// feature may cross in one period; absent: the law is applied as is.
+    #[serde(default)]
+    pub step_guard: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Convergence {
+    /// PBVS translation error, metres.
+    pub translation: f64,
+    /// PBVS rotation error, degrees.
+    pub rotation_deg: f64,
+}
+
+impl Default for Convergence {
+    /// The 1 mm and 0.1°.
+    fn default() -> Self {
+        Convergence { translation: 1e-3, rotation_deg: 0.1 }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrackingHealthConfig {
+    pub max_projection_error_deg: f64,
+    pub min_edge_features: u32,
+}
+
+impl Default for TrackingHealthConfig {
+    fn default() -> Self {
+        let h = TrackingHealth::default();
+        TrackingHealthConfig {
+            max_projection_error_deg: h.max_projection_error_deg,
+            min_edge_features: h.min_edge_features,
+        }
+    }
+}
+
+fn default_iterations() -> usize {
+    1500
+}
+
+fn default_perception() -> PerceptionMode {
+    PerceptionMode::Images
+}
+
+fn default_visibility() -> RatioConstraintConfig {
+    RatioConstraintConfig { rho: 0.05, rho_a: None, weighting: Weighting::Generic }
+}
+
+fn default_joints() -> RatioConstraintConfig {
+    RatioConstraintConfig { rho: 0.1, rho_a: Some(0.05), weighting: Weighting::Minimal }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentConfigError {
+    #[error("cannot read experiment {path}: {source}")]
+    Read { path: String, source: std::io::Error },
+    #[error("experiment {path}: {message}")]
+    Parse { path: String, message: String },
+    #[error("experiment {path}: {source}")]
+    Invalid { path: String, source: ConfigError },
+    #[error("experiment {path}: field `{field}`: {message}")]
+    Field { path: String, field: String, message: String },
+}
+
+/// A read and checked experiment file.
+#[derive(Debug, Clone)]
+pub struct Experiment {
+    pub config: ExperimentConfig,
+    pub controller: ControllerSettings,
+    /// `world`, resolved against the experiment file's folder.
+    pub world_path: PathBuf,
+    pub desired_c_m_o: Pose,
+    pub health: TrackingHealth,
+}
+
+impl Experiment {
+    pub fn read(path: &Path) -> Result<Self, ExperimentConfigError> {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ExperimentConfigError::Read { path: shown.clone(), source })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses the text of the file at `path` (for relative paths and messages).
+    pub fn parse(text: &str, path: &Path) -> Result<Self, ExperimentConfigError> {
+        let shown = path.display().to_string();
+        let config: ExperimentConfig = toml::from_str(text)
+            .map_err(|e| ExperimentConfigError::Parse { path: shown.clone(), message: e.to_string() })?;
+        let invalid = |source| ExperimentConfigError::Invalid { path: shown.clone(), source };
+        let field = |field: &str, message: String| ExperimentConfigError::Field {
+            path: shown.clone(),
+            field: field.to_owned(),
+            message,
+        };
+        let controller = config.controller.validate("controller").map_err(invalid)?;
+        // Ratios are checked here on a unit interval; the bounds themselves come from the world.
+        for (name, constraint) in
+            [("visibility", &config.visibility), ("eye_to_hand", &config.eye_to_hand), ("joints", &config.joints)]
+        {
+            constraint.limits(name, &[(0.0, 1.0)]).map_err(invalid)?;
+        }
+        if let Some(i) = config.desired_c_m_o.iter().position(|v| !v.is_finite()) {
+            return Err(field("desired_c_m_o", format!("component {i} is {}", config.desired_c_m_o[i])));
+        }
+        if config.desired_c_m_o[2] <= 0.0 {
+            return Err(field(
+                "desired_c_m_o",
+                format!("tz = {} puts the object behind the camera", config.desired_c_m_o[2]),
+            ));
+        }
+        if config.max_iterations == 0 {
+            return Err(field("max_iterations", "0: at least one iteration is needed".to_owned()));
+        }
+        let c = config.convergence;
+        if !(c.translation > 0.0 && c.translation.is_finite()) {
+            return Err(field("convergence.translation", format!("{} is not positive", c.translation)));
+        }
+        if !(c.rotation_deg > 0.0 && c.rotation_deg.is_finite()) {
+            return Err(field("convergence.rotation_deg", format!("{} is not positive", c.rotation_deg)));
+        }
+        if let Some(g) = config.step_guard {
+            if !(g > 0.0 && g <= 1.0) {
+                return Err(field("step_guard", format!("{g} is not in (0, 1]")));
+            }
+        }
+        let t = config.tracking;
+        if !(t.max_projection_error_deg > 0.0 && t.max_projection_error_deg <= 90.0) {
+            return Err(field(
+                "tracking.max_projection_error_deg",
+                format!("{} is not in (0, 90]", t.max_projection_error_deg),
+            ));
+        }
+        let world_path = if config.world.is_relative() {
+            path.parent().unwrap_or(Path::new(".")).join(&config.world)
+        } else {
+            config.world.clone()
+        };
+        Ok(Experiment {
+            desired_c_m_o: pose_from_vector(&config.desired_c_m_o),
+            health: TrackingHealth {
+                max_projection_error_deg: t.max_projection_error_deg,
+                min_edge_features: t.min_edge_features,
+            },
+            controller,
+            world_path,
+            config,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Experiment, ExperimentConfigError> {
+        Experiment::parse(text, Path::new("/data/experiment.toml"))
+    }
+
+    #[test]
+    fn defaults_are_the_papers() {
+        let e = parse("world = \"w.toml\"\ndesired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n").expect("valid");
+        assert_eq!(e.world_path, PathBuf::from("/data/w.toml"));
+        assert_eq!(e.config.visibility.rho, 0.05);
+        assert_eq!((e.config.joints.rho, e.config.joints.rho_a), (0.1, Some(0.05)));
+        assert_eq!(e.config.joints.weighting, Weighting::Minimal);
+        assert_eq!(e.config.perception, PerceptionMode::Images);
+    }
+
+    #[test]
+    fn bad_values_name_their_field() {
+        let base = "world = \"w.toml\"\n";
+        let cases = [
+            (format!("{base}desired_c_m_o = [0, 0, -0.5, 0, 0, 0]\n"), "desired_c_m_o"),
+            (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[joints]\nrho = 0.1\nrho_a = 0.2\nweighting = \"minimal\"\n"), "joints.rho_a"),
+            (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[visibility]\nrho = 0.7\nweighting = \"generic\"\n"), "visibility.rho"),
+            (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nstep_guard = 2.0\n"), "step_guard"),
+            (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[controller.gain]\nat_zero = -1.0\n"), "controller.gain.at_zero"),
+            (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nunknown_field = 1\n"), "unknown_field"),
+        ];
+        for (text, name) in cases {
+            let message = parse(&text).expect_err(name).to_string();
+            assert!(message.contains(name), "expected `{name}` in: {message}");
+        }
+    }
+}

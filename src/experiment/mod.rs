@@ -1,0 +1,5 @@
+//! The paper's experiment (§V): cases 0–3 in closed loop on the gantry, with rendered images or
+//! ideal perception.
+
+pub mod case;
+pub mod config;
