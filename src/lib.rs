@@ -17,3 +17,4 @@ pub mod perception;
 pub mod render;
 pub mod tasks;
 pub mod visp;
+pub mod world;
