@@ -11,5 +11,8 @@ pub mod control;
 pub mod geometry;
 pub mod image;
 pub mod perception;
+pub mod plot;
+pub mod record;
 pub mod render;
+pub mod toy;
 pub mod visp;

@@ -43,6 +43,15 @@ enum Command {
         #[arg(long, default_value_t = TrackingHealth::default().max_projection_error_deg)]
         max_projection_error: f64,
     },
+    /// Run the 2D point robot of the paper (§III-C4, §IV) on a scenario, one run per variant.
+    Toy {
+        /// Scenario TOML (see data/scenarios/toy_*.toml).
+        #[arg(long)]
+        scenario: PathBuf,
+        /// Output folder: DIR/<variant>/{log.jsonl,summary.json,weights.png}, DIR/trajectory.png.
+        #[arg(long, default_value = "out/toy")]
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -63,6 +72,28 @@ fn main() -> ExitCode {
                 })
                 .map_err(|e| e.to_string())
         }
+        Command::Toy { scenario, out } => commands::toy::run_scenario(&scenario, &out)
+            .map(|report| {
+                for v in &report.variants {
+                    let s = &v.summary;
+                    println!(
+                        "{}: {} after {} iterations ({}); {}",
+                        v.name,
+                        s.stop_reason,
+                        s.iterations,
+                        s.constraints
+                            .iter()
+                            .map(|(g, c)| format!("{g}: max weight {:.3}, min margin {:.3}, {} violations", c.max_weight, c.min_margin, c.violations))
+                            .collect::<Vec<_>>()
+                            .join("; "),
+                        v.dir.display()
+                    );
+                }
+                for e in &report.plot_errors {
+                    eprintln!("cservo: plot skipped: {e}");
+                }
+            })
+            .map_err(|e| e.to_string()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,3 +1,4 @@
 //! The `cservo` subcommands, one module each; `main.rs` only parses arguments.
 
+pub mod toy;
 pub mod track;

@@ -252,8 +252,9 @@ impl Controller {
     /// One control step over `groups` (all with the same number n of joint columns).
     ///
     /// Order: e and Ĵ; hᶜ of each constraint row (generic, or injected minimal inside the
-    /// activation interval); h = hᵗ + ξ hᶜ; with the escape enabled, q̇ from these weights feeds
-    /// Algorithm 1; then h = hᵗ + α ξ hᶜ, λ, and eq 17.
+    /// activation interval); with the escape enabled, q̇ from h = hᵗ + α ξ hᶜ with the α of the
+    /// previous step feeds Algorithm 1 (so α keeps growing while the scaled command is still
+    /// stuck, and relaxes once the robot moves); then h = hᵗ + α ξ hᶜ with the updated α, λ, eq 17.
     ///
     /// Minimal weights are computed one feature at a time as in §III-C2, the other features at
     /// their current weight; other *minimal* weights enter at their previous-step value (exact
@@ -325,8 +326,9 @@ impl Controller {
         self.previous_constraint.copy_from(&self.constraint);
 
         let local_minimum = if settings.escape.enabled {
-            self.compose(1.0);
-            let lambda = self.gain(1.0);
+            let alpha = self.escape.alpha;
+            self.compose(alpha);
+            let lambda = self.gain(alpha);
             let probe = self.workspace.solve(&self.weights, lambda, &settings.rank);
             let weighted = self.workspace.weighted_error.norm();
             self.escape.update(probe.q_dot.norm(), weighted)
