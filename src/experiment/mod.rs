@@ -2,4 +2,6 @@
 //! ideal perception.
 
 pub mod case;
+pub mod closed_loop;
 pub mod config;
+pub mod perception;
