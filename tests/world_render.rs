@@ -70,7 +70,7 @@ fn noise_is_seeded_and_blur_smooths() {
     let (_, mut blurred, _) = world(Some(RenderSection { noise_sigma: 0.0, blur_sigma: 1.5, seed: 0 }));
     let blurred = blurred.render_eye_in_hand(&f_m_c).expect("render");
     let roughness = |img: &constrained_servo::image::GrayImage| {
-        img.pixels().windows(2).map(|w| (w[0] as i32 - w[1] as i32).abs() as u64).sum::<u64>()
+        img.pixels().windows(2).map(|w| w[0].abs_diff(w[1]) as u64).sum::<u64>()
     };
     assert!(roughness(&blurred) < roughness(&reference));
 }

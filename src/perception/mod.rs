@@ -5,5 +5,6 @@
 //! - [`landmark`]: the landmark in the eye-to-hand image (tag, dots, pose).
 
 pub mod landmark;
+pub mod measurement;
 pub mod model_tracking;
 pub mod stream;

@@ -1,0 +1,392 @@
+//! One case of the experiment in closed loop: perceive → features → weighted law → robot.
+//!
+//! The robot stops (zero velocity) as soon as a sensor the case uses is lost, and the run ends
+//! with the sensor and the iteration in its stop reason: a command is never computed from a
+//! measurement that was not trusted. Facts about the constraints (object or landmark out of
+//! view, a joint past its experiment limit) are taken from the true world state.
+
+use super::case::Case;
+use super::config::{Experiment, PerceptionMode};
+use super::perception::Perception;
+use crate::control::step_guard::step_scale;
+use crate::control::{Controller, FeatureGroup, Limits, StepOutput};
+use crate::geometry::Pose;
+use crate::perception::measurement::{points_outside, LandmarkMeasurement, Lost, Measurement};
+use crate::record::{IterationRecord, RecordError, RunRecorder, Summary};
+use crate::tasks::{eye_to_hand_group, joint_group, observe, pbvs_group, visibility_group, ImageBounds};
+use crate::visp::{Afma6, Servo, ServoInteraction, VispError};
+use crate::world::robot::{Robot, RobotError};
+use crate::world::scenario::{CameraModel, Scenario};
+use crate::world::scene::Scene;
+use nalgebra::{DMatrix, DVector, Point3, Vector3, Vector6};
+use serde_json::{json, Map, Value};
+use std::path::Path;
+use std::time::Instant;
+
+#[derive(Debug, thiserror::Error)]
+pub enum LoopError {
+    #[error(transparent)]
+    Robot(#[from] RobotError),
+    #[error(transparent)]
+    Visp(#[from] VispError),
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    #[error("{0}")]
+    Setup(String),
+}
+
+/// The first time a joint passed its experiment limit.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct JointPass {
+    pub iteration: usize,
+    /// 1-based, as in the paper's figures.
+    pub joint: usize,
+    pub value: f64,
+    pub limit: f64,
+}
+
+/// What the paper's figures show, as data (`summary.json`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CaseFacts {
+    pub case: u8,
+    pub description: &'static str,
+    pub perception: PerceptionMode,
+    pub converged: bool,
+    pub iterations: usize,
+    pub stop_reason: String,
+    /// True PBVS error at the end, mm and degrees.
+    pub final_translation_error_mm: f64,
+    pub final_rotation_error_deg: f64,
+    /// Iteration at which the eye-in-hand measurement was lost (case 0's tracker failure).
+    pub object_lost_at: Option<usize>,
+    /// First iteration with an object node outside the eye-in-hand image (truth).
+    pub object_left_view_at: Option<usize>,
+    /// First iteration with a landmark dot outside the eye-to-hand image (truth).
+    pub landmark_left_view_at: Option<usize>,
+    pub joint_limit_passed: Option<JointPass>,
+    /// Smallest distance of a node / dot to its image border over the run, pixels (truth).
+    pub eye_in_hand_min_margin_px: f64,
+    pub eye_to_hand_min_margin_px: f64,
+    /// Smallest distance of a joint to its experiment limit (m or rad; negative: passed).
+    pub joint_min_margin: f64,
+    /// Every constraint the case uses held (no feature beyond its bound, no sensor lost).
+    pub constraints_held: bool,
+    /// Largest |q̇_ours − q̇_vpServo| over the run, when compared (case 0).
+    pub visp_pbvs_max_difference: Option<f64>,
+    pub mean_iteration_ms: f64,
+}
+
+/// Per-iteration series kept for the figures.
+#[derive(Debug, Clone, Default)]
+pub struct History {
+    pub q: Vec<Vector6<f64>>,
+    /// Camera twist in the camera frame (v, ω).
+    pub camera_velocity: Vec<Vector6<f64>>,
+    /// s_3d − s*_3d (true).
+    pub pbvs_error: Vec<Vector6<f64>>,
+    pub lambda: Vec<f64>,
+    /// Group name → weights of its rows at each iteration.
+    pub weights: std::collections::BTreeMap<String, Vec<Vec<f64>>>,
+    /// Camera position in the base frame.
+    pub camera_position: Vec<Vector3<f64>>,
+}
+
+/// A finished case.
+#[derive(Debug, Clone)]
+pub struct CaseRun {
+    pub facts: CaseFacts,
+    pub summary: Summary,
+    pub history: History,
+}
+
+/// The fixed parts of a case: desired features, bounds, the robot's desired joints.
+struct Targets {
+    cd_m_o: Pose,
+    nodes: Vec<Point3<f64>>,
+    desired_nodes: Vec<Vector3<f64>>,
+    desired_dots: Vec<Vector3<f64>>,
+    q_desired: DVector<f64>,
+    eye_in_hand_limits: Vec<Limits>,
+    eye_to_hand_limits: Vec<Limits>,
+    joint_limits: Vec<Limits>,
+}
+
+fn targets(experiment: &Experiment, scenario: &Scenario, scene: &Scene) -> Result<Targets, LoopError> {
+    let setup = |m: String| LoopError::Setup(m);
+    let cd_m_o = experiment.desired_c_m_o;
+    let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
+    let desired_nodes = observe(&cd_m_o, &nodes);
+    // The desired camera pose in the base frame, and the landmark seen from c2 there (through
+    // the calibrated models, which is all the controller knows).
+    let f_m_cd = scene.f_m_o * cd_m_o.inverse();
+    let c2_m_o2_desired = scene.f_m_c2.calibrated.inverse() * f_m_cd * scene.c_m_o2.calibrated;
+    let dots: Vec<Point3<f64>> = scene.landmark.dots().iter().map(|d| Point3::from(*d)).collect();
+    let desired_dots = observe(&c2_m_o2_desired, &dots);
+    let model = Afma6::new()?;
+    let q_desired = model.inverse(&f_m_cd, &scenario.q_start())?.ok_or_else(|| {
+        setup(format!("the desired pose c*Mo = {:?} is out of the gantry's reach", experiment.config.desired_c_m_o))
+    })?;
+    let bounds =
+        |name: &str, camera: &CameraModel, points: usize, c: &crate::control::config::RatioConstraintConfig| {
+            let b = ImageBounds::of_image(&camera.intrinsics, camera.width, camera.height);
+            c.limits(name, &b.per_row(points)).map_err(|e| setup(e.to_string()))
+        };
+    let eye_in_hand_limits = bounds("visibility", &scene.eye_in_hand, nodes.len(), &experiment.config.visibility)?;
+    let eye_to_hand_limits = bounds("eye_to_hand", &scene.eye_to_hand, dots.len(), &experiment.config.eye_to_hand)?;
+    let settings = scenario.robot_settings();
+    let joint_bounds: Vec<(f64, f64)> =
+        (0..6).map(|i| (settings.experiment_limits.lower[i], settings.experiment_limits.upper[i])).collect();
+    let joint_limits = experiment.config.joints.limits("joints", &joint_bounds).map_err(|e| setup(e.to_string()))?;
+    Ok(Targets {
+        cd_m_o,
+        nodes,
+        desired_nodes,
+        desired_dots,
+        q_desired: DVector::from_column_slice(q_desired.as_slice()),
+        eye_in_hand_limits,
+        eye_to_hand_limits,
+        joint_limits,
+    })
+}
+
+/// Smallest distance (pixels) of points to the border of a camera's image; −∞ behind it.
+fn margin_px(camera: &CameraModel, points: &[Vector3<f64>]) -> f64 {
+    let (w, h) = (camera.width as f64, camera.height as f64);
+    points
+        .iter()
+        .map(|p| match camera.intrinsics.project(p) {
+            Some(px) => px.x.min(w - px.x).min(px.y).min(h - px.y),
+            None => f64::NEG_INFINITY,
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Where a run writes, besides its record.
+pub struct Outputs<'a> {
+    pub dir: &'a Path,
+    /// Hook called after each iteration with both images (when rendered) and the measurement.
+    pub frames: Option<&'a mut dyn FnMut(usize, &Measurement, &[bool]) -> Result<(), LoopError>>,
+}
+
+/// Runs one case from the scenario's start to convergence, loss or the iteration limit.
+pub fn run_case(
+    experiment: &Experiment,
+    scenario: &Scenario,
+    scene: &Scene,
+    case: Case,
+    perception: &mut Perception,
+    outputs: Outputs,
+    compare_with_visp: bool,
+) -> Result<CaseRun, LoopError> {
+    let targets = targets(experiment, scenario, scene)?;
+    let mut robot = Robot::new(scenario.q_start(), scenario.robot_settings())?;
+    let mut settings = experiment.controller;
+    if !case.uses_joints() {
+        settings.progress = None;
+    }
+    let mut controller = Controller::new(settings);
+    let mut recorder = RunRecorder::create(outputs.dir)?;
+    let mut frames = outputs.frames;
+    let mut visp = if compare_with_visp && case == Case::Pbvs {
+        Some(Servo::new_pbvs(ServoInteraction::Current, 0)?)
+    } else {
+        None
+    };
+    let convergence = experiment.config.convergence;
+    let limits = scenario.robot_settings().experiment_limits;
+    let mut facts = CaseFacts {
+        case: case.number(),
+        description: case.description(),
+        perception: perception.mode(),
+        converged: false,
+        iterations: 0,
+        stop_reason: String::new(),
+        final_translation_error_mm: f64::NAN,
+        final_rotation_error_deg: f64::NAN,
+        object_lost_at: None,
+        object_left_view_at: None,
+        landmark_left_view_at: None,
+        joint_limit_passed: None,
+        eye_in_hand_min_margin_px: f64::INFINITY,
+        eye_to_hand_min_margin_px: f64::INFINITY,
+        joint_min_margin: f64::INFINITY,
+        constraints_held: true,
+        visp_pbvs_max_difference: visp.as_ref().map(|_| 0.0),
+        mean_iteration_ms: 0.0,
+    };
+    let mut history = History::default();
+    let mut groups: Vec<FeatureGroup> = Vec::with_capacity(4);
+    let mut elapsed = 0.0;
+    let mut stop_reason = format!("iteration limit ({})", experiment.config.max_iterations);
+    for iteration in 0..experiment.config.max_iterations {
+        let start = Instant::now();
+        let q = *robot.q();
+        let f_m_c = robot.f_m_c()?;
+        let f_m_e = robot.f_m_e()?;
+
+        // Facts from the truth.
+        let true_c_m_o = scene.c_m_o(&f_m_c);
+        let true_cd_m_c = targets.cd_m_o * true_c_m_o.inverse();
+        facts.final_translation_error_mm = 1e3 * true_cd_m_c.translation.vector.norm();
+        facts.final_rotation_error_deg = true_cd_m_c.rotation.angle().to_degrees();
+        let nodes = scene.object_nodes_in_camera(&f_m_c);
+        let dots = scene.landmark_dots_in_c2(&f_m_c);
+        facts.eye_in_hand_min_margin_px = facts.eye_in_hand_min_margin_px.min(margin_px(&scene.eye_in_hand, &nodes));
+        facts.eye_to_hand_min_margin_px = facts.eye_to_hand_min_margin_px.min(margin_px(&scene.eye_to_hand, &dots));
+        if facts.object_left_view_at.is_none() && points_outside(&scene.eye_in_hand, &nodes) > 0 {
+            facts.object_left_view_at = Some(iteration);
+        }
+        if facts.landmark_left_view_at.is_none() && points_outside(&scene.eye_to_hand, &dots) > 0 {
+            facts.landmark_left_view_at = Some(iteration);
+        }
+        for j in 0..6 {
+            let margin = (q[j] - limits.lower[j]).min(limits.upper[j] - q[j]);
+            facts.joint_min_margin = facts.joint_min_margin.min(margin);
+            if margin < 0.0 && facts.joint_limit_passed.is_none() {
+                let limit = if q[j] < limits.lower[j] { limits.lower[j] } else { limits.upper[j] };
+                facts.joint_limit_passed = Some(JointPass { iteration, joint: j + 1, value: q[j], limit });
+            }
+        }
+        history.q.push(q);
+        history.pbvs_error.push(Vector6::from_row_slice(&crate::geometry::pose_to_vector(&true_cd_m_c)));
+        history.camera_position.push(f_m_c.translation.vector);
+
+        // Perception, and the sensors this case needs.
+        let measurement = perception.perceive(scene, &f_m_c, iteration)?;
+        let needed: Result<(Pose, Option<&LandmarkMeasurement>), &Lost> =
+            match (&measurement.c_m_o, &measurement.landmark) {
+                (Err(lost), _) => Err(lost),
+                (Ok(_), Err(lost)) if case.uses_eye_to_hand() => Err(lost),
+                (Ok(c_m_o), landmark) => Ok((*c_m_o, landmark.as_ref().ok())),
+            };
+        let (c_m_o, landmark) = match needed {
+            Ok(found) => found,
+            Err(lost) => {
+                if lost.sensor == crate::perception::measurement::Sensor::EyeInHand {
+                    facts.object_lost_at = Some(iteration);
+                }
+                stop_reason = format!("{} lost at iteration {iteration}: {}", lost.sensor.name(), lost.reason);
+                facts.iterations = iteration;
+                record_frame(&mut frames, iteration, &measurement, &[])?;
+                break;
+            }
+        };
+
+        // Features (eq 52) and the law (eq 17).
+        let cd_m_c = targets.cd_m_o * c_m_o.inverse();
+        if cd_m_c.translation.vector.norm() < convergence.translation
+            && cd_m_c.rotation.angle().to_degrees() < convergence.rotation_deg
+        {
+            facts.converged = true;
+            facts.iterations = iteration;
+            stop_reason = "converged".to_owned();
+            record_frame(&mut frames, iteration, &measurement, &[])?;
+            break;
+        }
+        let c_v_e = robot.c_v_e()?;
+        let e_j_e = robot.e_j_e()?;
+        let c_w_j = DMatrix::from_column_slice(6, 6, (c_v_e * e_j_e).as_slice());
+        let e_j_e = DMatrix::from_column_slice(6, 6, e_j_e.as_slice());
+        groups.clear();
+        groups.push(pbvs_group(&cd_m_c, &c_w_j));
+        if case.uses_eye_in_hand_visibility() {
+            let observed = observe(&c_m_o, &targets.nodes);
+            let weighting = experiment.config.visibility.weighting;
+            groups.push(visibility_group(
+                "eye_in_hand",
+                &observed,
+                &targets.desired_nodes,
+                &c_w_j,
+                targets.eye_in_hand_limits.clone(),
+                weighting,
+            ));
+        }
+        if let (true, Some(landmark)) = (case.uses_eye_to_hand(), landmark) {
+            let c2_m_e = scene.f_m_c2.calibrated.inverse() * f_m_e;
+            let weighting = experiment.config.eye_to_hand.weighting;
+            groups.push(eye_to_hand_group(
+                "eye_to_hand",
+                &landmark.dots,
+                &targets.desired_dots,
+                &c2_m_e,
+                &e_j_e,
+                targets.eye_to_hand_limits.clone(),
+                weighting,
+            ));
+        }
+        if case.uses_joints() {
+            let weighting = experiment.config.joints.weighting;
+            groups.push(joint_group(
+                &DVector::from_column_slice(q.as_slice()),
+                &targets.q_desired,
+                targets.joint_limits.clone(),
+                weighting,
+            ));
+        }
+        let step: StepOutput = match controller.step(&groups) {
+            Ok(step) => step,
+            Err(e) => {
+                stop_reason = format!("controller refused at iteration {iteration}: {e}");
+                facts.iterations = iteration;
+                break;
+            }
+        };
+        let scale = experiment.config.step_guard.map_or(1.0, |f| step_scale(&groups, &step.q_dot, robot.period(), f));
+        let q_dot = Vector6::from_column_slice(step.q_dot.as_slice()) * scale;
+        if !q_dot.iter().all(|v| v.is_finite()) {
+            stop_reason = format!("non-finite command at iteration {iteration} (not sent)");
+            facts.iterations = iteration;
+            break;
+        }
+        if let (Some(servo), Some(max)) = (visp.as_mut(), facts.visp_pbvs_max_difference.as_mut()) {
+            servo.set_constant_gain(step.lambda)?;
+            servo.set_robot(&c_v_e, &robot.e_j_e()?)?;
+            servo.set_pbvs(&cd_m_c)?;
+            let theirs = servo.compute()?;
+            *max = max.max((theirs - q_dot).abs().max());
+        }
+
+        let mut record = IterationRecord::from_step(iteration, q.as_slice(), &groups, &step);
+        record.extra.insert("step_scale".into(), json!(scale));
+        record.extra.insert("camera_position".into(), json!(f_m_c.translation.vector.as_slice()));
+        recorder.log(&record)?;
+        for (group, out) in groups.iter().zip(&step.groups) {
+            history.weights.entry(group.name.clone()).or_default().push(out.weights.iter().copied().collect());
+        }
+        history.lambda.push(step.lambda);
+        history.camera_velocity.push(c_v_e * robot.e_j_e()? * q_dot);
+        let active: Vec<bool> = step.groups.iter().flat_map(|g| g.weights.iter().map(|&w| w > 0.0)).collect();
+        record_frame(&mut frames, iteration, &measurement, &active)?;
+
+        robot.step(&q_dot)?;
+        elapsed += start.elapsed().as_secs_f64();
+        facts.iterations = iteration + 1;
+    }
+    if facts.object_lost_at.is_some()
+        || (case.uses_eye_in_hand_visibility() && facts.object_left_view_at.is_some())
+        || (case.uses_eye_to_hand() && facts.landmark_left_view_at.is_some())
+        || (case.uses_joints() && facts.joint_limit_passed.is_some())
+    {
+        facts.constraints_held = false;
+    }
+    facts.stop_reason = stop_reason.clone();
+    facts.mean_iteration_ms = 1e3 * elapsed / facts.iterations.max(1) as f64;
+    let extra = match serde_json::to_value(&facts) {
+        Ok(Value::Object(map)) => map,
+        _ => Map::new(),
+    };
+    let summary = recorder.finish(facts.converged, &stop_reason, extra)?;
+    Ok(CaseRun { facts, summary, history })
+}
+
+fn record_frame(
+    frames: &mut Option<&mut dyn FnMut(usize, &Measurement, &[bool]) -> Result<(), LoopError>>,
+    iteration: usize,
+    measurement: &Measurement,
+    active: &[bool],
+) -> Result<(), LoopError> {
+    match frames {
+        Some(hook) => hook(iteration, measurement, active),
+        None => Ok(()),
+    }
+}

@@ -1,0 +1,7 @@
+//! The paper's experiment (§V): cases 0–3 in closed loop on the gantry, with rendered images or
+//! ideal perception.
+
+pub mod case;
+pub mod closed_loop;
+pub mod config;
+pub mod perception;
