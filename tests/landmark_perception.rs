@@ -150,3 +150,31 @@ fn landmark_leaving_the_view_is_flagged_lost_in_time() {
         .expect("tracker");
     }
 }
+
+#[test]
+fn landmark_is_localized_through_image_noise() {
+    let (scenario, scene) = Scene::load(Path::new("data/scenarios/world_default.toml")).expect("scenario");
+    let robot = Robot::new(scenario.q_start(), scenario.robot_settings()).expect("robot");
+    let noisy = constrained_servo::world::scenario::RenderSection { noise_sigma: 3.0, blur_sigma: 0.0, seed: 11 };
+    let mut renderer = SceneRenderer::new(&scene, noisy).expect("renderer");
+    let f_m_c0 = robot.f_m_c().expect("fMc");
+    let mut tracker =
+        LandmarkTracker::new(LandmarkModel::from_layout(&scene.landmark), scene.eye_to_hand, LandmarkQuality::default())
+            .expect("tracker");
+    let (mut worst_mm, mut worst_deg, mut worst_px) = (0.0f64, 0.0f64, 0.0f64);
+    for frame in 0..20 {
+        let shift = Translation3::new(0.0, 0.002 * frame as f64, -0.001 * frame as f64);
+        let f_m_c = Pose::from_parts(shift, UnitQuaternion::identity()) * f_m_c0;
+        let measured = tracker.process(&renderer.render_eye_to_hand(&f_m_c).expect("render")).expect("process");
+        assert!(measured.is_ok(), "frame {frame}: {:?}", measured.status);
+        let (mm, deg) = errors(&scene.c2_m_o2(&f_m_c), &measured.c2_m_o2.expect("pose"));
+        for (found, truth) in measured.dots.iter().flatten().zip(scene.landmark_dots_in_c2(&f_m_c)) {
+            let projected = scene.eye_to_hand.intrinsics.project(&truth).expect("in front");
+            worst_px = worst_px.max((found - projected).norm());
+        }
+        worst_mm = worst_mm.max(mm);
+        worst_deg = worst_deg.max(deg);
+    }
+    println!("noise σ = 3: worst {worst_mm:.3} mm, {worst_deg:.3}°, dots {worst_px:.3} px");
+    assert!(worst_mm <= 6.0 && worst_deg <= 2.0 && worst_px <= 3.0);
+}
