@@ -158,9 +158,12 @@ fn landmark_is_localized_through_image_noise() {
     let noisy = constrained_servo::world::scenario::RenderSection { noise_sigma: 3.0, blur_sigma: 0.0, seed: 11 };
     let mut renderer = SceneRenderer::new(&scene, noisy).expect("renderer");
     let f_m_c0 = robot.f_m_c().expect("fMc");
-    let mut tracker =
-        LandmarkTracker::new(LandmarkModel::from_layout(&scene.landmark), scene.eye_to_hand, LandmarkQuality::default())
-            .expect("tracker");
+    let mut tracker = LandmarkTracker::new(
+        LandmarkModel::from_layout(&scene.landmark),
+        scene.eye_to_hand,
+        LandmarkQuality::default(),
+    )
+    .expect("tracker");
     let (mut worst_mm, mut worst_deg, mut worst_px) = (0.0f64, 0.0f64, 0.0f64);
     for frame in 0..20 {
         let shift = Translation3::new(0.0, 0.002 * frame as f64, -0.001 * frame as f64);
