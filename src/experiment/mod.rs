@@ -4,4 +4,5 @@
 pub mod case;
 pub mod closed_loop;
 pub mod config;
+pub mod figures;
 pub mod perception;

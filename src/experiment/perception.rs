@@ -1,7 +1,8 @@
 //! The perception of a closed-loop run: ideal (analytic) or from rendered images.
 
 use super::closed_loop::LoopError;
-use super::config::PerceptionMode;
+use super::config::{Experiment, PerceptionMode};
+use crate::world::scenario::Scenario;
 use crate::geometry::Pose;
 use crate::perception::measurement::{ideal_measurement, Measurement};
 use crate::world::scene::Scene;
@@ -12,6 +13,14 @@ pub enum Perception {
 }
 
 impl Perception {
+    /// The perception of a run in `mode`.
+    pub fn new(mode: PerceptionMode, _scenario: &Scenario, _scene: &Scene, _experiment: &Experiment) -> Result<Self, LoopError> {
+        match mode {
+            PerceptionMode::Ideal => Ok(Perception::Ideal),
+            PerceptionMode::Images => Err(LoopError::Setup("image perception is not available yet".to_owned())),
+        }
+    }
+
     pub fn mode(&self) -> PerceptionMode {
         match self {
             Perception::Ideal => PerceptionMode::Ideal,

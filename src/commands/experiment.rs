@@ -1,0 +1,99 @@
+//! `cservo experiment`: the cases of §V in closed loop, with their records, figures and table.
+
+use crate::experiment::case::Case;
+use crate::experiment::closed_loop::{run_case, CaseRun, LoopError, Outputs};
+use crate::experiment::config::{Experiment, ExperimentConfigError, PerceptionMode};
+use crate::experiment::figures::{case_figures, trajectories};
+use crate::experiment::perception::Perception;
+use crate::plot::PlotError;
+use crate::world::scenario::ScenarioError;
+use crate::world::scene::Scene;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    #[error(transparent)]
+    Config(#[from] ExperimentConfigError),
+    #[error(transparent)]
+    World(#[from] ScenarioError),
+    #[error("case {case}: {source}")]
+    Loop { case: u8, source: LoopError },
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    #[error("output {path}: {message}")]
+    Output { path: String, message: String },
+}
+
+pub struct ExperimentRequest {
+    pub cases: Vec<Case>,
+    pub scenario: PathBuf,
+    /// Overrides the file's perception when given.
+    pub perception: Option<PerceptionMode>,
+    pub out: PathBuf,
+}
+
+/// Runs the cases, writes `DIR/caseN/` (log, summary, figures), `DIR/trajectories.png` and
+/// `DIR/cases.md`; returns the runs and the table.
+pub fn run(request: &ExperimentRequest) -> Result<(Vec<CaseRun>, String), ExperimentError> {
+    let experiment = Experiment::read(&request.scenario)?;
+    let (scenario, scene) = Scene::load(&experiment.world_path)?;
+    let mode = request.perception.unwrap_or(experiment.config.perception);
+    let mut runs = Vec::new();
+    for &case in &request.cases {
+        let dir = request.out.join(format!("case{}", case.number()));
+        let failed = |source| ExperimentError::Loop { case: case.number(), source };
+        let mut perception = Perception::new(mode, &scenario, &scene, &experiment).map_err(failed)?;
+        let run = run_case(&experiment, &scenario, &scene, case, &mut perception, Outputs { dir: &dir, frames: None }, case == Case::Pbvs)
+            .map_err(failed)?;
+        case_figures(&run, &scenario.robot_settings().experiment_limits, &dir)?;
+        runs.push(run);
+    }
+    trajectories(&runs, &scene, &request.out.join("trajectories.png"))?;
+    let table = table(&runs);
+    let path = request.out.join("cases.md");
+    std::fs::write(&path, &table).map_err(|e| ExperimentError::Output { path: path.display().to_string(), message: e.to_string() })?;
+    Ok((runs, table))
+}
+
+fn optional(v: Option<usize>) -> String {
+    v.map_or("—".to_owned(), |i| format!("iter {i}"))
+}
+
+/// The markdown table of the cases.
+pub fn table(runs: &[CaseRun]) -> String {
+    let mut out = String::from(
+        "| case | features | converged | iterations | object left the eye-in-hand view | landmark left the eye-to-hand view | joint past its experiment limit | final error | max weights | stop reason |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for run in runs {
+        let f = &run.facts;
+        let joint = f.joint_limit_passed.map_or("—".to_owned(), |j| format!("q{} at iter {}", j.joint, j.iteration));
+        let weights: Vec<String> = run
+            .summary
+            .constraints
+            .iter()
+            .map(|(name, c)| format!("{name} {:.1}", c.max_weight))
+            .collect();
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} | {:.2} mm, {:.2}° | {} | {} |",
+            f.case,
+            f.description,
+            if f.converged { "yes" } else { "no" },
+            f.iterations,
+            optional(f.object_left_view_at.or(f.object_lost_at)),
+            optional(f.landmark_left_view_at),
+            joint,
+            f.final_translation_error_mm,
+            f.final_rotation_error_deg,
+            if weights.is_empty() { "—".to_owned() } else { weights.join(", ") },
+            f.stop_reason
+        );
+    }
+    out
+}
+
+/// The default experiment file, next to the binary's data.
+pub fn default_scenario() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenarios/experiment_default.toml")
+}
