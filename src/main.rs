@@ -2,6 +2,8 @@
 
 use clap::{Parser, Subcommand};
 use constrained_servo::commands;
+use constrained_servo::experiment::case::Case;
+use constrained_servo::experiment::config::PerceptionMode;
 use constrained_servo::perception::model_tracking::TrackingHealth;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -43,6 +45,21 @@ enum Command {
         #[arg(long, default_value_t = TrackingHealth::default().max_projection_error_deg)]
         max_projection_error: f64,
     },
+    /// Run the paper's experiment (§V): cases 0–3 in closed loop, with their figures and table.
+    Experiment {
+        /// 0, 1, 2, 3 or all.
+        #[arg(long, default_value = "all")]
+        case: String,
+        /// Experiment file (TOML).
+        #[arg(long, default_value_os_t = commands::experiment::default_scenario())]
+        scenario: PathBuf,
+        /// Rendered images with tracking, or the analytic (ideal) values; default: the file's.
+        #[arg(long, value_enum)]
+        perception: Option<PerceptionMode>,
+        /// Output folder: DIR/caseN/{log.jsonl,summary.json,*.png}, DIR/trajectories.png, DIR/cases.md.
+        #[arg(long, default_value = "out/experiment")]
+        out: PathBuf,
+    },
     /// Run the 2D point robot of the paper (§III-C4, §IV) on a scenario, one run per variant.
     Toy {
         /// Scenario TOML (see data/scenarios/toy_*.toml).
@@ -52,6 +69,18 @@ enum Command {
         #[arg(long, default_value = "out/toy")]
         out: PathBuf,
     },
+}
+
+/// `0`..`3` or `all`.
+fn parse_cases(text: &str) -> Result<Vec<Case>, String> {
+    if text == "all" {
+        return Ok(Case::ALL.to_vec());
+    }
+    text.parse::<u8>()
+        .ok()
+        .and_then(Case::from_number)
+        .map(|c| vec![c])
+        .ok_or_else(|| format!("--case {text}: expected 0, 1, 2, 3 or all"))
 }
 
 fn main() -> ExitCode {
@@ -72,6 +101,10 @@ fn main() -> ExitCode {
                 })
                 .map_err(|e| e.to_string())
         }
+        Command::Experiment { case, scenario, perception, out } => parse_cases(&case).and_then(|cases| {
+            let request = commands::experiment::ExperimentRequest { cases, scenario, perception, out };
+            commands::experiment::run(&request).map(|(_, table)| print!("{table}")).map_err(|e| e.to_string())
+        }),
         Command::Toy { scenario, out } => commands::toy::run_scenario(&scenario, &out)
             .map(|report| {
                 for v in &report.variants {
@@ -83,7 +116,10 @@ fn main() -> ExitCode {
                         s.iterations,
                         s.constraints
                             .iter()
-                            .map(|(g, c)| format!("{g}: max weight {:.3}, min margin {:.3}, {} violations", c.max_weight, c.min_margin, c.violations))
+                            .map(|(g, c)| format!(
+                                "{g}: max weight {:.3}, min margin {:.3}, {} violations",
+                                c.max_weight, c.min_margin, c.violations
+                            ))
                             .collect::<Vec<_>>()
                             .join("; "),
                         v.dir.display()

@@ -44,15 +44,24 @@ pub fn run(request: &ExperimentRequest) -> Result<(Vec<CaseRun>, String), Experi
         let dir = request.out.join(format!("case{}", case.number()));
         let failed = |source| ExperimentError::Loop { case: case.number(), source };
         let mut perception = Perception::new(mode, &scenario, &scene, &experiment).map_err(failed)?;
-        let run = run_case(&experiment, &scenario, &scene, case, &mut perception, Outputs { dir: &dir, frames: None }, case == Case::Pbvs)
-            .map_err(failed)?;
+        let run = run_case(
+            &experiment,
+            &scenario,
+            &scene,
+            case,
+            &mut perception,
+            Outputs { dir: &dir, frames: None },
+            case == Case::Pbvs,
+        )
+        .map_err(failed)?;
         case_figures(&run, &scenario.robot_settings().experiment_limits, &dir)?;
         runs.push(run);
     }
     trajectories(&runs, &scene, &request.out.join("trajectories.png"))?;
     let table = table(&runs);
     let path = request.out.join("cases.md");
-    std::fs::write(&path, &table).map_err(|e| ExperimentError::Output { path: path.display().to_string(), message: e.to_string() })?;
+    std::fs::write(&path, &table)
+        .map_err(|e| ExperimentError::Output { path: path.display().to_string(), message: e.to_string() })?;
     Ok((runs, table))
 }
 
@@ -68,12 +77,8 @@ pub fn table(runs: &[CaseRun]) -> String {
     for run in runs {
         let f = &run.facts;
         let joint = f.joint_limit_passed.map_or("—".to_owned(), |j| format!("q{} at iter {}", j.joint, j.iteration));
-        let weights: Vec<String> = run
-            .summary
-            .constraints
-            .iter()
-            .map(|(name, c)| format!("{name} {:.1}", c.max_weight))
-            .collect();
+        let weights: Vec<String> =
+            run.summary.constraints.iter().map(|(name, c)| format!("{name} {:.1}", c.max_weight)).collect();
         let _ = writeln!(
             out,
             "| {} | {} | {} | {} | {} | {} | {} | {:.2} mm, {:.2}° | {} | {} |",
