@@ -25,8 +25,9 @@ pub fn case_figures(run: &CaseRun, limits: &JointLimits, dir: &Path) -> Result<V
             continue;
         }
         let count = rows.first().map_or(0, Vec::len);
-        let mut series: Vec<Series> =
-            (0..count).map(|r| Series::vs_iteration("", rows.iter().map(|w| w.get(r).copied().unwrap_or(0.0)))).collect();
+        let mut series: Vec<Series> = (0..count)
+            .map(|r| Series::vs_iteration("", rows.iter().map(|w| w.get(r).copied().unwrap_or(0.0))))
+            .collect();
         series.push(Series::vs_iteration("adaptive gain λ", h.lambda.iter().copied()));
         let path = dir.join(format!("weights_{group}.png"));
         let title = format!("case {case}: {group} weights and λ");
@@ -37,7 +38,10 @@ pub fn case_figures(run: &CaseRun, limits: &JointLimits, dir: &Path) -> Result<V
         (0..6)
             .map(|k| {
                 let unit = if k < 3 { units[0] } else { units[1] };
-                Series::vs_iteration(format!("{} ({unit})", AXES[k]), values.iter().map(|v| v[k] * if k < 3 { scale } else { 1.0 }))
+                Series::vs_iteration(
+                    format!("{} ({unit})", AXES[k]),
+                    values.iter().map(|v| v[k] * if k < 3 { scale } else { 1.0 }),
+                )
             })
             .collect()
     };

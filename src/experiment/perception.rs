@@ -2,9 +2,9 @@
 
 use super::closed_loop::LoopError;
 use super::config::{Experiment, PerceptionMode};
-use crate::world::scenario::Scenario;
 use crate::geometry::Pose;
 use crate::perception::measurement::{ideal_measurement, Measurement};
+use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
 
 /// Where measurements come from.
@@ -14,7 +14,12 @@ pub enum Perception {
 
 impl Perception {
     /// The perception of a run in `mode`.
-    pub fn new(mode: PerceptionMode, _scenario: &Scenario, _scene: &Scene, _experiment: &Experiment) -> Result<Self, LoopError> {
+    pub fn new(
+        mode: PerceptionMode,
+        _scenario: &Scenario,
+        _scene: &Scene,
+        _experiment: &Experiment,
+    ) -> Result<Self, LoopError> {
         match mode {
             PerceptionMode::Ideal => Ok(Perception::Ideal),
             PerceptionMode::Images => Err(LoopError::Setup("image perception is not available yet".to_owned())),

@@ -88,8 +88,8 @@ fn invalid(field: &str, value: impl std::fmt::Display, reason: &'static str) -> 
 impl Scenario {
     pub fn read(path: &Path) -> Result<Self, ScenarioError> {
         let shown = path.display().to_string();
-        let text =
-            std::fs::read_to_string(path).map_err(|e| ScenarioError::Read { path: shown.clone(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ScenarioError::Read { path: shown.clone(), message: e.to_string() })?;
         Self::parse(&text).map_err(|e| match e {
             ScenarioError::Parse { message, .. } => ScenarioError::Parse { path: shown, message },
             ScenarioError::Invalid { source, .. } => ScenarioError::Invalid { path: shown, source },
