@@ -7,7 +7,9 @@
 
 use super::case::Case;
 use super::config::{Experiment, PerceptionMode};
+use super::frames::FrameWriter;
 use super::perception::Perception;
+use crate::render::annotate::Highlights;
 use crate::control::step_guard::step_scale;
 use crate::control::{Controller, FeatureGroup, Limits, StepOutput};
 use crate::geometry::Pose;
@@ -164,8 +166,8 @@ fn margin_px(camera: &CameraModel, points: &[Vector3<f64>]) -> f64 {
 /// Where a run writes, besides its record.
 pub struct Outputs<'a> {
     pub dir: &'a Path,
-    /// Hook called after each iteration with both images (when rendered) and the measurement.
-    pub frames: Option<&'a mut dyn FnMut(usize, &Measurement, &[bool]) -> Result<(), LoopError>>,
+    /// Annotated views of each iteration (image perception only).
+    pub frames: Option<&'a mut FrameWriter>,
 }
 
 /// Runs one case from the scenario's start to convergence, loss or the iteration limit.
@@ -252,7 +254,7 @@ pub fn run_case(
         history.camera_position.push(f_m_c.translation.vector);
 
         // Perception, and the sensors this case needs.
-        let measurement = perception.perceive(scene, &f_m_c, iteration)?;
+        let measurement = perception.perceive(scene, &f_m_c, case.uses_eye_to_hand())?;
         let needed: Result<(Pose, Option<&LandmarkMeasurement>), &Lost> =
             match (&measurement.c_m_o, &measurement.landmark) {
                 (Err(lost), _) => Err(lost),
@@ -267,7 +269,7 @@ pub fn run_case(
                 }
                 stop_reason = format!("{} lost at iteration {iteration}: {}", lost.sensor.name(), lost.reason);
                 facts.iterations = iteration;
-                record_frame(&mut frames, iteration, &measurement, &[])?;
+                write_views(&mut frames, perception, scene, experiment, iteration, &measurement, &[], true)?;
                 break;
             }
         };
@@ -280,7 +282,7 @@ pub fn run_case(
             facts.converged = true;
             facts.iterations = iteration;
             stop_reason = "converged".to_owned();
-            record_frame(&mut frames, iteration, &measurement, &[])?;
+            write_views(&mut frames, perception, scene, experiment, iteration, &measurement, &[], true)?;
             break;
         }
         let c_v_e = robot.c_v_e()?;
@@ -355,8 +357,10 @@ pub fn run_case(
         }
         history.lambda.push(step.lambda);
         history.camera_velocity.push(c_v_e * robot.e_j_e()? * q_dot);
-        let active: Vec<bool> = step.groups.iter().flat_map(|g| g.weights.iter().map(|&w| w > 0.0)).collect();
-        record_frame(&mut frames, iteration, &measurement, &active)?;
+        let weights: Vec<(&str, &DVector<f64>)> =
+            groups.iter().zip(&step.groups).map(|(g, out)| (g.name.as_str(), &out.weights)).collect();
+        let last = iteration + 1 == experiment.config.max_iterations;
+        write_views(&mut frames, perception, scene, experiment, iteration, &measurement, &weights, last)?;
 
         robot.step(&q_dot)?;
         elapsed += start.elapsed().as_secs_f64();
@@ -379,14 +383,57 @@ pub fn run_case(
     Ok(CaseRun { facts, summary, history })
 }
 
-fn record_frame(
-    frames: &mut Option<&mut dyn FnMut(usize, &Measurement, &[bool]) -> Result<(), LoopError>>,
+/// Active points of a group: a point is active when the weight of its x or y row is not 0.
+fn active_points(weights: &[(&str, &DVector<f64>)], group: &str, points: usize) -> Vec<bool> {
+    match weights.iter().find(|(name, _)| *name == group) {
+        Some((_, w)) => (0..points).map(|k| w[2 * k] > 0.0 || w[2 * k + 1] > 0.0).collect(),
+        None => vec![false; points],
+    }
+}
+
+/// The safe region of eq 11 in pixels for a camera and ratio ρ.
+fn safe_region(camera: &CameraModel, rho: f64) -> [f64; 4] {
+    let (w, h) = (camera.width as f64, camera.height as f64);
+    [rho * w, rho * h, (1.0 - rho) * w, (1.0 - rho) * h]
+}
+
+/// Writes this iteration's annotated views when frames are asked for and images were rendered.
+#[allow(clippy::too_many_arguments)]
+fn write_views(
+    frames: &mut Option<&mut FrameWriter>,
+    perception: &Perception,
+    scene: &Scene,
+    experiment: &Experiment,
     iteration: usize,
     measurement: &Measurement,
-    active: &[bool],
+    weights: &[(&str, &DVector<f64>)],
+    last: bool,
 ) -> Result<(), LoopError> {
-    match frames {
-        Some(hook) => hook(iteration, measurement, active),
-        None => Ok(()),
-    }
+    let (Some(writer), Some((eye_in_hand, eye_to_hand))) = (frames.as_mut(), perception.last_images()) else {
+        return Ok(());
+    };
+    let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
+    let (segments, node_pixels) = match &measurement.c_m_o {
+        Ok(c_m_o) => (
+            perception.model_segments(c_m_o).unwrap_or_default(),
+            nodes.iter().filter_map(|n| scene.eye_in_hand.intrinsics.project(&(c_m_o * n).coords)).collect(),
+        ),
+        Err(_) => (Vec::new(), Vec::new()),
+    };
+    let node_active = active_points(weights, "eye_in_hand", node_pixels.len());
+    let dot_pixels = measurement.landmark.as_ref().map(|l| l.dot_pixels.clone()).unwrap_or_default();
+    let dot_active = active_points(weights, "eye_to_hand", dot_pixels.len());
+    let left = Highlights {
+        model_segments: &segments,
+        points: &node_pixels,
+        active: &node_active,
+        safe_region: Some(safe_region(&scene.eye_in_hand, experiment.config.visibility.rho)),
+    };
+    let right = Highlights {
+        model_segments: &[],
+        points: &dot_pixels,
+        active: &dot_active,
+        safe_region: Some(safe_region(&scene.eye_to_hand, experiment.config.eye_to_hand.rho)),
+    };
+    writer.write(iteration, (eye_in_hand, &left), (eye_to_hand, &right), last).map_err(LoopError::Setup)
 }

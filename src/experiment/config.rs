@@ -71,6 +71,7 @@ impl Default for Convergence {
 pub struct TrackingHealthConfig {
     pub max_projection_error_deg: f64,
     pub min_edge_features: u32,
+    pub max_outside_fraction: f64,
 }
 
 impl Default for TrackingHealthConfig {
@@ -79,6 +80,7 @@ impl Default for TrackingHealthConfig {
         TrackingHealthConfig {
             max_projection_error_deg: h.max_projection_error_deg,
             min_edge_features: h.min_edge_features,
+            max_outside_fraction: h.max_outside_fraction,
         }
     }
 }
@@ -179,6 +181,9 @@ impl Experiment {
                 format!("{} is not in (0, 90]", t.max_projection_error_deg),
             ));
         }
+        if !(t.max_outside_fraction > 0.0 && t.max_outside_fraction <= 1.0) {
+            return Err(field("tracking.max_outside_fraction", format!("{} is not in (0, 1]", t.max_outside_fraction)));
+        }
         let world_path = if config.world.is_relative() {
             path.parent().unwrap_or(Path::new(".")).join(&config.world)
         } else {
@@ -189,6 +194,7 @@ impl Experiment {
             health: TrackingHealth {
                 max_projection_error_deg: t.max_projection_error_deg,
                 min_edge_features: t.min_edge_features,
+                max_outside_fraction: t.max_outside_fraction,
             },
             controller,
             world_path,

@@ -5,4 +5,5 @@ pub mod case;
 pub mod closed_loop;
 pub mod config;
 pub mod figures;
+pub mod frames;
 pub mod perception;

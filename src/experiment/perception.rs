@@ -1,42 +1,153 @@
-//! The perception of a closed-loop run: ideal (analytic) or from rendered images.
+//! The perception of a closed-loop run: ideal (analytic), or from rendered images through ViSP's
+//! edge tracker (eye-in-hand) and the landmark tracker (eye-to-hand).
 
 use super::closed_loop::LoopError;
 use super::config::{Experiment, PerceptionMode};
 use crate::geometry::Pose;
-use crate::perception::measurement::{ideal_measurement, Measurement};
+use crate::image::GrayImage;
+use crate::perception::landmark::{LandmarkModel, LandmarkQuality, LandmarkTracker};
+use crate::perception::measurement::{ideal_measurement, LandmarkMeasurement, Lost, Measurement, Sensor};
+use crate::perception::model_tracking::{FieldOfView, FrameStatus, ObjectTracker};
+use crate::render::scene::SceneRenderer;
+use crate::visp::EdgeTracker;
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
+use nalgebra::{Point3, Vector2, Vector3};
+
+/// What the image path keeps between iterations.
+pub struct ImagePerception {
+    renderer: SceneRenderer,
+    /// Started on the first image, at the true initial pose (the paper initializes its tracker
+    /// on a known pose too).
+    object: Option<ObjectTracker>,
+    setup: Option<(EdgeTracker, Pose)>,
+    health: crate::perception::model_tracking::TrackingHealth,
+    landmark: LandmarkTracker,
+    dots: Vec<Point3<f64>>,
+    /// The images of the last iteration (eye-in-hand, eye-to-hand), for annotated frames.
+    pub last: Option<(GrayImage, GrayImage)>,
+}
 
 /// Where measurements come from.
 pub enum Perception {
-    Ideal,
+    Ideal(crate::perception::model_tracking::TrackingHealth),
+    Images(Box<ImagePerception>),
+}
+
+fn setup(e: impl std::fmt::Display) -> LoopError {
+    LoopError::Setup(e.to_string())
 }
 
 impl Perception {
-    /// The perception of a run in `mode`.
-    pub fn new(
-        mode: PerceptionMode,
-        _scenario: &Scenario,
-        _scene: &Scene,
-        _experiment: &Experiment,
-    ) -> Result<Self, LoopError> {
-        match mode {
-            PerceptionMode::Ideal => Ok(Perception::Ideal),
-            PerceptionMode::Images => Err(LoopError::Setup("image perception is not available yet".to_owned())),
+    /// The perception of a run in `mode`. With images, the edge tracker reads its settings from
+    /// the ViSP XML next to the model (`model.xml`) when there is one.
+    pub fn new(mode: PerceptionMode, scenario: &Scenario, scene: &Scene, experiment: &Experiment) -> Result<Self, LoopError> {
+        if mode == PerceptionMode::Ideal {
+            return Ok(Perception::Ideal(experiment.health));
         }
+        let renderer = SceneRenderer::new(scene, scenario.render).map_err(setup)?;
+        let mut tracker = EdgeTracker::new()?;
+        let settings = scenario.object.model.with_extension("xml");
+        if settings.is_file() {
+            tracker.load_config(&settings)?;
+        }
+        tracker.set_camera(&scene.eye_in_hand.intrinsics)?;
+        tracker.load_model(&scenario.object.model)?;
+        let robot = crate::world::robot::Robot::new(scenario.q_start(), scenario.robot_settings())?;
+        let start = scene.c_m_o(&robot.f_m_c()?);
+        let model = LandmarkModel::from_layout(&scene.landmark);
+        let landmark = LandmarkTracker::new(model, scene.eye_to_hand, LandmarkQuality::default()).map_err(setup)?;
+        Ok(Perception::Images(Box::new(ImagePerception {
+            renderer,
+            object: None,
+            setup: Some((tracker, start)),
+            health: experiment.health,
+            landmark,
+            dots: scene.landmark.dots().iter().map(|d| Point3::from(*d)).collect(),
+            last: None,
+        })))
     }
 
     pub fn mode(&self) -> PerceptionMode {
         match self {
-            Perception::Ideal => PerceptionMode::Ideal,
+            Perception::Ideal(_) => PerceptionMode::Ideal,
+            Perception::Images(_) => PerceptionMode::Images,
         }
     }
 
-    /// The measurement with the eye-in-hand camera at `f_m_c` (true pose, for rendering or
-    /// for the analytic values).
-    pub fn perceive(&mut self, scene: &Scene, f_m_c: &Pose, _iteration: usize) -> Result<Measurement, LoopError> {
+    /// The images of the last iteration, when rendered.
+    pub fn last_images(&self) -> Option<&(GrayImage, GrayImage)> {
         match self {
-            Perception::Ideal => Ok(ideal_measurement(scene, f_m_c)),
+            Perception::Ideal(_) => None,
+            Perception::Images(p) => p.last.as_ref(),
         }
+    }
+
+    /// The tracked model's visible segments at `c_m_o`, for overlays (images only).
+    pub fn model_segments(&self, c_m_o: &Pose) -> Option<Vec<[f64; 4]>> {
+        match self {
+            Perception::Images(p) => {
+                let (image, _) = p.last.as_ref()?;
+                p.object.as_ref()?.tracker().model_segments(image.width(), image.height(), c_m_o).ok()
+            }
+            Perception::Ideal(_) => None,
+        }
+    }
+
+    /// The measurement with the eye-in-hand camera at `f_m_c` (true pose: what is rendered, or
+    /// what the analytic values are computed from). The landmark is localized only when the case
+    /// uses it (`landmark`); otherwise it is reported lost with that reason.
+    pub fn perceive(&mut self, scene: &Scene, f_m_c: &Pose, landmark: bool) -> Result<Measurement, LoopError> {
+        let p = match self {
+            Perception::Ideal(health) => return Ok(ideal_measurement(scene, f_m_c, &*health)),
+            Perception::Images(p) => p,
+        };
+        let (eye_in_hand, eye_to_hand) = p.renderer.render(f_m_c).map_err(setup)?;
+        if let Some((tracker, start)) = p.setup.take() {
+            let field_of_view = FieldOfView {
+                nodes: scene.object.nodes.iter().map(|n| Point3::from(*n)).collect(),
+                camera: scene.eye_in_hand.intrinsics,
+                size: (scene.eye_in_hand.width, scene.eye_in_hand.height),
+            };
+            p.object = Some(ObjectTracker::start(tracker, &eye_in_hand, &start, p.health)?.with_field_of_view(field_of_view));
+        }
+        let object = p.object.as_mut().ok_or_else(|| setup("object tracker not started"))?;
+        let tracked = object.track(&eye_in_hand)?;
+        let c_m_o = match (tracked.status, tracked.c_m_o) {
+            (FrameStatus::Ok, Some(pose)) => Ok(pose),
+            (FrameStatus::Lost(reason), _) => Err(Lost { sensor: Sensor::EyeInHand, reason }),
+            (FrameStatus::Ok, None) => Err(Lost { sensor: Sensor::EyeInHand, reason: "no pose".to_owned() }),
+        };
+        if !landmark {
+            p.last = Some((eye_in_hand, eye_to_hand));
+            let unused = Lost { sensor: Sensor::EyeToHand, reason: "not localized: the case does not use it".to_owned() };
+            return Ok(Measurement { c_m_o, landmark: Err(unused) });
+        }
+        let frame = p.landmark.process(&eye_to_hand).map_err(setup)?;
+        let landmark = match (frame.c2_m_o2, frame.is_ok()) {
+            (Some(c2_m_o2), true) => {
+                let camera = &scene.eye_to_hand.intrinsics;
+                let dot_pixels: Vec<Vector2<f64>> = frame.dots.iter().flatten().copied().collect();
+                // s_ext: measured (x, y), depth from the localized pose.
+                let dots = dot_pixels
+                    .iter()
+                    .zip(&p.dots)
+                    .map(|(px, model)| {
+                        let n = camera.to_normalized(px);
+                        Vector3::new(n.x, n.y, (c2_m_o2 * model).z)
+                    })
+                    .collect();
+                Ok(LandmarkMeasurement { c2_m_o2, dots, dot_pixels })
+            }
+            _ => {
+                let reason = match frame.status {
+                    crate::perception::landmark::LandmarkStatus::Lost(reason) => reason,
+                    crate::perception::landmark::LandmarkStatus::Ok => "no pose".to_owned(),
+                };
+                Err(Lost { sensor: Sensor::EyeToHand, reason })
+            }
+        };
+        p.last = Some((eye_in_hand, eye_to_hand));
+        Ok(Measurement { c_m_o, landmark })
     }
 }

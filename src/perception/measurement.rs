@@ -2,6 +2,7 @@
 //! state (ideal perception), and which sensor is lost when a measurement is not trustworthy.
 
 use crate::geometry::Pose;
+use crate::perception::model_tracking::TrackingHealth;
 use crate::world::scenario::CameraModel;
 use crate::world::scene::Scene;
 use nalgebra::{Vector2, Vector3};
@@ -63,19 +64,15 @@ pub fn points_outside(camera: &CameraModel, points: &[Vector3<f64>]) -> usize {
         .count()
 }
 
-/// Ideal perception: the true values, with each sensor lost as soon as one of its points leaves
-/// its image (the physical bound of the visibility constraints; a real tracker may hold on a
-/// little longer, never more reliably).
-pub fn ideal_measurement(scene: &Scene, f_m_c: &Pose) -> Measurement {
+/// Ideal perception: the true values, with the loss rules of the image path: the object is lost
+/// when `health` says it is out of view, the landmark as soon as one dot leaves the image (its
+/// tracker needs all of them).
+pub fn ideal_measurement(scene: &Scene, f_m_c: &Pose, health: &TrackingHealth) -> Measurement {
     let nodes = scene.object_nodes_in_camera(f_m_c);
     let outside = points_outside(&scene.eye_in_hand, &nodes);
-    let c_m_o = if outside == 0 {
-        Ok(scene.c_m_o(f_m_c))
-    } else {
-        Err(Lost {
-            sensor: Sensor::EyeInHand,
-            reason: format!("{outside} of {} object nodes out of the image", nodes.len()),
-        })
+    let c_m_o = match health.out_of_view(outside, nodes.len()) {
+        None => Ok(scene.c_m_o(f_m_c)),
+        Some(reason) => Err(Lost { sensor: Sensor::EyeInHand, reason }),
     };
     let dots = scene.landmark_dots_in_c2(f_m_c);
     let outside = points_outside(&scene.eye_to_hand, &dots);

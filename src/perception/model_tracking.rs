@@ -45,11 +45,43 @@ pub struct TrackingHealth {
     pub max_projection_error_deg: f64,
     /// Fewest moving-edge features the pose may rest on.
     pub min_edge_features: u32,
+    /// Share of the model's nodes that may project outside the image before the object counts
+    /// as leaving the field of view (the edge tracker itself holds on to the visible part).
+    pub max_outside_fraction: f64,
 }
 
 impl Default for TrackingHealth {
     fn default() -> Self {
-        TrackingHealth { max_projection_error_deg: 30.0, min_edge_features: 20 }
+        TrackingHealth { max_projection_error_deg: 30.0, min_edge_features: 20, max_outside_fraction: 0.25 }
+    }
+}
+
+impl TrackingHealth {
+    /// Why the object counts as out of view when `outside` of `nodes` nodes are outside the image.
+    pub fn out_of_view(&self, outside: usize, nodes: usize) -> Option<String> {
+        (nodes > 0 && outside as f64 >= self.max_outside_fraction * nodes as f64)
+            .then(|| format!("{outside} of {nodes} model nodes outside the image"))
+    }
+}
+
+/// The model nodes and the image, for the field-of-view check of [`TrackingHealth`].
+#[derive(Debug, Clone)]
+pub struct FieldOfView {
+    pub nodes: Vec<nalgebra::Point3<f64>>,
+    pub camera: Intrinsics,
+    pub size: (u32, u32),
+}
+
+impl FieldOfView {
+    /// How many nodes are not in the image at `c_m_o` (behind the camera or off the sensor).
+    pub fn outside(&self, c_m_o: &Pose) -> usize {
+        let (w, h) = (self.size.0 as f64, self.size.1 as f64);
+        self.nodes
+            .iter()
+            .filter(|n| {
+                !matches!(self.camera.project(&(c_m_o * *n).coords), Some(p) if p.x >= 0.0 && p.x <= w && p.y >= 0.0 && p.y <= h)
+            })
+            .count()
     }
 }
 
@@ -75,6 +107,7 @@ pub struct TrackedFrame {
 pub struct ObjectTracker {
     tracker: EdgeTracker,
     health: TrackingHealth,
+    field_of_view: Option<FieldOfView>,
     lost: Option<String>,
 }
 
@@ -87,7 +120,13 @@ impl ObjectTracker {
         health: TrackingHealth,
     ) -> Result<Self, VispError> {
         tracker.init_from_pose(first, c_m_o)?;
-        Ok(ObjectTracker { tracker, health, lost: None })
+        Ok(ObjectTracker { tracker, health, field_of_view: None, lost: None })
+    }
+
+    /// Also marks the object lost when too many of its nodes leave the image.
+    pub fn with_field_of_view(mut self, field_of_view: FieldOfView) -> Self {
+        self.field_of_view = Some(field_of_view);
+        self
     }
 
     pub fn tracker(&self) -> &EdgeTracker {
@@ -118,7 +157,7 @@ impl ObjectTracker {
         } else if !pose.translation.vector.iter().all(|v| v.is_finite()) || pose.translation.vector.z <= 0.0 {
             Some("pose is not in front of the camera".to_owned())
         } else {
-            None
+            self.field_of_view.as_ref().and_then(|fov| self.health.out_of_view(fov.outside(&pose), fov.nodes.len()))
         };
         if let Some(reason) = reason {
             self.lost = Some(reason.clone());
