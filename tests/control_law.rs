@@ -5,7 +5,8 @@ use approx::assert_relative_eq;
 use constrained_servo::control::features::{image_point, pbvs};
 use constrained_servo::control::weights::{adaptive_gain, adjugate_symmetric, minimal_weight_at, AdaptiveGain};
 use constrained_servo::control::{
-    control_law, Controller, ControllerSettings, FeatureGroup, Gain, Limits, RankSettings, RankStatus, Weighting,
+    control_law, Controller, ControllerSettings, FeatureGroup, Gain, Interaction, Limits, RankSettings, RankStatus,
+    Weighting,
 };
 use constrained_servo::geometry::{pose_from_vector, twist_transform};
 use constrained_servo::visp::{adaptive_gain_value, Servo, ServoInteraction};
@@ -176,6 +177,12 @@ fn crossing_a_bound_saturates_the_weight_and_is_recorded() {
 
 #[test]
 fn pbvs_and_points_match_visp_vpservo() {
+    for interaction in [Interaction::Current, Interaction::Desired, Interaction::Mean] {
+        compare_with_visp(interaction);
+    }
+}
+
+fn compare_with_visp(interaction: Interaction) {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let points = 5;
     let cd_m_c = pose_from_vector(&[0.1, -0.05, 0.2, 0.3, -0.2, 0.4]);
@@ -184,13 +191,21 @@ fn pbvs_and_points_match_visp_vpservo() {
     let e_j_e = Matrix6::from_fn(|i, j| if i == j { 1.0 } else { 0.0 } + 0.2 * ((i + 2 * j) % 3) as f64 - 0.2);
     let c_w_j = DMatrix::from_column_slice(6, 6, (c_v_e * e_j_e).as_slice());
 
-    let mut servo = Servo::new_pbvs(ServoInteraction::Current, points).unwrap();
+    let visp_interaction = match interaction {
+        Interaction::Current => ServoInteraction::Current,
+        Interaction::Desired => ServoInteraction::Desired,
+        Interaction::Mean => ServoInteraction::Mean,
+    };
+    let mut servo = Servo::new_pbvs(visp_interaction, points).unwrap();
     servo.set_constant_gain(0.6).unwrap();
     servo.set_robot(&c_v_e, &e_j_e).unwrap();
     servo.set_pbvs(&cd_m_c).unwrap();
     let mut pbvs_group = FeatureGroup::new("pbvs", 6, 6);
     pbvs_group.value.copy_from(&pbvs::features(&cd_m_c));
     pbvs::jacobian_into(&pbvs::interaction(&cd_m_c), &c_w_j, &mut pbvs_group.jacobian);
+    let mut pbvs_desired = DMatrix::zeros(6, 6);
+    pbvs::jacobian_into(&pbvs::desired_interaction(), &c_w_j, &mut pbvs_desired);
+    pbvs_group.desired_jacobian = Some(pbvs_desired);
     let current: Vec<Vector3<f64>> = (0..points)
         .map(|_| Vector3::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3), rng.random_range(0.5..1.5)))
         .collect();
@@ -201,18 +216,23 @@ fn pbvs_and_points_match_visp_vpservo() {
     image_point::values_into(&current, &mut point_group.value);
     image_point::values_into(&desired, &mut point_group.desired);
     image_point::jacobian_into(&current, &c_w_j, &mut point_group.jacobian);
+    let mut points_desired = DMatrix::zeros(2 * points, 6);
+    image_point::jacobian_into(&desired, &c_w_j, &mut points_desired);
+    point_group.desired_jacobian = Some(points_desired);
     for k in 0..points {
         servo.set_point(k, &current[k], &desired[k]).unwrap();
     }
     let visp_q_dot = servo.compute().unwrap();
     let visp_jacobian = servo.task_jacobian().unwrap();
 
-    let mut ours = DMatrix::zeros(6 + 2 * points, 6);
-    ours.rows_mut(0, 6).copy_from(&pbvs_group.jacobian);
-    ours.rows_mut(6, 2 * points).copy_from(&point_group.jacobian);
-    assert_relative_eq!(ours, visp_jacobian, epsilon = 1e-9);
+    if interaction == Interaction::Current {
+        let mut ours = DMatrix::zeros(6 + 2 * points, 6);
+        ours.rows_mut(0, 6).copy_from(&pbvs_group.jacobian);
+        ours.rows_mut(6, 2 * points).copy_from(&point_group.jacobian);
+        assert_relative_eq!(ours, visp_jacobian, epsilon = 1e-9);
+    }
 
-    let settings = ControllerSettings { gain: Gain::Constant(0.6), ..ControllerSettings::default() };
+    let settings = ControllerSettings { gain: Gain::Constant(0.6), interaction, ..ControllerSettings::default() };
     let out = Controller::new(settings).step(&[pbvs_group, point_group]).unwrap();
     for k in 0..6 {
         assert_relative_eq!(out.q_dot[k], visp_q_dot[k], epsilon = 1e-9);

@@ -101,3 +101,33 @@ fn invalid_scenarios_name_the_field() {
     let message = Scenario::parse(&bad).unwrap_err().to_string();
     assert!(message.contains("variants[0].controller.gain.constant") && message.contains("-2"), "{message}");
 }
+
+#[test]
+fn cservo_toy_writes_the_run_record() {
+    let out = std::env::temp_dir().join(format!("cservo-toy-record-{}", std::process::id()));
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/scenarios/toy_fig5.toml");
+    let report = constrained_servo::commands::toy::run_scenario(&path, &out).unwrap();
+    assert_eq!(report.variants.len(), 3);
+    let dir = out.join("minimal");
+    let log = std::fs::read_to_string(dir.join("log.jsonl")).unwrap();
+    let lines: Vec<serde_json::Value> = log.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), report.variants[0].summary.iterations);
+    let first = &lines[0];
+    for key in ["iter", "q", "v", "lambda", "alpha", "weights", "errors"] {
+        assert!(first.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(first["weights"]["walls"][0].as_f64(), Some(0.5));
+    assert_eq!(first["errors"]["position"], serde_json::json!([2.0, 4.0]));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["converged"], serde_json::json!(true));
+    assert_eq!(summary["stop_reason"], serde_json::json!("converged"));
+    let walls = &summary["constraints"]["walls"];
+    assert!(walls["max_weight"].as_f64().unwrap() >= 0.5);
+    assert!(walls["min_margin"].as_f64().unwrap() >= 1.0);
+    assert_eq!(walls["violations"], serde_json::json!(0));
+    if report.plot_errors.is_empty() {
+        assert!(out.join("trajectory.png").is_file() && dir.join("weights.png").is_file());
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}

@@ -11,11 +11,12 @@ pub enum ConfigError {
     #[error("{0}")]
     Parse(String),
     #[error("`{field}` = {value}: {reason}")]
-    Invalid { field: String, value: String, reason: &'static str },
+    Invalid { field: String, value: String, reason: String },
 }
 
-fn invalid(field: &str, value: impl std::fmt::Display, reason: &'static str) -> ConfigError {
-    ConfigError::Invalid { field: field.to_string(), value: value.to_string(), reason }
+/// The error for `field` holding `value`.
+pub fn invalid(field: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> ConfigError {
+    ConfigError::Invalid { field: field.to_string(), value: value.to_string(), reason: reason.into() }
 }
 
 /// The gain: eq 50 with its three parameters, or a constant.
@@ -156,14 +157,10 @@ impl RatioConstraintConfig {
                     return Err(invalid(&format!("{prefix}.bounds[{k}]"), format!("[{lower}, {upper}]"), "need s⁻ < s⁺"));
                 }
                 Limits::from_ratios(lower, upper, self.rho, rho_a)
-                    .map_err(|e| invalid(&format!("{prefix}.bounds[{k}]"), format!("[{lower}, {upper}]"), leak_reason(e)))
+                    .map_err(|e| invalid(&format!("{prefix}.bounds[{k}]"), format!("[{lower}, {upper}]"), e.to_string()))
             })
             .collect()
     }
-}
-
-fn leak_reason(_: super::error::ControlError) -> &'static str {
-    "thresholds not ordered"
 }
 
 /// Parses a `[controller]`-only TOML text (the table's fields at the top level).

@@ -310,15 +310,12 @@ impl Controller {
             self.compose(1.0);
             self.workspace.weigh(&self.weights);
             let adjugate = adjugate_symmetric(&self.workspace.normal);
-            let mut results = Vec::with_capacity(pending.len());
-            for &(_, _, i, mu) in &pending {
+            // All from the same A and b (`weights` is not recomposed in this loop).
+            for &(g, r, i, mu) in &pending {
                 let row = self.workspace.jacobian.row(i).transpose();
                 let h2 = self.weights[i] * self.weights[i];
                 let others = &self.workspace.rhs - &row * (h2 * self.workspace.error[i]);
                 let weight = minimal_coefficients(&row, &adjugate, &others, self.workspace.error[i]);
-                results.push((weight, mu));
-            }
-            for (&(g, r, i, mu), &(weight, _)) in pending.iter().zip(&results) {
                 self.constraint[i] = (mu * weight.value).min(settings.max_weight);
                 minimal_rows[g].push(MinimalRow { row: r, injection: mu, weight });
             }

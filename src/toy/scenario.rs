@@ -21,7 +21,7 @@
 //! ```
 
 use super::wall::Wall;
-use crate::control::config::{ConfigError, ControllerConfig};
+use crate::control::config::{invalid, ConfigError, ControllerConfig};
 use crate::control::{ControllerSettings, Limits, Weighting};
 use serde::Deserialize;
 use std::path::Path;
@@ -79,10 +79,6 @@ pub struct Scenario {
 
 fn placeholder_limits() -> Limits {
     Limits { lower: 0.0, activation_lower: 0.0, safe_lower: 0.0, safe_upper: 0.0, activation_upper: 0.0, upper: 0.0 }
-}
-
-fn invalid(field: &str, value: impl std::fmt::Display, reason: &'static str) -> ConfigError {
-    ConfigError::Invalid { field: field.to_string(), value: value.to_string(), reason }
 }
 
 impl Scenario {
