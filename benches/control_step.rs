@@ -3,8 +3,8 @@
 //! joint weights with progress), next to ViSP's `vpServo::computeControlLaw` on 6 + 90 rows.
 
 use constrained_servo::control::features::{eye_to_hand_point, image_point, joint_position, pbvs};
-use constrained_servo::control::{Controller, ControllerSettings, FeatureGroup, Limits, Weighting};
 use constrained_servo::control::weights::Progress;
+use constrained_servo::control::{Controller, ControllerSettings, FeatureGroup, Limits, Weighting};
 use constrained_servo::geometry::{pose_from_vector, twist_transform, Pose};
 use constrained_servo::visp::{Servo, ServoInteraction};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -48,15 +48,7 @@ fn setup() -> Setup {
     // Every joint in its activation band: six minimal weights per step.
     joints.value.copy_from_slice(&[0.85, -0.86, 0.84, -0.87, 0.88, -0.83]);
     joints.jacobian = joint_position::jacobian(6);
-    Setup {
-        cd_m_c,
-        c2_m_e,
-        c_w_j,
-        e_j_e,
-        eye_in_hand,
-        eye_to_hand,
-        groups: vec![pbvs_group, eih, eth, joints],
-    }
+    Setup { cd_m_c, c2_m_e, c_w_j, e_j_e, eye_in_hand, eye_to_hand, groups: vec![pbvs_group, eih, eth, joints] }
 }
 
 struct RatioBorders {
@@ -80,7 +72,8 @@ fn jacobians(s: &mut Setup) {
 fn bench(c: &mut Criterion) {
     let mut s = setup();
     jacobians(&mut s);
-    let settings = ControllerSettings { progress: Some(Progress { e0: 0.01, e1: 0.1 }), ..ControllerSettings::default() };
+    let settings =
+        ControllerSettings { progress: Some(Progress { e0: 0.01, e1: 0.1 }), ..ControllerSettings::default() };
     let mut controller = Controller::new(settings);
     let first = controller.step(&s.groups).unwrap();
     assert_eq!(first.groups[3].minimal.len(), 6, "the six joints must use the minimal weight");

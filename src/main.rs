@@ -83,7 +83,10 @@ fn main() -> ExitCode {
                         s.iterations,
                         s.constraints
                             .iter()
-                            .map(|(g, c)| format!("{g}: max weight {:.3}, min margin {:.3}, {} violations", c.max_weight, c.min_margin, c.violations))
+                            .map(|(g, c)| format!(
+                                "{g}: max weight {:.3}, min margin {:.3}, {} violations",
+                                c.max_weight, c.min_margin, c.violations
+                            ))
                             .collect::<Vec<_>>()
                             .join("; "),
                         v.dir.display()

@@ -54,7 +54,10 @@ fn register_font() -> Result<(), PlotError> {
     static FONT: OnceLock<bool> = OnceLock::new();
     let found = *FONT.get_or_init(|| {
         FONT_PATHS.iter().any(|path| match std::fs::read(path) {
-            Ok(bytes) => plotters::style::register_font("sans-serif", FontStyle::Normal, Box::leak(bytes.into_boxed_slice())).is_ok(),
+            Ok(bytes) => {
+                plotters::style::register_font("sans-serif", FontStyle::Normal, Box::leak(bytes.into_boxed_slice()))
+                    .is_ok()
+            }
             Err(_) => false,
         })
     });
@@ -81,7 +84,8 @@ fn palette(k: usize) -> RGBColor {
 
 /// Range of the data, padded by 5 %, never empty.
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (lo, hi) =
+        values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
     if !lo.is_finite() {
         return (0.0, 1.0);
     }

@@ -52,7 +52,8 @@ impl IterationRecord {
             weights.insert(group.name.clone(), out.weights.iter().copied().collect());
             errors.insert(group.name.clone(), out.errors.iter().copied().collect());
             if let Some(c) = &group.constraint {
-                let margin = c.limits.iter().zip(group.value.iter()).map(|(l, &s)| l.margin(s)).fold(f64::INFINITY, f64::min);
+                let margin =
+                    c.limits.iter().zip(group.value.iter()).map(|(l, &s)| l.margin(s)).fold(f64::INFINITY, f64::min);
                 margins.insert(group.name.clone(), margin);
             }
         }
@@ -128,7 +129,12 @@ impl RunRecorder {
     }
 
     /// Flushes the log and writes `summary.json`.
-    pub fn finish(mut self, converged: bool, stop_reason: &str, extra: Map<String, Value>) -> Result<Summary, RecordError> {
+    pub fn finish(
+        mut self,
+        converged: bool,
+        stop_reason: &str,
+        extra: Map<String, Value>,
+    ) -> Result<Summary, RecordError> {
         let log_path = self.dir.join("log.jsonl");
         self.log.flush().map_err(|e| io_error(&log_path, e))?;
         let summary = Summary {

@@ -90,10 +90,8 @@ fn fig9_adaptive_gain_halves_the_oscillations_at_least() {
 
 #[test]
 fn invalid_scenarios_name_the_field() {
-    let base = std::fs::read_to_string(
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/scenarios/toy_fig5.toml"),
-    )
-    .unwrap();
+    let base = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/scenarios/toy_fig5.toml"))
+        .unwrap();
     let bad = base.replace("safe = 3.0", "safe = 0.5");
     let message = Scenario::parse(&bad).unwrap_err().to_string();
     assert!(message.contains("constraint.safe") && message.contains("0.5"), "{message}");

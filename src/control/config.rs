@@ -34,7 +34,13 @@ pub struct GainConfig {
 impl Default for GainConfig {
     fn default() -> Self {
         let a = AdaptiveGain::default();
-        GainConfig { adaptive: true, constant: 1.0, at_zero: a.at_zero, at_infinity: a.at_infinity, slope_at_zero: a.slope_at_zero }
+        GainConfig {
+            adaptive: true,
+            constant: 1.0,
+            at_zero: a.at_zero,
+            at_infinity: a.at_infinity,
+            slope_at_zero: a.slope_at_zero,
+        }
     }
 }
 
@@ -82,18 +88,22 @@ impl ControllerConfig {
         let gain = if g.adaptive {
             positive(&f("gain.at_infinity"), g.at_infinity)?;
             positive(&f("gain.slope_at_zero"), g.slope_at_zero)?;
-            if !(positive(&f("gain.at_zero"), g.at_zero)? > g.at_infinity) {
+            if positive(&f("gain.at_zero"), g.at_zero)? <= g.at_infinity {
                 return Err(invalid(&f("gain.at_zero"), g.at_zero, "must exceed gain.at_infinity"));
             }
-            Gain::Adaptive(AdaptiveGain { at_zero: g.at_zero, at_infinity: g.at_infinity, slope_at_zero: g.slope_at_zero })
+            Gain::Adaptive(AdaptiveGain {
+                at_zero: g.at_zero,
+                at_infinity: g.at_infinity,
+                slope_at_zero: g.slope_at_zero,
+            })
         } else {
             Gain::Constant(positive(&f("gain.constant"), g.constant)?)
         };
         let e = &self.escape;
-        if !(positive(&f("escape.increase"), e.increase)? > 1.0) {
+        if positive(&f("escape.increase"), e.increase)? <= 1.0 {
             return Err(invalid(&f("escape.increase"), e.increase, "α⁺ must exceed 1"));
         }
-        if !(positive(&f("escape.decrease"), e.decrease)? < 1.0) {
+        if positive(&f("escape.decrease"), e.decrease)? >= 1.0 {
             return Err(invalid(&f("escape.decrease"), e.decrease, "α⁻ must be below 1"));
         }
         if e.increase * e.decrease <= 1.0 {
@@ -110,7 +120,7 @@ impl ControllerConfig {
             }
         }
         positive(&f("max_weight"), self.max_weight)?;
-        if !(positive(&f("rank_tolerance"), self.rank_tolerance)? < 1.0) {
+        if positive(&f("rank_tolerance"), self.rank_tolerance)? >= 1.0 {
             return Err(invalid(&f("rank_tolerance"), self.rank_tolerance, "must be below 1"));
         }
         positive(&f("damping"), self.damping)?;
@@ -145,7 +155,9 @@ impl RatioConstraintConfig {
             return Err(invalid(&f("rho"), self.rho, "must be in [0, 0.5]"));
         }
         let rho_a = match (self.weighting, self.rho_a) {
-            (Weighting::Minimal, None) => return Err(invalid(&f("rho_a"), "missing", "required by the minimal weighting")),
+            (Weighting::Minimal, None) => {
+                return Err(invalid(&f("rho_a"), "missing", "required by the minimal weighting"))
+            }
             (_, Some(r)) if !(r >= 0.0 && r < self.rho) => return Err(invalid(&f("rho_a"), r, "must be in [0, rho)")),
             (_, r) => r.unwrap_or(0.0),
         };
@@ -154,10 +166,15 @@ impl RatioConstraintConfig {
             .enumerate()
             .map(|(k, &(lower, upper))| {
                 if !(lower < upper && lower.is_finite() && upper.is_finite()) {
-                    return Err(invalid(&format!("{prefix}.bounds[{k}]"), format!("[{lower}, {upper}]"), "need s⁻ < s⁺"));
+                    return Err(invalid(
+                        &format!("{prefix}.bounds[{k}]"),
+                        format!("[{lower}, {upper}]"),
+                        "need s⁻ < s⁺",
+                    ));
                 }
-                Limits::from_ratios(lower, upper, self.rho, rho_a)
-                    .map_err(|e| invalid(&format!("{prefix}.bounds[{k}]"), format!("[{lower}, {upper}]"), e.to_string()))
+                Limits::from_ratios(lower, upper, self.rho, rho_a).map_err(|e| {
+                    invalid(&format!("{prefix}.bounds[{k}]"), format!("[{lower}, {upper}]"), e.to_string())
+                })
             })
             .collect()
     }

@@ -84,7 +84,8 @@ pub fn control_law(
 struct Workspace {
     jacobian: DMatrix<f64>,
     error: DVector<f64>,
-    weighted_jacobian: DMatrix<f64>,
+    /// H² Ĵ
+    squared_jacobian: DMatrix<f64>,
     weighted_error: DVector<f64>,
     normal: DMatrix<f64>,
     rhs: DVector<f64>,
@@ -95,23 +96,34 @@ impl Workspace {
         Workspace {
             jacobian: DMatrix::zeros(rows, joints),
             error: DVector::zeros(rows),
-            weighted_jacobian: DMatrix::zeros(rows, joints),
+            squared_jacobian: DMatrix::zeros(rows, joints),
             weighted_error: DVector::zeros(rows),
             normal: DMatrix::zeros(joints, joints),
             rhs: DVector::zeros(joints),
         }
     }
 
-    /// normal = (H Ĵ)ᵀ H Ĵ = Ĵᵀ H² Ĵ, rhs = (H Ĵ)ᵀ H e = Ĵᵀ H² e.
+    /// normal = (H Ĵ)ᵀ H Ĵ = Ĵᵀ H² Ĵ, rhs = (H Ĵ)ᵀ H e = Ĵᵀ H² e, weighted_error = H e.
+    /// Column by column (contiguous in nalgebra's column-major storage), symmetric half once.
     fn weigh(&mut self, weights: &DVector<f64>) {
-        self.weighted_jacobian.copy_from(&self.jacobian);
-        for (i, mut row) in self.weighted_jacobian.row_iter_mut().enumerate() {
-            row *= weights[i];
-        }
         self.weighted_error.copy_from(&self.error);
         self.weighted_error.component_mul_assign(weights);
-        self.normal.gemm_tr(1.0, &self.weighted_jacobian, &self.weighted_jacobian, 0.0);
-        self.rhs.gemv_tr(1.0, &self.weighted_jacobian, &self.weighted_error, 0.0);
+        let joints = self.jacobian.ncols();
+        for c in 0..joints {
+            let mut column = self.squared_jacobian.column_mut(c);
+            column.copy_from(&self.jacobian.column(c));
+            column.component_mul_assign(weights);
+            column.component_mul_assign(weights);
+        }
+        for c in 0..joints {
+            let squared = self.squared_jacobian.column(c);
+            for r in 0..=c {
+                let value = self.jacobian.column(r).dot(&squared);
+                self.normal[(r, c)] = value;
+                self.normal[(c, r)] = value;
+            }
+            self.rhs[c] = squared.dot(&self.error);
+        }
     }
 
     fn solve(&mut self, weights: &DVector<f64>, gain: f64, settings: &RankSettings) -> LawSolution {
@@ -133,7 +145,8 @@ impl Workspace {
         let projected = eigen.eigenvectors.tr_mul(&self.rhs);
         let scaled = DVector::from_fn(joints, |k, _| projected[k] / (eigen.eigenvalues[k].max(0.0) + delta2));
         let q_dot = &eigen.eigenvectors * scaled * (-gain);
-        let rank = if rank < joints { RankStatus::Deficient { rank, condition } } else { RankStatus::Full { condition } };
+        let rank =
+            if rank < joints { RankStatus::Deficient { rank, condition } } else { RankStatus::Full { condition } };
         LawSolution { q_dot, rank }
     }
 }
@@ -298,7 +311,8 @@ impl Controller {
                             self.constraint[i] = self.previous_constraint[i];
                         }
                     } else {
-                        self.constraint[i] = constraint_weight(s, limits, constraint.weighting, None, settings.max_weight);
+                        self.constraint[i] =
+                            constraint_weight(s, limits, constraint.weighting, None, settings.max_weight);
                     }
                 }
             }
@@ -337,8 +351,11 @@ impl Controller {
         let lambda = self.gain(alpha);
         let solution = self.workspace.solve(&self.weights, lambda, &settings.rank);
         let weighted_error_norm = self.workspace.weighted_error.norm();
-        let local_minimum =
-            if settings.escape.enabled { local_minimum } else { self.escape.update(solution.q_dot.norm(), weighted_error_norm) };
+        let local_minimum = if settings.escape.enabled {
+            local_minimum
+        } else {
+            self.escape.update(solution.q_dot.norm(), weighted_error_norm)
+        };
 
         let mut outputs = Vec::with_capacity(groups.len());
         let mut offset = 0;
@@ -438,7 +455,11 @@ fn check(groups: &[FeatureGroup]) -> Result<(usize, usize), ControlError> {
             return Err(mismatch("jacobian", g.jacobian.nrows()));
         }
         if g.jacobian.ncols() != joints {
-            return Err(ControlError::ColumnMismatch { group: g.name.clone(), found: g.jacobian.ncols(), expected: joints });
+            return Err(ControlError::ColumnMismatch {
+                group: g.name.clone(),
+                found: g.jacobian.ncols(),
+                expected: joints,
+            });
         }
         if let Some(d) = &g.desired_jacobian {
             if d.shape() != g.jacobian.shape() {
@@ -450,7 +471,8 @@ fn check(groups: &[FeatureGroup]) -> Result<(usize, usize), ControlError> {
                 return Err(mismatch("limits", c.limits.len()));
             }
         }
-        let non_finite = |what, row: usize, value: f64| ControlError::NonFinite { group: g.name.clone(), row, what, value };
+        let non_finite =
+            |what, row: usize, value: f64| ControlError::NonFinite { group: g.name.clone(), row, what, value };
         for r in 0..m {
             if !g.value[r].is_finite() {
                 return Err(non_finite("value", r, g.value[r]));
@@ -458,9 +480,9 @@ fn check(groups: &[FeatureGroup]) -> Result<(usize, usize), ControlError> {
             if !g.desired[r].is_finite() {
                 return Err(non_finite("desired", r, g.desired[r]));
             }
-            if let Some(v) = g.jacobian.row(r).iter().find(|v| !v.is_finite()) {
-                return Err(non_finite("jacobian", r, *v));
-            }
+        }
+        if let Some(k) = g.jacobian.iter().position(|v| !v.is_finite()) {
+            return Err(non_finite("jacobian", k % m, g.jacobian[k]));
         }
         if !(g.task_weight.is_finite() && g.task_weight >= 0.0) {
             return Err(non_finite("task_weight", 0, g.task_weight));

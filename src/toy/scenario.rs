@@ -84,8 +84,8 @@ fn placeholder_limits() -> Limits {
 impl Scenario {
     pub fn read(path: &Path) -> Result<Self, ScenarioError> {
         let shown = path.display().to_string();
-        let text =
-            std::fs::read_to_string(path).map_err(|e| ScenarioError::Read { path: shown.clone(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ScenarioError::Read { path: shown.clone(), message: e.to_string() })?;
         Self::parse(&text).map_err(|e| match e {
             ScenarioError::Parse { message, .. } => ScenarioError::Parse { path: shown, message },
             ScenarioError::Invalid { source, .. } => ScenarioError::Invalid { path: shown, source },
@@ -105,14 +105,14 @@ impl Scenario {
         if !(self.dt > 0.0 && self.dt.is_finite()) {
             return Err(invalid("dt", self.dt, "must be positive"));
         }
-        if !(self.tolerance > 0.0) {
+        if self.tolerance.is_nan() || self.tolerance <= 0.0 {
             return Err(invalid("tolerance", self.tolerance, "must be positive"));
         }
         if self.max_iterations == 0 {
             return Err(invalid("max_iterations", 0, "must be positive"));
         }
         let c = self.constraint;
-        if !(c.activation > 0.0) {
+        if c.activation.is_nan() || c.activation <= 0.0 {
             return Err(invalid("constraint.activation", c.activation, "must be positive (dᵃ > d⁻ = 0)"));
         }
         if !(c.safe > c.activation && c.safe.is_finite()) {

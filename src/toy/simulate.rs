@@ -51,8 +51,7 @@ pub enum ToyError {
 }
 
 /// Runs one variant of the scenario; with a recorder, logs every iteration.
-pub fn run(
-scenario: &Scenario, variant: &Variant, mut recorder: Option<&mut RunRecorder>) -> Result<ToyRun, ToyError> {
+pub fn run(scenario: &Scenario, variant: &Variant, mut recorder: Option<&mut RunRecorder>) -> Result<ToyRun, ToyError> {
     let walls = scenario.walls.len();
     let mut controller = Controller::new(variant.settings);
     let position = FeatureGroup::task(

@@ -41,7 +41,7 @@ mod tests {
         let after = observe(&moved);
         for k in 0..2 {
             let numeric = [(after[k].x - points[k].x) / dt, (after[k].y - points[k].y) / dt];
-            let analytic = &jacobian.rows(2 * k, 2) * q_dot;
+            let analytic = jacobian.rows(2 * k, 2) * q_dot;
             assert!((numeric[0] - analytic[0]).abs() < 1e-5 && (numeric[1] - analytic[1]).abs() < 1e-5);
         }
     }

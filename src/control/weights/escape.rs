@@ -15,7 +15,13 @@ pub struct EscapeSettings {
 impl Default for EscapeSettings {
     /// α⁺ = 1.05, α⁻ = 0.99 (§IV-A); thresholds for unit-scale features.
     fn default() -> Self {
-        EscapeSettings { enabled: false, increase: 1.05, decrease: 0.99, velocity_threshold: 1e-2, error_threshold: 1e-1 }
+        EscapeSettings {
+            enabled: false,
+            increase: 1.05,
+            decrease: 0.99,
+            velocity_threshold: 1e-2,
+            error_threshold: 1e-1,
+        }
     }
 }
 
@@ -41,7 +47,11 @@ impl Escape {
     pub fn update(&mut self, velocity_norm: f64, weighted_error_norm: f64) -> bool {
         let stuck = self.is_local_minimum(velocity_norm, weighted_error_norm);
         if self.settings.enabled {
-            self.alpha = if stuck { self.settings.increase * self.alpha } else { 1.0 + self.settings.decrease * (self.alpha - 1.0) };
+            self.alpha = if stuck {
+                self.settings.increase * self.alpha
+            } else {
+                1.0 + self.settings.decrease * (self.alpha - 1.0)
+            };
         }
         stuck
     }

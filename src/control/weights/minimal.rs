@@ -24,16 +24,30 @@ pub fn minimal_weight(c: f64, a: f64) -> f64 {
 
 /// eq 39 from `adjugate` = A = adj(Ĵᵀ H² Ĵ) (J_i A does not depend on h_i, §III-C2, so any value
 /// of h_i may be in it), the row `row` = J_i, `others` = Σ_{j≠i} h_j² J_jᵀ e_j and `error` = e_i.
-pub fn minimal_coefficients(row: &DVector<f64>, adjugate: &DMatrix<f64>, others: &DVector<f64>, error: f64) -> MinimalWeight {
+pub fn minimal_coefficients(
+    row: &DVector<f64>,
+    adjugate: &DMatrix<f64>,
+    others: &DVector<f64>,
+    error: f64,
+) -> MinimalWeight {
     let w = adjugate * row;
     let c = -w.dot(others);
     let a = row.dot(&w) * error;
     MinimalWeight { c, a, value: minimal_weight(c, a) }
 }
 
-/// adj(M) of a symmetric matrix without cofactors: M = V Λ Vᵀ gives adj(M) = V diag(Π_{j≠k} λ_j) Vᵀ
-/// (adj(V) = det(V) Vᵀ for orthogonal V); also valid when M is singular.
+/// adj(M) of a symmetric matrix without cofactors. Well-conditioned positive definite M (the
+/// usual Ĵᵀ H² Ĵ): adj(M) = det(M) M⁻¹ by Cholesky. Otherwise M = V Λ Vᵀ gives
+/// adj(M) = V diag(Π_{j≠k} λ_j) Vᵀ (adj(V) = det(V) Vᵀ for orthogonal V), valid when M is singular.
 pub fn adjugate_symmetric(m: &DMatrix<f64>) -> DMatrix<f64> {
+    if let Some(cholesky) = m.clone().cholesky() {
+        let diagonal = cholesky.l_dirty().diagonal();
+        let (low, high) = (diagonal.min(), diagonal.max());
+        if low > 1e-6 * high {
+            let det = diagonal.iter().map(|d| d * d).product::<f64>();
+            return cholesky.inverse() * det;
+        }
+    }
     let eigen = SymmetricEigen::new(m.clone());
     let n = m.nrows();
     let products = DVector::from_fn(n, |k, _| (0..n).filter(|&j| j != k).map(|j| eigen.eigenvalues[j]).product());
@@ -41,7 +55,12 @@ pub fn adjugate_symmetric(m: &DMatrix<f64>) -> DMatrix<f64> {
 }
 
 /// h_i^min for row `i` of a weighted system (Ĵ, h, e): eq 39 and eq 42 with A = adj(Ĵᵀ H² Ĵ).
-pub fn minimal_weight_at(jacobian: &DMatrix<f64>, weights: &DVector<f64>, error: &DVector<f64>, i: usize) -> MinimalWeight {
+pub fn minimal_weight_at(
+    jacobian: &DMatrix<f64>,
+    weights: &DVector<f64>,
+    error: &DVector<f64>,
+    i: usize,
+) -> MinimalWeight {
     let h2 = weights.component_mul(weights);
     let weighted = DMatrix::from_fn(jacobian.nrows(), jacobian.ncols(), |r, c| h2[r] * jacobian[(r, c)]);
     let normal = jacobian.transpose() * &weighted;
