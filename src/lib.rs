@@ -5,14 +5,19 @@
 //! - [`geometry`], [`camera`], [`image`]: poses and twists, intrinsics, grayscale images;
 //! - [`perception`]: from images to poses (model-based tracking of recorded streams).
 
+pub mod baselines;
 pub mod camera;
+pub mod campaign;
 pub mod commands;
 pub mod control;
+pub mod experiment;
 pub mod geometry;
 pub mod image;
 pub mod perception;
 pub mod plot;
 pub mod record;
 pub mod render;
+pub mod tasks;
 pub mod toy;
 pub mod visp;
+pub mod world;
