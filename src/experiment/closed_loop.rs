@@ -8,8 +8,8 @@
 use super::case::Case;
 use super::config::{Experiment, PerceptionMode};
 use super::perception::Perception;
-use crate::control::{Controller, FeatureGroup, Limits, StepOutput};
 use crate::control::step_guard::step_scale;
+use crate::control::{Controller, FeatureGroup, Limits, StepOutput};
 use crate::geometry::Pose;
 use crate::perception::measurement::{points_outside, LandmarkMeasurement, Lost, Measurement};
 use crate::record::{IterationRecord, RecordError, RunRecorder, Summary};
@@ -123,13 +123,14 @@ fn targets(experiment: &Experiment, scenario: &Scenario, scene: &Scene) -> Resul
     let dots: Vec<Point3<f64>> = scene.landmark.dots().iter().map(|d| Point3::from(*d)).collect();
     let desired_dots = observe(&c2_m_o2_desired, &dots);
     let model = Afma6::new()?;
-    let q_desired = model
-        .inverse(&f_m_cd, &scenario.q_start())?
-        .ok_or_else(|| setup(format!("the desired pose c*Mo = {:?} is out of the gantry's reach", experiment.config.desired_c_m_o)))?;
-    let bounds = |name: &str, camera: &CameraModel, points: usize, c: &crate::control::config::RatioConstraintConfig| {
-        let b = ImageBounds::of_image(&camera.intrinsics, camera.width, camera.height);
-        c.limits(name, &b.per_row(points)).map_err(|e| setup(e.to_string()))
-    };
+    let q_desired = model.inverse(&f_m_cd, &scenario.q_start())?.ok_or_else(|| {
+        setup(format!("the desired pose c*Mo = {:?} is out of the gantry's reach", experiment.config.desired_c_m_o))
+    })?;
+    let bounds =
+        |name: &str, camera: &CameraModel, points: usize, c: &crate::control::config::RatioConstraintConfig| {
+            let b = ImageBounds::of_image(&camera.intrinsics, camera.width, camera.height);
+            c.limits(name, &b.per_row(points)).map_err(|e| setup(e.to_string()))
+        };
     let eye_in_hand_limits = bounds("visibility", &scene.eye_in_hand, nodes.len(), &experiment.config.visibility)?;
     let eye_to_hand_limits = bounds("eye_to_hand", &scene.eye_to_hand, dots.len(), &experiment.config.eye_to_hand)?;
     let settings = scenario.robot_settings();
@@ -186,7 +187,11 @@ pub fn run_case(
     let mut controller = Controller::new(settings);
     let mut recorder = RunRecorder::create(outputs.dir)?;
     let mut frames = outputs.frames;
-    let mut visp = if compare_with_visp && case == Case::Pbvs { Some(Servo::new_pbvs(ServoInteraction::Current, 0)?) } else { None };
+    let mut visp = if compare_with_visp && case == Case::Pbvs {
+        Some(Servo::new_pbvs(ServoInteraction::Current, 0)?)
+    } else {
+        None
+    };
     let convergence = experiment.config.convergence;
     let limits = scenario.robot_settings().experiment_limits;
     let mut facts = CaseFacts {
@@ -248,11 +253,12 @@ pub fn run_case(
 
         // Perception, and the sensors this case needs.
         let measurement = perception.perceive(scene, &f_m_c, iteration)?;
-        let needed: Result<(Pose, Option<&LandmarkMeasurement>), &Lost> = match (&measurement.c_m_o, &measurement.landmark) {
-            (Err(lost), _) => Err(lost),
-            (Ok(_), Err(lost)) if case.uses_eye_to_hand() => Err(lost),
-            (Ok(c_m_o), landmark) => Ok((*c_m_o, landmark.as_ref().ok())),
-        };
+        let needed: Result<(Pose, Option<&LandmarkMeasurement>), &Lost> =
+            match (&measurement.c_m_o, &measurement.landmark) {
+                (Err(lost), _) => Err(lost),
+                (Ok(_), Err(lost)) if case.uses_eye_to_hand() => Err(lost),
+                (Ok(c_m_o), landmark) => Ok((*c_m_o, landmark.as_ref().ok())),
+            };
         let (c_m_o, landmark) = match needed {
             Ok(found) => found,
             Err(lost) => {
@@ -286,16 +292,36 @@ pub fn run_case(
         if case.uses_eye_in_hand_visibility() {
             let observed = observe(&c_m_o, &targets.nodes);
             let weighting = experiment.config.visibility.weighting;
-            groups.push(visibility_group("eye_in_hand", &observed, &targets.desired_nodes, &c_w_j, targets.eye_in_hand_limits.clone(), weighting));
+            groups.push(visibility_group(
+                "eye_in_hand",
+                &observed,
+                &targets.desired_nodes,
+                &c_w_j,
+                targets.eye_in_hand_limits.clone(),
+                weighting,
+            ));
         }
         if let (true, Some(landmark)) = (case.uses_eye_to_hand(), landmark) {
             let c2_m_e = scene.f_m_c2.calibrated.inverse() * f_m_e;
             let weighting = experiment.config.eye_to_hand.weighting;
-            groups.push(eye_to_hand_group("eye_to_hand", &landmark.dots, &targets.desired_dots, &c2_m_e, &e_j_e, targets.eye_to_hand_limits.clone(), weighting));
+            groups.push(eye_to_hand_group(
+                "eye_to_hand",
+                &landmark.dots,
+                &targets.desired_dots,
+                &c2_m_e,
+                &e_j_e,
+                targets.eye_to_hand_limits.clone(),
+                weighting,
+            ));
         }
         if case.uses_joints() {
             let weighting = experiment.config.joints.weighting;
-            groups.push(joint_group(&DVector::from_column_slice(q.as_slice()), &targets.q_desired, targets.joint_limits.clone(), weighting));
+            groups.push(joint_group(
+                &DVector::from_column_slice(q.as_slice()),
+                &targets.q_desired,
+                targets.joint_limits.clone(),
+                weighting,
+            ));
         }
         let step: StepOutput = match controller.step(&groups) {
             Ok(step) => step,

@@ -2,8 +2,8 @@
 //! state (ideal perception), and which sensor is lost when a measurement is not trustworthy.
 
 use crate::geometry::Pose;
-use crate::world::scene::Scene;
 use crate::world::scenario::CameraModel;
+use crate::world::scene::Scene;
 use nalgebra::{Vector2, Vector3};
 
 /// The two cameras of §V.
@@ -72,7 +72,10 @@ pub fn ideal_measurement(scene: &Scene, f_m_c: &Pose) -> Measurement {
     let c_m_o = if outside == 0 {
         Ok(scene.c_m_o(f_m_c))
     } else {
-        Err(Lost { sensor: Sensor::EyeInHand, reason: format!("{outside} of {} object nodes out of the image", nodes.len()) })
+        Err(Lost {
+            sensor: Sensor::EyeInHand,
+            reason: format!("{outside} of {} object nodes out of the image", nodes.len()),
+        })
     };
     let dots = scene.landmark_dots_in_c2(f_m_c);
     let outside = points_outside(&scene.eye_to_hand, &dots);
@@ -81,7 +84,10 @@ pub fn ideal_measurement(scene: &Scene, f_m_c: &Pose) -> Measurement {
         let dots = dots.iter().map(|p| Vector3::new(p.x / p.z, p.y / p.z, p.z)).collect();
         Ok(LandmarkMeasurement { c2_m_o2: scene.c2_m_o2(f_m_c), dots, dot_pixels })
     } else {
-        Err(Lost { sensor: Sensor::EyeToHand, reason: format!("{outside} of {} landmark dots out of the image", dots.len()) })
+        Err(Lost {
+            sensor: Sensor::EyeToHand,
+            reason: format!("{outside} of {} landmark dots out of the image", dots.len()),
+        })
     };
     Measurement { c_m_o, landmark }
 }

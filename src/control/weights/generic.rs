@@ -29,8 +29,9 @@ mod tests {
     fn null_when_safe_infinite_never() {
         let l = Limits::from_ratios(-1.0, 1.0, 0.25, 0.1).unwrap();
         assert_eq!(generic_weight(0.0, &l, 1e4), 0.0);
-        assert!((generic_weight(0.75, &l, 1e4) - 0.5).abs() < 1e-12); // (0.75 − 0.5)/(1 − 0.75)
-        assert!((generic_weight(-0.75, &l, 1e4) - 1.0 / 0.25 * 0.25).abs() < 1e-12);
+        // safe interval [−0.5, 0.5]: (0.6 − 0.5)/(1 − 0.6) = 0.25, (−0.5 + 0.9)/(−0.9 + 1) = 4
+        assert!((generic_weight(0.6, &l, 1e4) - 0.25).abs() < 1e-12);
+        assert!((generic_weight(-0.9, &l, 1e4) - 4.0).abs() < 1e-12);
         assert_eq!(generic_weight(1.0, &l, 1e4), 1e4);
         assert_eq!(generic_weight(3.0, &l, 1e4), 1e4);
         assert_eq!(generic_weight(-1.0 + 1e-300, &l, 1e4), 1e4);
