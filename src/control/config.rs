@@ -11,11 +11,12 @@ pub enum ConfigError {
     #[error("{0}")]
     Parse(String),
     #[error("`{field}` = {value}: {reason}")]
-    Invalid { field: String, value: String, reason: &'static str },
+    Invalid { field: String, value: String, reason: String },
 }
 
-fn invalid(field: &str, value: impl std::fmt::Display, reason: &'static str) -> ConfigError {
-    ConfigError::Invalid { field: field.to_string(), value: value.to_string(), reason }
+/// The error for `field` holding `value`.
+pub fn invalid(field: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> ConfigError {
+    ConfigError::Invalid { field: field.to_string(), value: value.to_string(), reason: reason.into() }
 }
 
 /// The gain: eq 50 with its three parameters, or a constant.
@@ -87,7 +88,7 @@ impl ControllerConfig {
         let gain = if g.adaptive {
             positive(&f("gain.at_infinity"), g.at_infinity)?;
             positive(&f("gain.slope_at_zero"), g.slope_at_zero)?;
-            if !(positive(&f("gain.at_zero"), g.at_zero)? > g.at_infinity) {
+            if positive(&f("gain.at_zero"), g.at_zero)? <= g.at_infinity {
                 return Err(invalid(&f("gain.at_zero"), g.at_zero, "must exceed gain.at_infinity"));
             }
             Gain::Adaptive(AdaptiveGain {
@@ -99,10 +100,10 @@ impl ControllerConfig {
             Gain::Constant(positive(&f("gain.constant"), g.constant)?)
         };
         let e = &self.escape;
-        if !(positive(&f("escape.increase"), e.increase)? > 1.0) {
+        if positive(&f("escape.increase"), e.increase)? <= 1.0 {
             return Err(invalid(&f("escape.increase"), e.increase, "α⁺ must exceed 1"));
         }
-        if !(positive(&f("escape.decrease"), e.decrease)? < 1.0) {
+        if positive(&f("escape.decrease"), e.decrease)? >= 1.0 {
             return Err(invalid(&f("escape.decrease"), e.decrease, "α⁻ must be below 1"));
         }
         if e.increase * e.decrease <= 1.0 {
@@ -119,7 +120,7 @@ impl ControllerConfig {
             }
         }
         positive(&f("max_weight"), self.max_weight)?;
-        if !(positive(&f("rank_tolerance"), self.rank_tolerance)? < 1.0) {
+        if positive(&f("rank_tolerance"), self.rank_tolerance)? >= 1.0 {
             return Err(invalid(&f("rank_tolerance"), self.rank_tolerance, "must be below 1"));
         }
         positive(&f("damping"), self.damping)?;
@@ -172,15 +173,11 @@ impl RatioConstraintConfig {
                     ));
                 }
                 Limits::from_ratios(lower, upper, self.rho, rho_a).map_err(|e| {
-                    invalid(&format!("{prefix}.bounds[{k}]"), format!("[{lower}, {upper}]"), leak_reason(e))
+                    invalid(&format!("{prefix}.bounds[{k}]"), format!("[{lower}, {upper}]"), e.to_string())
                 })
             })
             .collect()
     }
-}
-
-fn leak_reason(_: super::error::ControlError) -> &'static str {
-    "thresholds not ordered"
 }
 
 /// Parses a `[controller]`-only TOML text (the table's fields at the top level).
