@@ -2,6 +2,8 @@
 
 use clap::{Parser, Subcommand};
 use constrained_servo::commands;
+use constrained_servo::experiment::case::Case;
+use constrained_servo::experiment::config::PerceptionMode;
 use constrained_servo::perception::landmark::LandmarkQuality;
 use constrained_servo::perception::model_tracking::TrackingHealth;
 use std::path::PathBuf;
@@ -44,6 +46,30 @@ enum Command {
         #[arg(long, default_value_t = TrackingHealth::default().max_projection_error_deg)]
         max_projection_error: f64,
     },
+    /// Run the paper's experiment (§V): cases 0–3 in closed loop, with their figures and table.
+    Experiment {
+        /// 0, 1, 2, 3 or all.
+        #[arg(long, default_value = "all")]
+        case: String,
+        /// Experiment file (TOML).
+        #[arg(long, default_value_os_t = commands::experiment::default_scenario())]
+        scenario: PathBuf,
+        /// Rendered images with tracking, or the analytic (ideal) values; default: the file's.
+        #[arg(long, value_enum)]
+        perception: Option<PerceptionMode>,
+        /// Output folder: DIR/caseN/{log.jsonl,summary.json,*.png}, DIR/trajectories.png, DIR/cases.md.
+        #[arg(long, default_value = "out/experiment")]
+        out: PathBuf,
+    },
+    /// Run the 2D point robot of the paper (§III-C4, §IV) on a scenario, one run per variant.
+    Toy {
+        /// Scenario TOML (see data/scenarios/toy_*.toml).
+        #[arg(long)]
+        scenario: PathBuf,
+        /// Output folder: DIR/<variant>/{log.jsonl,summary.json,weights.png}, DIR/trajectory.png.
+        #[arg(long, default_value = "out/toy")]
+        out: PathBuf,
+    },
     /// Localize the landmark (tag + 30 dots) in a recorded eye-to-hand stream.
     Landmark {
         /// printf pattern (e.g. `dir/image%04d.png`) or a folder of images.
@@ -59,15 +85,18 @@ enum Command {
         #[arg(long, default_value = "out/landmark")]
         out: PathBuf,
     },
-    /// Run the 2D point robot of the paper (§III-C4, §IV) on a scenario, one run per variant.
-    Toy {
-        /// Scenario TOML (see data/scenarios/toy_*.toml).
-        #[arg(long)]
-        scenario: PathBuf,
-        /// Output folder: DIR/<variant>/{log.jsonl,summary.json,weights.png}, DIR/trajectory.png.
-        #[arg(long, default_value = "out/toy")]
-        out: PathBuf,
-    },
+}
+
+/// `0`..`3` or `all`.
+fn parse_cases(text: &str) -> Result<Vec<Case>, String> {
+    if text == "all" {
+        return Ok(Case::ALL.to_vec());
+    }
+    text.parse::<u8>()
+        .ok()
+        .and_then(Case::from_number)
+        .map(|c| vec![c])
+        .ok_or_else(|| format!("--case {text}: expected 0, 1, 2, 3 or all"))
 }
 
 fn main() -> ExitCode {
@@ -88,21 +117,10 @@ fn main() -> ExitCode {
                 })
                 .map_err(|e| e.to_string())
         }
-        Command::Landmark { images, camera, scenario, out } => {
-            let quality = LandmarkQuality::default();
-            let request = commands::landmark::LandmarkRequest { images, camera, scenario, out, quality };
-            commands::landmark::run(&request)
-                .map(|report| {
-                    println!(
-                        "{} frames ({} lost); poses in {}, dots in {}",
-                        report.frames.len(),
-                        report.lost_frames(),
-                        report.poses_csv.display(),
-                        report.dots_csv.display()
-                    );
-                })
-                .map_err(|e| e.to_string())
-        }
+        Command::Experiment { case, scenario, perception, out } => parse_cases(&case).and_then(|cases| {
+            let request = commands::experiment::ExperimentRequest { cases, scenario, perception, out };
+            commands::experiment::run(&request).map(|(_, table)| print!("{table}")).map_err(|e| e.to_string())
+        }),
         Command::Toy { scenario, out } => commands::toy::run_scenario(&scenario, &out)
             .map(|report| {
                 for v in &report.variants {
@@ -128,6 +146,21 @@ fn main() -> ExitCode {
                 }
             })
             .map_err(|e| e.to_string()),
+        Command::Landmark { images, camera, scenario, out } => {
+            let quality = LandmarkQuality::default();
+            let request = commands::landmark::LandmarkRequest { images, camera, scenario, out, quality };
+            commands::landmark::run(&request)
+                .map(|report| {
+                    println!(
+                        "{} frames ({} lost); poses in {}, dots in {}",
+                        report.frames.len(),
+                        report.lost_frames(),
+                        report.poses_csv.display(),
+                        report.dots_csv.display()
+                    );
+                })
+                .map_err(|e| e.to_string())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -84,7 +84,8 @@ pub fn control_law(
 struct Workspace {
     jacobian: DMatrix<f64>,
     error: DVector<f64>,
-    weighted_jacobian: DMatrix<f64>,
+    /// H² Ĵ
+    squared_jacobian: DMatrix<f64>,
     weighted_error: DVector<f64>,
     normal: DMatrix<f64>,
     rhs: DVector<f64>,
@@ -95,23 +96,34 @@ impl Workspace {
         Workspace {
             jacobian: DMatrix::zeros(rows, joints),
             error: DVector::zeros(rows),
-            weighted_jacobian: DMatrix::zeros(rows, joints),
+            squared_jacobian: DMatrix::zeros(rows, joints),
             weighted_error: DVector::zeros(rows),
             normal: DMatrix::zeros(joints, joints),
             rhs: DVector::zeros(joints),
         }
     }
 
-    /// normal = (H Ĵ)ᵀ H Ĵ = Ĵᵀ H² Ĵ, rhs = (H Ĵ)ᵀ H e = Ĵᵀ H² e.
+    /// normal = (H Ĵ)ᵀ H Ĵ = Ĵᵀ H² Ĵ, rhs = (H Ĵ)ᵀ H e = Ĵᵀ H² e, weighted_error = H e.
+    /// Column by column (contiguous in nalgebra's column-major storage), symmetric half once.
     fn weigh(&mut self, weights: &DVector<f64>) {
-        self.weighted_jacobian.copy_from(&self.jacobian);
-        for (i, mut row) in self.weighted_jacobian.row_iter_mut().enumerate() {
-            row *= weights[i];
-        }
         self.weighted_error.copy_from(&self.error);
         self.weighted_error.component_mul_assign(weights);
-        self.normal.gemm_tr(1.0, &self.weighted_jacobian, &self.weighted_jacobian, 0.0);
-        self.rhs.gemv_tr(1.0, &self.weighted_jacobian, &self.weighted_error, 0.0);
+        let joints = self.jacobian.ncols();
+        for c in 0..joints {
+            let mut column = self.squared_jacobian.column_mut(c);
+            column.copy_from(&self.jacobian.column(c));
+            column.component_mul_assign(weights);
+            column.component_mul_assign(weights);
+        }
+        for c in 0..joints {
+            let squared = self.squared_jacobian.column(c);
+            for r in 0..=c {
+                let value = self.jacobian.column(r).dot(&squared);
+                self.normal[(r, c)] = value;
+                self.normal[(c, r)] = value;
+            }
+            self.rhs[c] = squared.dot(&self.error);
+        }
     }
 
     fn solve(&mut self, weights: &DVector<f64>, gain: f64, settings: &RankSettings) -> LawSolution {
@@ -312,15 +324,12 @@ impl Controller {
             self.compose(1.0);
             self.workspace.weigh(&self.weights);
             let adjugate = adjugate_symmetric(&self.workspace.normal);
-            let mut results = Vec::with_capacity(pending.len());
-            for &(_, _, i, mu) in &pending {
+            // All from the same A and b (`weights` is not recomposed in this loop).
+            for &(g, r, i, mu) in &pending {
                 let row = self.workspace.jacobian.row(i).transpose();
                 let h2 = self.weights[i] * self.weights[i];
                 let others = &self.workspace.rhs - &row * (h2 * self.workspace.error[i]);
                 let weight = minimal_coefficients(&row, &adjugate, &others, self.workspace.error[i]);
-                results.push((weight, mu));
-            }
-            for (&(g, r, i, mu), &(weight, _)) in pending.iter().zip(&results) {
                 self.constraint[i] = (mu * weight.value).min(settings.max_weight);
                 minimal_rows[g].push(MinimalRow { row: r, injection: mu, weight });
             }
@@ -471,9 +480,9 @@ fn check(groups: &[FeatureGroup]) -> Result<(usize, usize), ControlError> {
             if !g.desired[r].is_finite() {
                 return Err(non_finite("desired", r, g.desired[r]));
             }
-            if let Some(v) = g.jacobian.row(r).iter().find(|v| !v.is_finite()) {
-                return Err(non_finite("jacobian", r, *v));
-            }
+        }
+        if let Some(k) = g.jacobian.iter().position(|v| !v.is_finite()) {
+            return Err(non_finite("jacobian", k % m, g.jacobian[k]));
         }
         if !(g.task_weight.is_finite() && g.task_weight >= 0.0) {
             return Err(non_finite("task_weight", 0, g.task_weight));

@@ -21,7 +21,7 @@
 //! ```
 
 use super::wall::Wall;
-use crate::control::config::{ConfigError, ControllerConfig};
+use crate::control::config::{invalid, ConfigError, ControllerConfig};
 use crate::control::{ControllerSettings, Limits, Weighting};
 use serde::Deserialize;
 use std::path::Path;
@@ -81,10 +81,6 @@ fn placeholder_limits() -> Limits {
     Limits { lower: 0.0, activation_lower: 0.0, safe_lower: 0.0, safe_upper: 0.0, activation_upper: 0.0, upper: 0.0 }
 }
 
-fn invalid(field: &str, value: impl std::fmt::Display, reason: &'static str) -> ConfigError {
-    ConfigError::Invalid { field: field.to_string(), value: value.to_string(), reason }
-}
-
 impl Scenario {
     pub fn read(path: &Path) -> Result<Self, ScenarioError> {
         let shown = path.display().to_string();
@@ -109,14 +105,14 @@ impl Scenario {
         if !(self.dt > 0.0 && self.dt.is_finite()) {
             return Err(invalid("dt", self.dt, "must be positive"));
         }
-        if !(self.tolerance > 0.0) {
+        if self.tolerance.is_nan() || self.tolerance <= 0.0 {
             return Err(invalid("tolerance", self.tolerance, "must be positive"));
         }
         if self.max_iterations == 0 {
             return Err(invalid("max_iterations", 0, "must be positive"));
         }
         let c = self.constraint;
-        if !(c.activation > 0.0) {
+        if c.activation.is_nan() || c.activation <= 0.0 {
             return Err(invalid("constraint.activation", c.activation, "must be positive (dᵃ > d⁻ = 0)"));
         }
         if !(c.safe > c.activation && c.safe.is_finite()) {

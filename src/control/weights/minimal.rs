@@ -36,9 +36,18 @@ pub fn minimal_coefficients(
     MinimalWeight { c, a, value: minimal_weight(c, a) }
 }
 
-/// adj(M) of a symmetric matrix without cofactors: M = V Λ Vᵀ gives adj(M) = V diag(Π_{j≠k} λ_j) Vᵀ
-/// (adj(V) = det(V) Vᵀ for orthogonal V); also valid when M is singular.
+/// adj(M) of a symmetric matrix without cofactors. Well-conditioned positive definite M (the
+/// usual Ĵᵀ H² Ĵ): adj(M) = det(M) M⁻¹ by Cholesky. Otherwise M = V Λ Vᵀ gives
+/// adj(M) = V diag(Π_{j≠k} λ_j) Vᵀ (adj(V) = det(V) Vᵀ for orthogonal V), valid when M is singular.
 pub fn adjugate_symmetric(m: &DMatrix<f64>) -> DMatrix<f64> {
+    if let Some(cholesky) = m.clone().cholesky() {
+        let diagonal = cholesky.l_dirty().diagonal();
+        let (low, high) = (diagonal.min(), diagonal.max());
+        if low > 1e-6 * high {
+            let det = diagonal.iter().map(|d| d * d).product::<f64>();
+            return cholesky.inverse() * det;
+        }
+    }
     let eigen = SymmetricEigen::new(m.clone());
     let n = m.nrows();
     let products = DVector::from_fn(n, |k, _| (0..n).filter(|&j| j != k).map(|j| eigen.eigenvalues[j]).product());
