@@ -10,6 +10,11 @@ use constrained_servo::world::scene::Scene;
 use nalgebra::{Translation3, UnitQuaternion, Vector2, Vector3};
 use std::path::Path;
 
+/// A model edge as its two node indices.
+type Edge = (usize, usize);
+/// An image line through two points.
+type Line = (Vector2<f64>, Vector2<f64>);
+
 const TOLERANCE_PX: f64 = 0.5;
 /// Corners and dots closer than this to the border are not measured (their window is cut).
 const MARGIN_PX: f64 = 10.0;
@@ -146,7 +151,7 @@ fn model_nodes_are_rendered_where_they_project() {
         // Edges of faces turned towards the camera, measured as image lines.
         // An edge of a face seen as a sliver (less than 6 px across) has no uniform side to
         // measure against: it is left out.
-        let mut lines: Vec<((usize, usize), (Vector2<f64>, Vector2<f64>))> = Vec::new();
+        let mut lines: Vec<(Edge, Line)> = Vec::new();
         let mut thin: Vec<(usize, usize)> = Vec::new();
         let front = |f: usize| {
             let face = &scene.object.faces[f];

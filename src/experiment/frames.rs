@@ -47,7 +47,7 @@ impl FrameWriter {
         let right = annotate(eye_to_hand.0, eye_to_hand.1)?;
         let mut both = Mat::default();
         opencv::core::hconcat2(left.mat(), right.mat(), &mut both).map_err(cv)?;
-        if iteration % self.png_every == 0 || last {
+        if iteration.is_multiple_of(self.png_every) || last {
             let path = self.dir.join(format!("iter_{iteration:04}.png"));
             write_mat(&both, &path).map_err(|e| e.to_string())?;
             self.written += 1;

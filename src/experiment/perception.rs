@@ -41,7 +41,12 @@ fn setup(e: impl std::fmt::Display) -> LoopError {
 impl Perception {
     /// The perception of a run in `mode`. With images, the edge tracker reads its settings from
     /// the ViSP XML next to the model (`model.xml`) when there is one.
-    pub fn new(mode: PerceptionMode, scenario: &Scenario, scene: &Scene, experiment: &Experiment) -> Result<Self, LoopError> {
+    pub fn new(
+        mode: PerceptionMode,
+        scenario: &Scenario,
+        scene: &Scene,
+        experiment: &Experiment,
+    ) -> Result<Self, LoopError> {
         if mode == PerceptionMode::Ideal {
             return Ok(Perception::Ideal(experiment.health));
         }
@@ -109,7 +114,8 @@ impl Perception {
                 camera: scene.eye_in_hand.intrinsics,
                 size: (scene.eye_in_hand.width, scene.eye_in_hand.height),
             };
-            p.object = Some(ObjectTracker::start(tracker, &eye_in_hand, &start, p.health)?.with_field_of_view(field_of_view));
+            p.object =
+                Some(ObjectTracker::start(tracker, &eye_in_hand, &start, p.health)?.with_field_of_view(field_of_view));
         }
         let object = p.object.as_mut().ok_or_else(|| setup("object tracker not started"))?;
         let tracked = object.track(&eye_in_hand)?;
@@ -120,7 +126,8 @@ impl Perception {
         };
         if !landmark {
             p.last = Some((eye_in_hand, eye_to_hand));
-            let unused = Lost { sensor: Sensor::EyeToHand, reason: "not localized: the case does not use it".to_owned() };
+            let unused =
+                Lost { sensor: Sensor::EyeToHand, reason: "not localized: the case does not use it".to_owned() };
             return Ok(Measurement { c_m_o, landmark: Err(unused) });
         }
         let frame = p.landmark.process(&eye_to_hand).map_err(setup)?;
