@@ -1,6 +1,7 @@
 //! `cservo`: the command line of constrained-servo.
 
 use clap::{Parser, Subcommand};
+use constrained_servo::campaign::servoing::CampaignCase;
 use constrained_servo::commands;
 use constrained_servo::experiment::case::Case;
 use constrained_servo::experiment::config::PerceptionMode;
@@ -59,6 +60,29 @@ enum Command {
         perception: Option<PerceptionMode>,
         /// Output folder: DIR/caseN/{log.jsonl,summary.json,*.png}, DIR/trajectories.png, DIR/cases.md.
         #[arg(long, default_value = "out/experiment")]
+        out: PathBuf,
+    },
+    /// The Monte-Carlo campaign of §V-F: a servoing between every ordered pair of N camera poses
+    /// (free-flying camera, ideal perception), in parallel.
+    Campaign {
+        /// Number of random poses around the object (N(N−1) runs).
+        #[arg(long, default_value_t = 100)]
+        poses: usize,
+        /// A file of cMo poses (`tx,ty,tz,tux,tuy,tuz` per line) instead of random ones.
+        #[arg(long)]
+        poses_file: Option<PathBuf>,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// 1: PBVS + visibility constraint; 0: PBVS alone (the baseline).
+        #[arg(long, default_value_t = 1)]
+        case: u8,
+        /// World scenario giving the object model and the camera.
+        #[arg(long, default_value = "data/scenarios/world_default.toml")]
+        scenario: PathBuf,
+        /// Apply eq 17 without the discrete-time step guard.
+        #[arg(long)]
+        no_step_guard: bool,
+        #[arg(long, default_value = "out/campaign")]
         out: PathBuf,
     },
     /// Run the 2D point robot of the paper (§III-C4, §IV) on a scenario, one run per variant.
@@ -121,6 +145,40 @@ fn main() -> ExitCode {
             let request = commands::experiment::ExperimentRequest { cases, scenario, perception, out };
             commands::experiment::run(&request).map(|(_, table)| print!("{table}")).map_err(|e| e.to_string())
         }),
+        Command::Campaign { poses, poses_file, seed, case, scenario, no_step_guard, out } => {
+            let case = match case {
+                0 => Ok(CampaignCase::Pbvs),
+                1 => Ok(CampaignCase::Visibility),
+                other => Err(format!("--case {other}: expected 0 (PBVS) or 1 (visibility)")),
+            };
+            case.and_then(|case| {
+                let poses = match poses_file {
+                    Some(path) => commands::campaign::PoseSource::File(path),
+                    None => commands::campaign::PoseSource::Random { count: poses, seed },
+                };
+                let request = commands::campaign::CampaignRequest { poses, case, scenario, out: out.clone(), no_step_guard };
+                commands::campaign::run(&request)
+                    .map(|(s, _)| {
+                        println!(
+                            "{} of {} runs converged ({:.1} %), {} with a visibility violation; max weight p50 {:.2}, p95 {:.2}, p99 {:.2}, max {:.2}; below 20 in {:.1} % of runs; {:.1} s on {} threads{}; {}",
+                            s.converged,
+                            s.runs,
+                            100.0 * s.converged_ratio,
+                            s.violations,
+                            s.max_weight.p50,
+                            s.max_weight.p95,
+                            s.max_weight.p99,
+                            s.max_weight.max,
+                            100.0 * s.max_weight_below_20_ratio,
+                            s.wall_seconds,
+                            s.threads,
+                            if s.interrupted { " (interrupted)" } else { "" },
+                            out.join("summary.json").display()
+                        )
+                    })
+                    .map_err(|e| e.to_string())
+            })
+        }
         Command::Toy { scenario, out } => commands::toy::run_scenario(&scenario, &out)
             .map(|report| {
                 for v in &report.variants {

@@ -1,5 +1,6 @@
 //! The `cservo` subcommands, one module each; `main.rs` only parses arguments.
 
+pub mod campaign;
 pub mod experiment;
 pub mod landmark;
 pub mod toy;

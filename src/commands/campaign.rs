@@ -1,0 +1,129 @@
+//! `cservo campaign`: the Monte-Carlo campaign of §V-F, every ordered pair of N camera poses.
+
+use crate::campaign::poses::{random_poses, read_poses_file, PoseSampling, PosesError};
+use crate::campaign::run::{run_pairs, summarize, write_runs_csv, CampaignSummary, RunRow};
+use crate::campaign::servoing::{CampaignCase, ServoingSetup};
+use crate::control::ControlError;
+use crate::plot::{line_chart, Chart, PlotError, Series};
+use crate::world::scenario::ScenarioError;
+use crate::world::scene::Scene;
+use indicatif::{ProgressBar, ProgressStyle};
+use nalgebra::Point3;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+#[derive(Debug, thiserror::Error)]
+pub enum CampaignError {
+    #[error(transparent)]
+    World(#[from] ScenarioError),
+    #[error(transparent)]
+    Poses(#[from] PosesError),
+    #[error("campaign set-up: {0}")]
+    Setup(#[from] ControlError),
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    #[error("output {path}: {message}")]
+    Output { path: String, message: String },
+}
+
+pub struct CampaignRequest {
+    /// Random poses (count, seed), or a file of cMo.
+    pub poses: PoseSource,
+    pub case: CampaignCase,
+    /// The world whose object model and eye-in-hand camera the campaign uses.
+    pub scenario: PathBuf,
+    pub out: PathBuf,
+    /// Apply the law without the discrete-time guard (the paper's law exactly).
+    pub no_step_guard: bool,
+}
+
+pub enum PoseSource {
+    Random { count: usize, seed: u64 },
+    File(PathBuf),
+}
+
+fn output(path: &Path, e: impl std::fmt::Display) -> CampaignError {
+    CampaignError::Output { path: path.display().to_string(), message: e.to_string() }
+}
+
+/// Runs the campaign; Ctrl-C stops it early and keeps the runs already finished.
+pub fn run(request: &CampaignRequest) -> Result<(CampaignSummary, Vec<RunRow>), CampaignError> {
+    let (_, scene) = Scene::load(&request.scenario)?;
+    let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
+    let camera = scene.eye_in_hand;
+    let size = (camera.width, camera.height);
+    let mut setup = ServoingSetup::paper(request.case, nodes.clone(), camera.intrinsics, size)?;
+    if request.no_step_guard {
+        setup.step_guard = None;
+    }
+    let poses = match &request.poses {
+        PoseSource::Random { count, seed } => {
+            random_poses(*count, *seed, &nodes, &camera.intrinsics, size, &PoseSampling::default())?
+        }
+        PoseSource::File(path) => read_poses_file(path, &nodes)?,
+    };
+    std::fs::create_dir_all(&request.out).map_err(|e| output(&request.out, e))?;
+    let pairs = poses.len() * (poses.len() - 1);
+
+    let interrupted = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&interrupted);
+    // A second handler cannot be installed in the same process (tests): then Ctrl-C just ends it.
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    let bar = ProgressBar::new(pairs as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {per_sec}, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let start = Instant::now();
+    let rows = run_pairs(&poses, &setup, &interrupted, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let summary = summarize(&rows, pairs, start.elapsed().as_secs_f64(), interrupted.load(Ordering::Relaxed));
+
+    let csv = request.out.join("runs.csv");
+    write_runs_csv(&csv, &rows).map_err(|e| output(&csv, e))?;
+    let json = request.out.join("summary.json");
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| output(&json, e))?;
+    std::fs::write(&json, text + "\n").map_err(|e| output(&json, e))?;
+    histogram(
+        &request.out.join("iterations.png"),
+        "iterations to the end of each run",
+        "iterations",
+        &rows.iter().map(|r| r.outcome.iterations as f64).collect::<Vec<_>>(),
+    )?;
+    if request.case == CampaignCase::Visibility {
+        histogram(
+            &request.out.join("max_weight.png"),
+            "largest visibility weight of each run",
+            "max weight",
+            &rows.iter().map(|r| r.outcome.max_weight).collect::<Vec<_>>(),
+        )?;
+    }
+    Ok((summary, rows))
+}
+
+/// A histogram drawn as the outline of its bars (30 bins).
+fn histogram(path: &Path, title: &str, x_label: &str, values: &[f64]) -> Result<(), PlotError> {
+    let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    if !lo.is_finite() {
+        return Ok(());
+    }
+    let bins = 30;
+    let width = ((hi - lo) / bins as f64).max(1e-9);
+    let mut counts = vec![0usize; bins];
+    for &v in values {
+        counts[(((v - lo) / width) as usize).min(bins - 1)] += 1;
+    }
+    let mut points = vec![(lo, 0.0)];
+    for (k, &c) in counts.iter().enumerate() {
+        let x = lo + k as f64 * width;
+        points.extend([(x, c as f64), (x + width, c as f64)]);
+    }
+    points.push((hi, 0.0));
+    let series = [Series { label: format!("{} runs", values.len()), points }];
+    line_chart(
+        path,
+        &Chart { title, x_label, y_label: "runs", series: &series, segments: &[], markers: &[], equal_aspect: false },
+    )
+}
