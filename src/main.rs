@@ -58,8 +58,21 @@ enum Command {
         /// Rendered images with tracking, or the analytic (ideal) values; default: the file's.
         #[arg(long, value_enum)]
         perception: Option<PerceptionMode>,
-        /// Output folder: DIR/caseN/{log.jsonl,summary.json,*.png}, DIR/trajectories.png, DIR/cases.md.
+        /// Output folder: DIR/caseN/{log.jsonl,summary.json,*.png,frames/,views.avi}, DIR/trajectories.png,
+        /// DIR/cases.md.
         #[arg(long, default_value = "out/experiment")]
+        out: PathBuf,
+        /// With image perception: an annotated PNG of both views every this many iterations.
+        #[arg(long, default_value_t = 20)]
+        frame_every: usize,
+    },
+    /// The default scenario with ViSP's vpServo tasks, a velocity-damper QP and cases 1–3, side by side.
+    Compare {
+        #[arg(long, default_value_os_t = commands::experiment::default_scenario())]
+        scenario: PathBuf,
+        #[arg(long, value_enum)]
+        perception: Option<PerceptionMode>,
+        #[arg(long, default_value = "out/compare")]
         out: PathBuf,
     },
     /// The Monte-Carlo campaign of §V-F: a servoing between every ordered pair of N camera poses
@@ -141,10 +154,14 @@ fn main() -> ExitCode {
                 })
                 .map_err(|e| e.to_string())
         }
-        Command::Experiment { case, scenario, perception, out } => parse_cases(&case).and_then(|cases| {
-            let request = commands::experiment::ExperimentRequest { cases, scenario, perception, out };
+        Command::Experiment { case, scenario, perception, out, frame_every } => parse_cases(&case).and_then(|cases| {
+            let request = commands::experiment::ExperimentRequest { cases, scenario, perception, out, frame_every };
             commands::experiment::run(&request).map(|(_, table)| print!("{table}")).map_err(|e| e.to_string())
         }),
+        Command::Compare { scenario, perception, out } => {
+            let request = commands::compare::CompareRequest { scenario, perception, out };
+            commands::compare::run(&request).map(|(_, table)| print!("{table}")).map_err(|e| e.to_string())
+        }
         Command::Campaign { poses, poses_file, seed, case, scenario, no_step_guard, out } => {
             let case = match case {
                 0 => Ok(CampaignCase::Pbvs),

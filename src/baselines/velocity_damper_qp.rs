@@ -2,9 +2,11 @@
 //! `vpQuadProg::solveQPi`: the task is tracked in the least-squares sense, and each bounded
 //! feature may approach its bound only at a speed that vanishes at a security distance.
 //!
-//! min ‖J_t q̇ + λ e_t‖²  s.t.  −J_i q̇ ≤ ξ (d⁻ − d_s)/(d_i − d_s) when d⁻ = s_i − s⁻ < d_i,
-//!                              J_i q̇ ≤ ξ (d⁺ − d_s)/(d_i − d_s) when d⁺ = s⁺ − s_i < d_i,
-//! with the influence distance d_i = ρ (s⁺ − s⁻) and the security distance d_s = ρ_s (s⁺ − s⁻).
+//! min ‖J_t q̇ + λ e_t‖²  s.t.  −J_i q̇ ≤ ξ (d⁻ − d_s) when d⁻ = s_i − s⁻ < d_i,
+//!                              J_i q̇ ≤ ξ (d⁺ − d_s) when d⁺ = s⁺ − s_i < d_i,
+//! with the influence distance d_i = ρ (s⁺ − s⁻), the security distance d_s = ρ_s (s⁺ − s⁻) and
+//! the damping ξ: inside the influence zone a feature approaches its security distance at most
+//! exponentially, at rate ξ.
 
 use crate::visp::{solve_qpi, VispError};
 use nalgebra::{DMatrix, DVector, RowDVector};
@@ -25,7 +27,7 @@ pub struct DamperSettings {
     pub influence: f64,
     /// Security distance ratio: the approach speed reaches 0 at ρ_s of a bound.
     pub security: f64,
-    /// Damping gain ξ (1/s).
+    /// Damping rate ξ (1/s).
     pub damping: f64,
 }
 
@@ -61,7 +63,7 @@ pub fn damped_qp_step(
         let security = settings.security * range;
         let lower_gap = row.value - row.lower;
         if lower_gap < influence {
-            constraints.push((-&row.jacobian, settings.damping * (lower_gap - security) / (influence - security)));
+            constraints.push((-&row.jacobian, settings.damping * (lower_gap - security)));
         }
         let upper_gap = row.upper - row.value;
         if upper_gap < influence {
@@ -112,7 +114,7 @@ mod tests {
         let command = damped_qp_step(&j, &e, 1.0, &[row], &settings).expect("qp");
         let QpCommand::Velocity { q_dot, active_dampers } = command else { panic!("feasible") };
         assert_eq!(active_dampers, 1);
-        // ẋ0 ≥ −ξ (0.08 − 0.05)/(0.1 − 0.05) = −0.6.
-        assert!((q_dot[0] + 0.6).abs() < 1e-9, "{q_dot}");
+        // ẋ0 ≥ −ξ (0.08 − 0.05) = −0.03.
+        assert!((q_dot[0] + 0.03).abs() < 1e-9, "{q_dot}");
     }
 }

@@ -4,6 +4,7 @@ use crate::experiment::case::Case;
 use crate::experiment::closed_loop::{run_case, CaseRun, LoopError, Outputs};
 use crate::experiment::config::{Experiment, ExperimentConfigError, PerceptionMode};
 use crate::experiment::figures::{case_figures, trajectories};
+use crate::experiment::frames::FrameWriter;
 use crate::experiment::perception::Perception;
 use crate::plot::PlotError;
 use crate::world::scenario::ScenarioError;
@@ -31,6 +32,8 @@ pub struct ExperimentRequest {
     /// Overrides the file's perception when given.
     pub perception: Option<PerceptionMode>,
     pub out: PathBuf,
+    /// With images: one annotated PNG every this many iterations (the video has them all).
+    pub frame_every: usize,
 }
 
 /// Runs the cases, writes `DIR/caseN/` (log, summary, figures), `DIR/trajectories.png` and
@@ -44,16 +47,20 @@ pub fn run(request: &ExperimentRequest) -> Result<(Vec<CaseRun>, String), Experi
         let dir = request.out.join(format!("case{}", case.number()));
         let failed = |source| ExperimentError::Loop { case: case.number(), source };
         let mut perception = Perception::new(mode, &scenario, &scene, &experiment).map_err(failed)?;
-        let run = run_case(
-            &experiment,
-            &scenario,
-            &scene,
-            case,
-            &mut perception,
-            Outputs { dir: &dir, frames: None },
-            case == Case::Pbvs,
-        )
-        .map_err(failed)?;
+        // Annotated views exist only where images are rendered.
+        let mut frames = match mode {
+            PerceptionMode::Images => Some(
+                FrameWriter::new(&dir, request.frame_every, true)
+                    .map_err(|message| ExperimentError::Output { path: dir.display().to_string(), message })?,
+            ),
+            PerceptionMode::Ideal => None,
+        };
+        let outputs = Outputs { dir: &dir, frames: frames.as_mut() };
+        let run = run_case(&experiment, &scenario, &scene, case, &mut perception, outputs, case == Case::Pbvs)
+            .map_err(failed)?;
+        if let Some(frames) = frames {
+            frames.finish().map_err(|message| ExperimentError::Output { path: dir.display().to_string(), message })?;
+        }
         case_figures(&run, &scenario.robot_settings().experiment_limits, &dir)?;
         runs.push(run);
     }

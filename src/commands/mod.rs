@@ -1,6 +1,7 @@
 //! The `cservo` subcommands, one module each; `main.rs` only parses arguments.
 
 pub mod campaign;
+pub mod compare;
 pub mod experiment;
 pub mod landmark;
 pub mod toy;

@@ -8,9 +8,10 @@
 use super::case::Case;
 use super::config::{Experiment, PerceptionMode};
 use super::frames::FrameWriter;
+use super::laws::{Law, LawCommand, LawInputs, Method};
 use super::perception::Perception;
 use crate::control::step_guard::step_scale;
-use crate::control::{Controller, FeatureGroup, Limits, StepOutput};
+use crate::control::{FeatureGroup, Limits};
 use crate::geometry::Pose;
 use crate::perception::measurement::{points_outside, LandmarkMeasurement, Lost, Measurement};
 use crate::record::{IterationRecord, RecordError, RunRecorder, Summary};
@@ -73,6 +74,10 @@ pub struct CaseFacts {
     pub joint_min_margin: f64,
     /// Every constraint the case uses held (no feature beyond its bound, no sensor lost).
     pub constraints_held: bool,
+    /// The law that drove the robot.
+    pub method: String,
+    /// Mean time of the law alone (weights, Jacobian products and solve), microseconds.
+    pub mean_law_us: f64,
     /// Largest |q̇_ours − q̇_vpServo| over the run, when compared (case 0).
     pub visp_pbvs_max_difference: Option<f64>,
     pub mean_iteration_ms: f64,
@@ -128,13 +133,20 @@ fn targets(experiment: &Experiment, scenario: &Scenario, scene: &Scene) -> Resul
     let q_desired = model.inverse(&f_m_cd, &scenario.q_start())?.ok_or_else(|| {
         setup(format!("the desired pose c*Mo = {:?} is out of the gantry's reach", experiment.config.desired_c_m_o))
     })?;
-    let bounds =
-        |name: &str, camera: &CameraModel, points: usize, c: &crate::control::config::RatioConstraintConfig| {
-            let b = ImageBounds::of_image(&camera.intrinsics, camera.width, camera.height);
-            c.limits(name, &b.per_row(points)).map_err(|e| setup(e.to_string()))
-        };
-    let eye_in_hand_limits = bounds("visibility", &scene.eye_in_hand, nodes.len(), &experiment.config.visibility)?;
-    let eye_to_hand_limits = bounds("eye_to_hand", &scene.eye_to_hand, dots.len(), &experiment.config.eye_to_hand)?;
+    let bounds = |name: &str,
+                  camera: &CameraModel,
+                  inset: f64,
+                  points: usize,
+                  c: &crate::control::config::RatioConstraintConfig| {
+        let b = ImageBounds::inset(&camera.intrinsics, camera.width, camera.height, inset);
+        c.limits(name, &b.per_row(points)).map_err(|e| setup(e.to_string()))
+    };
+    let eye_in_hand_limits = bounds("visibility", &scene.eye_in_hand, 0.0, nodes.len(), &experiment.config.visibility)?;
+    // A dot is measured only while its whole disc is in the image (landmark tracker): the
+    // physical bounds of s_ext are the borders moved inwards.
+    let inset = experiment.config.eye_to_hand_inset_px;
+    let eye_to_hand_limits =
+        bounds("eye_to_hand", &scene.eye_to_hand, inset, dots.len(), &experiment.config.eye_to_hand)?;
     let settings = scenario.robot_settings();
     let joint_bounds: Vec<(f64, f64)> =
         (0..6).map(|i| (settings.experiment_limits.lower[i], settings.experiment_limits.upper[i])).collect();
@@ -170,7 +182,8 @@ pub struct Outputs<'a> {
     pub frames: Option<&'a mut FrameWriter>,
 }
 
-/// Runs one case from the scenario's start to convergence, loss or the iteration limit.
+/// Runs one case of the weighted law from the scenario's start to convergence, loss or the
+/// iteration limit; with `compare_with_visp`, case 0 is checked against `vpServo` each step.
 pub fn run_case(
     experiment: &Experiment,
     scenario: &Scenario,
@@ -180,16 +193,31 @@ pub fn run_case(
     outputs: Outputs,
     compare_with_visp: bool,
 ) -> Result<CaseRun, LoopError> {
+    run_method(experiment, scenario, scene, Method::Weighted(case), perception, outputs, compare_with_visp)
+}
+
+/// Runs the scenario with any law of [`Method`].
+pub fn run_method(
+    experiment: &Experiment,
+    scenario: &Scenario,
+    scene: &Scene,
+    method: Method,
+    perception: &mut Perception,
+    outputs: Outputs,
+    compare_with_visp: bool,
+) -> Result<CaseRun, LoopError> {
+    let case = method.features();
     let targets = targets(experiment, scenario, scene)?;
     let mut robot = Robot::new(scenario.q_start(), scenario.robot_settings())?;
     let mut settings = experiment.controller;
     if !case.uses_joints() {
         settings.progress = None;
     }
-    let mut controller = Controller::new(settings);
+    let mut law = Law::new(method, settings, targets.nodes.len())?;
+    let mut law_time = 0.0;
     let mut recorder = RunRecorder::create(outputs.dir)?;
     let mut frames = outputs.frames;
-    let mut visp = if compare_with_visp && case == Case::Pbvs {
+    let mut visp = if compare_with_visp && method == Method::Weighted(Case::Pbvs) {
         Some(Servo::new_pbvs(ServoInteraction::Current, 0)?)
     } else {
         None
@@ -199,6 +227,8 @@ pub fn run_case(
     let mut facts = CaseFacts {
         case: case.number(),
         description: case.description(),
+        method: method.name(),
+        mean_law_us: 0.0,
         perception: perception.mode(),
         converged: false,
         iterations: 0,
@@ -325,40 +355,65 @@ pub fn run_case(
                 weighting,
             ));
         }
-        let step: StepOutput = match controller.step(&groups) {
-            Ok(step) => step,
-            Err(e) => {
-                stop_reason = format!("controller refused at iteration {iteration}: {e}");
+        let observed_nodes = observe(&c_m_o, &targets.nodes);
+        let q_min = limits.lower;
+        let q_max = limits.upper;
+        let e_j_e_fixed = robot.e_j_e()?;
+        let inputs = LawInputs {
+            groups: &groups,
+            cd_m_c: &cd_m_c,
+            c_v_e: &c_v_e,
+            e_j_e: &e_j_e_fixed,
+            q: &q,
+            q_min: &q_min,
+            q_max: &q_max,
+            nodes: &observed_nodes,
+            desired_nodes: &targets.desired_nodes,
+        };
+        let law_start = Instant::now();
+        let command = law.command(&inputs)?;
+        law_time += law_start.elapsed().as_secs_f64();
+        let (raw_q_dot, lambda, step) = match command {
+            LawCommand::Velocity { q_dot, lambda, step } => (q_dot, lambda, step),
+            LawCommand::Stop(reason) => {
+                stop_reason = format!("{reason} at iteration {iteration}");
                 facts.iterations = iteration;
                 break;
             }
         };
-        let scale = experiment.config.step_guard.map_or(1.0, |f| step_scale(&groups, &step.q_dot, robot.period(), f));
-        let q_dot = Vector6::from_column_slice(step.q_dot.as_slice()) * scale;
+        let scale = experiment.config.step_guard.map_or(1.0, |f| step_scale(&groups, &raw_q_dot, robot.period(), f));
+        let q_dot = Vector6::from_column_slice(raw_q_dot.as_slice()) * scale;
         if !q_dot.iter().all(|v| v.is_finite()) {
             stop_reason = format!("non-finite command at iteration {iteration} (not sent)");
             facts.iterations = iteration;
             break;
         }
         if let (Some(servo), Some(max)) = (visp.as_mut(), facts.visp_pbvs_max_difference.as_mut()) {
-            servo.set_constant_gain(step.lambda)?;
+            servo.set_constant_gain(lambda)?;
             servo.set_robot(&c_v_e, &robot.e_j_e()?)?;
             servo.set_pbvs(&cd_m_c)?;
             let theirs = servo.compute()?;
             *max = max.max((theirs - q_dot).abs().max());
         }
 
-        let mut record = IterationRecord::from_step(iteration, q.as_slice(), &groups, &step);
+        let mut record = match &step {
+            Some(step) => IterationRecord::from_step(iteration, q.as_slice(), &groups, step),
+            None => unweighted_record(iteration, &q, &q_dot, lambda, &groups),
+        };
         record.extra.insert("step_scale".into(), json!(scale));
         record.extra.insert("camera_position".into(), json!(f_m_c.translation.vector.as_slice()));
         recorder.log(&record)?;
-        for (group, out) in groups.iter().zip(&step.groups) {
-            history.weights.entry(group.name.clone()).or_default().push(out.weights.iter().copied().collect());
+        let group_weights: Vec<DVector<f64>> = match &step {
+            Some(step) => step.groups.iter().map(|g| g.weights.clone()).collect(),
+            None => groups.iter().map(|g| DVector::from_element(g.rows(), g.task_weight)).collect(),
+        };
+        for (group, weights) in groups.iter().zip(&group_weights) {
+            history.weights.entry(group.name.clone()).or_default().push(weights.iter().copied().collect());
         }
-        history.lambda.push(step.lambda);
-        history.camera_velocity.push(c_v_e * robot.e_j_e()? * q_dot);
+        history.lambda.push(lambda);
+        history.camera_velocity.push(c_v_e * e_j_e_fixed * q_dot);
         let weights: Vec<(&str, &DVector<f64>)> =
-            groups.iter().zip(&step.groups).map(|(g, out)| (g.name.as_str(), &out.weights)).collect();
+            groups.iter().zip(&group_weights).map(|(g, w)| (g.name.as_str(), w)).collect();
         let last = iteration + 1 == experiment.config.max_iterations;
         write_views(&mut frames, perception, scene, experiment, iteration, &measurement, &weights, last)?;
 
@@ -375,12 +430,48 @@ pub fn run_case(
     }
     facts.stop_reason = stop_reason.clone();
     facts.mean_iteration_ms = 1e3 * elapsed / facts.iterations.max(1) as f64;
+    facts.mean_law_us = 1e6 * law_time / facts.iterations.max(1) as f64;
     let extra = match serde_json::to_value(&facts) {
         Ok(Value::Object(map)) => map,
         _ => Map::new(),
     };
     let summary = recorder.finish(facts.converged, &stop_reason, extra)?;
     Ok(CaseRun { facts, summary, history })
+}
+
+/// The record of a step of a law that has no weights of its own: each group at its task weight.
+fn unweighted_record(
+    iteration: usize,
+    q: &Vector6<f64>,
+    q_dot: &Vector6<f64>,
+    lambda: f64,
+    groups: &[FeatureGroup],
+) -> IterationRecord {
+    let mut weights = std::collections::BTreeMap::new();
+    let mut errors = std::collections::BTreeMap::new();
+    let mut margins = std::collections::BTreeMap::new();
+    for group in groups {
+        weights.insert(group.name.clone(), vec![group.task_weight; group.rows()]);
+        errors.insert(group.name.clone(), group.error().iter().copied().collect());
+        if let Some(c) = &group.constraint {
+            let margin =
+                c.limits.iter().zip(group.value.iter()).map(|(l, &s)| l.margin(s)).fold(f64::INFINITY, f64::min);
+            margins.insert(group.name.clone(), margin);
+        }
+    }
+    IterationRecord {
+        iter: iteration,
+        q: q.iter().copied().collect(),
+        v: q_dot.iter().copied().collect(),
+        lambda,
+        alpha: 1.0,
+        weights,
+        errors,
+        margins,
+        local_minimum: false,
+        rank_deficient: false,
+        extra: Map::new(),
+    }
 }
 
 /// Active points of a group: a point is active when the weight of its x or y row is not 0.

@@ -44,6 +44,10 @@ pub struct ExperimentConfig {
     /// Joint limits (§V-D): ρ = 10 %, ρᵃ = 5 %, minimal weights, progress parameter.
     #[serde(default = "default_joints")]
     pub joints: RatioConstraintConfig,
+    /// The dots of the landmark are measured only while their discs are in the image: the
+    /// bounds of s_ext are the image borders moved inwards by this many pixels.
+    #[serde(default = "default_inset")]
+    pub eye_to_hand_inset_px: f64,
     /// Discrete-time guard (`control::step_guard`): fraction of an unsafe band a constrained
     /// feature may cross in one period; absent: the law is applied as is.
     #[serde(default)]
@@ -72,6 +76,9 @@ pub struct TrackingHealthConfig {
     pub max_projection_error_deg: f64,
     pub min_edge_features: u32,
     pub max_outside_fraction: f64,
+    /// Largest RMS distance (pixels) between the dots found and the dots reprojected at the
+    /// landmark's pose: above it, a dot was mistracked and the landmark is lost.
+    pub max_landmark_rms_px: f64,
 }
 
 impl Default for TrackingHealthConfig {
@@ -81,8 +88,15 @@ impl Default for TrackingHealthConfig {
             max_projection_error_deg: h.max_projection_error_deg,
             min_edge_features: h.min_edge_features,
             max_outside_fraction: h.max_outside_fraction,
+            // The plate is often seen at a grazing angle, where a dot's centroid and its centre's
+            // projection part by a pixel or so; a mistracked dot is much farther.
+            max_landmark_rms_px: 2.5,
         }
     }
+}
+
+fn default_inset() -> f64 {
+    16.0
 }
 
 fn default_iterations() -> usize {
@@ -174,6 +188,10 @@ impl Experiment {
                 return Err(field("step_guard", format!("{g} is not in (0, 1]")));
             }
         }
+        let inset = config.eye_to_hand_inset_px;
+        if !(0.0..100.0).contains(&inset) {
+            return Err(field("eye_to_hand_inset_px", format!("{inset} is not in [0, 100) pixels")));
+        }
         let t = config.tracking;
         if !(t.max_projection_error_deg > 0.0 && t.max_projection_error_deg <= 90.0) {
             return Err(field(
@@ -183,6 +201,9 @@ impl Experiment {
         }
         if !(t.max_outside_fraction > 0.0 && t.max_outside_fraction <= 1.0) {
             return Err(field("tracking.max_outside_fraction", format!("{} is not in (0, 1]", t.max_outside_fraction)));
+        }
+        if !(t.max_landmark_rms_px > 0.0 && t.max_landmark_rms_px.is_finite()) {
+            return Err(field("tracking.max_landmark_rms_px", format!("{} is not positive", t.max_landmark_rms_px)));
         }
         let world_path = if config.world.is_relative() {
             path.parent().unwrap_or(Path::new(".")).join(&config.world)

@@ -6,4 +6,5 @@ pub mod closed_loop;
 pub mod config;
 pub mod figures;
 pub mod frames;
+pub mod laws;
 pub mod perception;

@@ -61,7 +61,11 @@ impl Perception {
         let robot = crate::world::robot::Robot::new(scenario.q_start(), scenario.robot_settings())?;
         let start = scene.c_m_o(&robot.f_m_c()?);
         let model = LandmarkModel::from_layout(&scene.landmark);
-        let landmark = LandmarkTracker::new(model, scene.eye_to_hand, LandmarkQuality::default()).map_err(setup)?;
+        let quality = LandmarkQuality {
+            max_rms_px: experiment.config.tracking.max_landmark_rms_px,
+            ..LandmarkQuality::default()
+        };
+        let landmark = LandmarkTracker::new(model, scene.eye_to_hand, quality).map_err(setup)?;
         Ok(Perception::Images(Box::new(ImagePerception {
             renderer,
             object: None,

@@ -19,8 +19,13 @@ pub struct ImageBounds {
 impl ImageBounds {
     /// Pixels (0, 0) to (width, height) in normalized coordinates.
     pub fn of_image(camera: &Intrinsics, width: u32, height: u32) -> Self {
-        let top_left = camera.to_normalized(&Vector2::new(0.0, 0.0));
-        let bottom_right = camera.to_normalized(&Vector2::new(width as f64, height as f64));
+        Self::inset(camera, width, height, 0.0)
+    }
+
+    /// The borders moved `inset` pixels inwards (for features measurable only away from them).
+    pub fn inset(camera: &Intrinsics, width: u32, height: u32, inset: f64) -> Self {
+        let top_left = camera.to_normalized(&Vector2::new(inset, inset));
+        let bottom_right = camera.to_normalized(&Vector2::new(width as f64 - inset, height as f64 - inset));
         ImageBounds { x: (top_left.x, bottom_right.x), y: (top_left.y, bottom_right.y) }
     }
 
