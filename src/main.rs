@@ -66,6 +66,13 @@ enum Command {
         #[arg(long, default_value_t = 20)]
         frame_every: usize,
     },
+    /// Measure the speed figures of the README on the default scenario (one run, this machine).
+    Bench {
+        #[arg(long, default_value_os_t = commands::experiment::default_scenario())]
+        scenario: PathBuf,
+        #[arg(long, default_value = "out/bench")]
+        out: PathBuf,
+    },
     /// The default scenario with ViSP's vpServo tasks, a velocity-damper QP and cases 1–3, side by side.
     Compare {
         #[arg(long, default_value_os_t = commands::experiment::default_scenario())]
@@ -158,6 +165,16 @@ fn main() -> ExitCode {
             let request = commands::experiment::ExperimentRequest { cases, scenario, perception, out, frame_every };
             commands::experiment::run(&request).map(|(_, table)| print!("{table}")).map_err(|e| e.to_string())
         }),
+        Command::Bench { scenario, out } => {
+            let request = commands::experiment::ExperimentRequest {
+                cases: vec![],
+                scenario,
+                perception: None,
+                out,
+                frame_every: 1,
+            };
+            commands::bench::run(&request).map(|table| print!("{table}")).map_err(|e| e.to_string())
+        }
         Command::Compare { scenario, perception, out } => {
             let request = commands::compare::CompareRequest { scenario, perception, out };
             commands::compare::run(&request).map(|(_, table)| print!("{table}")).map_err(|e| e.to_string())

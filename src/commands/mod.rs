@@ -1,5 +1,6 @@
 //! The `cservo` subcommands, one module each; `main.rs` only parses arguments.
 
+pub mod bench;
 pub mod campaign;
 pub mod compare;
 pub mod experiment;

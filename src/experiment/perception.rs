@@ -26,6 +26,20 @@ pub struct ImagePerception {
     dots: Vec<Point3<f64>>,
     /// The images of the last iteration (eye-in-hand, eye-to-hand), for annotated frames.
     pub last: Option<(GrayImage, GrayImage)>,
+    pub timings: PerceptionTimings,
+}
+
+/// Where the image path spends its time (seconds, summed over the iterations).
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct PerceptionTimings {
+    pub frames: usize,
+    /// Rendering both views.
+    pub render: f64,
+    /// The edge tracker on the eye-in-hand image.
+    pub object: f64,
+    /// The landmark tracker on the eye-to-hand image (frames where the case uses it).
+    pub landmark: f64,
+    pub landmark_frames: usize,
 }
 
 /// Where measurements come from.
@@ -74,6 +88,7 @@ impl Perception {
             landmark,
             dots: scene.landmark.dots().iter().map(|d| Point3::from(*d)).collect(),
             last: None,
+            timings: PerceptionTimings::default(),
         })))
     }
 
@@ -81,6 +96,14 @@ impl Perception {
         match self {
             Perception::Ideal(_) => PerceptionMode::Ideal,
             Perception::Images(_) => PerceptionMode::Images,
+        }
+    }
+
+    /// Time spent in the image path, when there is one.
+    pub fn timings(&self) -> Option<PerceptionTimings> {
+        match self {
+            Perception::Ideal(_) => None,
+            Perception::Images(p) => Some(p.timings),
         }
     }
 
@@ -111,7 +134,11 @@ impl Perception {
             Perception::Ideal(health) => return Ok(ideal_measurement(scene, f_m_c, &*health)),
             Perception::Images(p) => p,
         };
+        let clock = std::time::Instant::now();
         let (eye_in_hand, eye_to_hand) = p.renderer.render(f_m_c).map_err(setup)?;
+        p.timings.render += clock.elapsed().as_secs_f64();
+        p.timings.frames += 1;
+        let clock = std::time::Instant::now();
         if let Some((tracker, start)) = p.setup.take() {
             let field_of_view = FieldOfView {
                 nodes: scene.object.nodes.iter().map(|n| Point3::from(*n)).collect(),
@@ -123,6 +150,7 @@ impl Perception {
         }
         let object = p.object.as_mut().ok_or_else(|| setup("object tracker not started"))?;
         let tracked = object.track(&eye_in_hand)?;
+        p.timings.object += clock.elapsed().as_secs_f64();
         let c_m_o = match (tracked.status, tracked.c_m_o) {
             (FrameStatus::Ok, Some(pose)) => Ok(pose),
             (FrameStatus::Lost(reason), _) => Err(Lost { sensor: Sensor::EyeInHand, reason }),
@@ -134,7 +162,10 @@ impl Perception {
                 Lost { sensor: Sensor::EyeToHand, reason: "not localized: the case does not use it".to_owned() };
             return Ok(Measurement { c_m_o, landmark: Err(unused) });
         }
+        let clock = std::time::Instant::now();
         let frame = p.landmark.process(&eye_to_hand).map_err(setup)?;
+        p.timings.landmark += clock.elapsed().as_secs_f64();
+        p.timings.landmark_frames += 1;
         let landmark = match (frame.c2_m_o2, frame.is_ok()) {
             (Some(c2_m_o2), true) => {
                 let camera = &scene.eye_to_hand.intrinsics;

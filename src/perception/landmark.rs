@@ -204,10 +204,44 @@ impl LandmarkTracker {
                 }
             }
         }
+        if failure.is_none() {
+            failure = self.separate(image, dots, &mut found, last);
+        }
         match failure {
             Some(reason) => Err((found, reason)),
             None => Ok(found.into_iter().flatten().collect()),
         }
+    }
+
+    /// On a plate seen at a grazing angle a dot can slide onto a neighbour between two frames.
+    /// A dot found farther from its prediction at the last pose than half the distance to its
+    /// nearest neighbour's prediction restarts at that prediction.
+    fn separate(
+        &self,
+        image: &GrayImage,
+        dots: &mut [Dot2],
+        found: &mut [Option<Vector2<f64>>],
+        last: &Pose,
+    ) -> Option<String> {
+        let predicted: Vec<Option<Vector2<f64>>> =
+            self.model.dots.iter().map(|p| self.predict(last, p).map(|(pixel, _)| pixel)).collect();
+        for k in 0..dots.len() {
+            let (Some(cog), Some(prediction)) = (found[k], predicted[k]) else { continue };
+            let spacing = predicted
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != k)
+                .filter_map(|(_, p)| p.map(|p| (p - prediction).norm()))
+                .fold(f64::INFINITY, f64::min);
+            if (cog - prediction).norm() <= 0.5 * spacing {
+                continue;
+            }
+            match dots[k].init(image, prediction.x, prediction.y).and_then(|_| dots[k].cog()) {
+                Ok((u, v)) => found[k] = Some(Vector2::new(u, v)),
+                Err(e) => return Some(format!("dot {k} slid off and was not found again: {}", e.message.trim())),
+            }
+        }
+        None
     }
 
     /// Pose from all dots and its RMS reprojection error; `Err` with the reason when untrusted.

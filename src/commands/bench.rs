@@ -1,0 +1,92 @@
+//! `cservo bench`: the speed figures of the README, measured in one run on the default scenario:
+//! rendering, perception per frame pair (and the edge tracker alone), the law against ViSP's
+//! `vpServo::computeControlLaw`, closed-loop iterations per second with images, and the
+//! campaign's rate. Wall-clock times on this machine, single thread except the campaign.
+
+use super::experiment::{ExperimentError, ExperimentRequest};
+use crate::campaign::poses::{random_poses, PoseSampling};
+use crate::campaign::run::run_pairs;
+use crate::campaign::servoing::{CampaignCase, ServoingSetup};
+use crate::experiment::case::Case;
+use crate::experiment::closed_loop::{run_case, Outputs};
+use crate::experiment::config::{Experiment, PerceptionMode};
+use crate::experiment::perception::Perception;
+use crate::world::scene::Scene;
+use nalgebra::Point3;
+use std::fmt::Write as _;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+/// Runs the measurements and returns them as a markdown table.
+pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
+    let experiment = Experiment::read(&request.scenario)?;
+    let (scenario, scene) = Scene::load(&experiment.world_path)?;
+    let mut table = String::from("| what | measured |\n|---|---|\n");
+    let failed = |source| ExperimentError::Loop { case: 3, source };
+
+    // Closed loop, case 3, with image perception: render + perceive + control + robot.
+    let mut perception = Perception::new(PerceptionMode::Images, &scenario, &scene, &experiment).map_err(failed)?;
+    let dir = request.out.join("case3");
+    let start = Instant::now();
+    let run = run_case(
+        &experiment,
+        &scenario,
+        &scene,
+        Case::JointLimits,
+        &mut perception,
+        Outputs { dir: &dir, frames: None },
+        false,
+    )
+    .map_err(failed)?;
+    let wall = start.elapsed().as_secs_f64();
+    let iterations = run.facts.iterations.max(1) as f64;
+    let _ = writeln!(
+        table,
+        "| closed loop with images, case 3 ({} iterations) | {:.0} iterations/s ({:.2} ms per iteration) |",
+        run.facts.iterations,
+        iterations / wall,
+        1e3 * wall / iterations
+    );
+    if let Some(t) = perception.timings() {
+        let per = |s: f64, n: usize| 1e3 * s / n.max(1) as f64;
+        let _ = writeln!(table, "| rendering both 640×480 views | {:.2} ms per frame pair |", per(t.render, t.frames));
+        let _ = writeln!(
+            table,
+            "| perception per frame pair (edge tracker + landmark) | {:.2} ms |",
+            per(t.object, t.frames) + per(t.landmark, t.landmark_frames)
+        );
+        let _ = writeln!(table, "| edge tracker alone (eye-in-hand) | {:.2} ms per frame |", per(t.object, t.frames));
+        let _ = writeln!(
+            table,
+            "| landmark alone (dots + pose) | {:.2} ms per frame |",
+            per(t.landmark, t.landmark_frames)
+        );
+    }
+    let _ = writeln!(
+        table,
+        "| the law alone (weights + eq 17, m = {} rows) | {:.1} µs per step |",
+        6 + 24 + 60 + 6,
+        run.facts.mean_law_us
+    );
+
+    // The campaign: every ordered pair of 30 random poses, all cores.
+    let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
+    let camera = scene.eye_in_hand;
+    let size = (camera.width, camera.height);
+    let setup = ServoingSetup::paper(CampaignCase::Visibility, nodes.clone(), camera.intrinsics, size)
+        .map_err(|e| ExperimentError::Output { path: "campaign".into(), message: e.to_string() })?;
+    let poses = random_poses(30, 1, &nodes, &camera.intrinsics, size, &PoseSampling::default())
+        .map_err(|e| ExperimentError::Output { path: "campaign".into(), message: e.to_string() })?;
+    let start = Instant::now();
+    let rows = run_pairs(&poses, &setup, &AtomicBool::new(false), &|| {});
+    let wall = start.elapsed().as_secs_f64();
+    let _ = writeln!(
+        table,
+        "| campaign, free-flying camera, ideal perception ({} runs, {} threads) | {:.0} runs/s (9900 runs in {:.1} s) |",
+        rows.len(),
+        rayon::current_num_threads(),
+        rows.len() as f64 / wall,
+        9900.0 * wall / rows.len().max(1) as f64
+    );
+    Ok(table)
+}
