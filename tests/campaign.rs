@@ -48,3 +48,28 @@ fn visibility_keeps_the_object_in_view() {
     assert!(with.converged_ratio >= 0.9, "converged {}", with.converged_ratio);
     assert!(without.violations > 0, "PBVS alone should lose the object in some runs");
 }
+
+#[test]
+fn ctrl_c_keeps_the_finished_runs() {
+    let out = std::env::temp_dir().join(format!("cservo-campaign-interrupt-{}", std::process::id()));
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_cservo"))
+        .args(["campaign", "--poses", "150", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("start cservo campaign");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // SIGINT, as Ctrl-C sends it.
+    let sent = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill");
+    assert!(sent.success());
+    let status = child.wait().expect("wait");
+    assert!(status.success(), "an interrupted campaign still writes its files and exits 0");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json")).expect("JSON");
+    assert_eq!(summary["interrupted"], true);
+    let runs = summary["runs"].as_u64().expect("runs");
+    assert!(runs > 0 && runs < 150 * 149, "{runs} runs kept");
+    let rows = std::fs::read_to_string(out.join("runs.csv")).expect("runs.csv").lines().count() as u64;
+    assert_eq!(rows, runs + 1, "one row per finished run, plus the header");
+}
