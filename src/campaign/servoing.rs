@@ -34,7 +34,7 @@ pub struct ServoingSetup {
     pub translation_tolerance: f64,
     /// ... and rotation error below this (radians).
     pub rotation_tolerance: f64,
-    /// When set, q̇ is scaled so that no node moves by more than this fraction of its unsafe
+    /// When set, q̇ is scaled so that no node moves by more than this fraction of its margin
     /// band in one period (see `control::step_guard`); `None` applies the law as is.
     pub step_guard: Option<f64>,
 }

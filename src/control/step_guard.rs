@@ -1,15 +1,15 @@
 //! A guard against the discretization of the law: eq 12 stops a feature only in continuous
-//! time, while at a finite period one step can carry a feature across its whole unsafe band and
+//! time, while at a finite period one step can carry a feature across its whole margin band (between the safe interval and the bound) and
 //! past its bound before any weight has grown. The guard scales q̇ (keeping its direction, so
 //! the law's behaviour is unchanged, only slowed) so that no constrained feature moves toward
-//! its nearer bound by more than a fraction of its unsafe band [s⁻, s^s⁻] (or [s^s⁺, s⁺]) in
+//! its nearer bound by more than a fraction of its margin band [s⁻, s^s⁻] (or [s^s⁺, s⁺]) in
 //! one period, to first order (ṡ = Ĵ q̇).
 
 use super::FeatureGroup;
 use nalgebra::DVector;
 
 /// The factor in (0, 1] to apply to `q_dot` for a step of `period` seconds, so that each
-/// constrained feature moves toward its bound by at most `band_fraction` of its unsafe band.
+/// constrained feature moves toward its bound by at most `band_fraction` of its margin band.
 pub fn step_scale(groups: &[FeatureGroup], q_dot: &DVector<f64>, period: f64, band_fraction: f64) -> f64 {
     let mut scale: f64 = 1.0;
     for group in groups {
@@ -34,7 +34,7 @@ mod tests {
 
     #[test]
     fn slows_a_feature_that_would_jump_its_band() {
-        // s ∈ [0, 1], ρ = 0.1: unsafe bands of width 0.1. ṡ = q̇0.
+        // s ∈ [0, 1], ρ = 0.1: margin bands of width 0.1. ṡ = q̇0.
         let limits = vec![Limits::from_ratios(0.0, 1.0, 0.1, 0.0).expect("limits")];
         let group = FeatureGroup::task(
             "s",

@@ -48,7 +48,7 @@ pub struct ExperimentConfig {
     /// bounds of s_ext are the image borders moved inwards by this many pixels.
     #[serde(default = "default_inset")]
     pub eye_to_hand_inset_px: f64,
-    /// Discrete-time guard (`control::step_guard`): fraction of an unsafe band a constrained
+    /// Discrete-time guard (`control::step_guard`): fraction of a margin band a constrained
     /// feature may cross in one period; absent: the law is applied as is.
     #[serde(default)]
     pub step_guard: Option<f64>,

@@ -97,7 +97,7 @@ fn image_points_group(
 }
 
 /// Joint positions s = q, s* = `q_desired`, Ĵ = I (§V-D), as a constraint with the progress
-/// parameter (the desired pose may lie in the joints' unsafe area).
+/// parameter (the desired pose may lie outside the joints' safe interval, §IV-B).
 pub fn joint_group(
     q: &DVector<f64>,
     q_desired: &DVector<f64>,
