@@ -147,3 +147,18 @@ fn cli_reports_bad_input_and_fails() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(stderr.contains("bad.pos") && stderr.contains("found 2"), "{stderr}");
 }
+
+#[test]
+fn shipped_camera_files_match_the_scenarios() {
+    use constrained_servo::camera::read_camera_xml;
+    use constrained_servo::world::scenario::Scenario;
+    let scenario = Scenario::read(Path::new("data/scenarios/paper_world.toml")).expect("scenario");
+    for (file, camera) in [
+        ("data/cameras/eye_in_hand.xml", scenario.eye_in_hand_camera()),
+        ("data/cameras/eye_to_hand.xml", scenario.eye_to_hand_camera()),
+    ] {
+        let read = read_camera_xml(Path::new(file)).expect(file);
+        assert_eq!(read.intrinsics, camera.intrinsics, "{file}");
+        assert_eq!(read.image_size, Some((camera.width, camera.height)), "{file}");
+    }
+}
