@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- The eye_to_hand camera of the scenarios in data/scenarios (vpXmlParserCamera format): what
-     `cservo track` / `cservo landmark` take as --camera for streams of these scenarios. -->
+     `cservo track` and `cservo landmark` take as their camera for streams of these scenarios. -->
 <root>
   <camera>
     <name>eye_to_hand</name>
