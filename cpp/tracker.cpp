@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <iostream>
+#include <mutex>
 
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/mbt/vpMbGenericTracker.h>
@@ -83,7 +84,11 @@ private:
 };
 
 // Runs a ViSP loader with its output captured; on failure the message carries what ViSP printed.
+// The standard streams belong to the process: one capture at a time, whatever the threads.
+std::mutex capture_mutex;
+
 template <class Load> int load_quietly(Load load, vs_error *err) {
+  std::lock_guard<std::mutex> lock(capture_mutex);
   CapturedOutput captured;
   try {
     load();

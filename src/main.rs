@@ -102,6 +102,10 @@ enum Command {
         /// Apply eq 17 without the discrete-time step guard.
         #[arg(long)]
         no_step_guard: bool,
+        /// `images`: render the eye-in-hand view and measure cMo with ViSP's edge tracker
+        /// (about a thousand times slower than `ideal`: use a few poses).
+        #[arg(long, value_enum, default_value = "ideal")]
+        perception: PerceptionMode,
         #[arg(long, default_value = "out/campaign")]
         out: PathBuf,
     },
@@ -179,7 +183,7 @@ fn main() -> ExitCode {
             let request = commands::compare::CompareRequest { scenario, perception, out };
             commands::compare::run(&request).map(|(_, table)| print!("{table}")).map_err(|e| e.to_string())
         }
-        Command::Campaign { poses, poses_file, seed, case, scenario, no_step_guard, out } => {
+        Command::Campaign { poses, poses_file, seed, case, scenario, no_step_guard, perception, out } => {
             let case = match case {
                 0 => Ok(CampaignCase::Pbvs),
                 1 => Ok(CampaignCase::Visibility),
@@ -190,7 +194,9 @@ fn main() -> ExitCode {
                     Some(path) => commands::campaign::PoseSource::File(path),
                     None => commands::campaign::PoseSource::Random { count: poses, seed },
                 };
-                let request = commands::campaign::CampaignRequest { poses, case, scenario, out: out.clone(), no_step_guard };
+                let images = perception == PerceptionMode::Images;
+                let request =
+                    commands::campaign::CampaignRequest { poses, case, scenario, out: out.clone(), no_step_guard, images };
                 commands::campaign::run(&request)
                     .map(|(s, _)| {
                         println!(

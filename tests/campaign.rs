@@ -27,8 +27,8 @@ fn same_seed_same_rows_whatever_the_threads() {
     let never = AtomicBool::new(false);
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
     let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("pool");
-    let a = one.install(|| run_pairs(&poses, &setup, &never, &|| {}));
-    let b = two.install(|| run_pairs(&poses, &setup, &never, &|| {}));
+    let a = one.install(|| run_pairs(&poses, &setup, &never, &|| {}, None));
+    let b = two.install(|| run_pairs(&poses, &setup, &never, &|| {}, None));
     assert_eq!(a.len(), 56);
     assert_eq!(a, b);
 }
@@ -39,8 +39,8 @@ fn visibility_keeps_the_object_in_view() {
         random_poses(12, 5, &l_block(), &setup(CampaignCase::Pbvs).camera, (640, 480), &PoseSampling::default())
             .expect("poses");
     let never = AtomicBool::new(false);
-    let with = run_pairs(&poses, &setup(CampaignCase::Visibility), &never, &|| {});
-    let without = run_pairs(&poses, &setup(CampaignCase::Pbvs), &never, &|| {});
+    let with = run_pairs(&poses, &setup(CampaignCase::Visibility), &never, &|| {}, None);
+    let without = run_pairs(&poses, &setup(CampaignCase::Pbvs), &never, &|| {}, None);
     let with = summarize(&with, 132, 0.0, false);
     let without = summarize(&without, 132, 0.0, false);
     eprintln!("with visibility: {with:?}\nPBVS alone: {without:?}");

@@ -1,5 +1,6 @@
 //! The Monte-Carlo campaign of §V-F: servoings between every ordered pair of N camera poses.
 
+pub mod images;
 pub mod poses;
 pub mod run;
 pub mod servoing;

@@ -1,8 +1,11 @@
 //! Every ordered pair of poses, servoed in parallel; rows in (i, j) order whatever the number
 //! of threads, so that a seed always gives the same `runs.csv`.
 
-use super::servoing::{servo, ServoingOutcome, ServoingSetup, StopReason};
+use super::images::ImageMeasurement;
+use super::servoing::{servo, servo_measured, ServoingOutcome, ServoingSetup, StopReason};
 use crate::geometry::Pose;
+use crate::world::scenario::Scenario;
+use crate::world::scene::Scene;
 use rayon::prelude::*;
 use std::io::Write;
 use std::path::Path;
@@ -16,14 +19,16 @@ pub struct RunRow {
     pub outcome: ServoingOutcome,
 }
 
-/// Servoes every ordered pair (i, j), i ≠ j. Once `interrupted` is set, no new run starts and
-/// runs under way stop; only the runs that ended on their own are returned. `on_done` is
-/// called after each run (progress bars).
+/// Servoes every ordered pair (i, j), i ≠ j, with ideal perception, or through rendered images
+/// and the edge tracker when `images` gives the world. Once `interrupted` is set, no new run
+/// starts and runs under way stop; only the runs that ended on their own are returned.
+/// `on_done` is called after each run (progress bars).
 pub fn run_pairs(
     poses: &[Pose],
     setup: &ServoingSetup,
     interrupted: &AtomicBool,
     on_done: &(dyn Fn() + Sync),
+    images: Option<(&Scenario, &Scene)>,
 ) -> Vec<RunRow> {
     let n = poses.len();
     let pairs: Vec<(usize, usize)> =
@@ -35,7 +40,13 @@ pub fn run_pairs(
             if stop() {
                 return None;
             }
-            let outcome = servo(&poses[from], &poses[to], setup, &stop);
+            let outcome = match images {
+                None => servo(&poses[from], &poses[to], setup, &stop),
+                Some((scenario, scene)) => match ImageMeasurement::start(scenario, scene, &poses[from]) {
+                    Ok(mut path) => servo_measured(&poses[from], &poses[to], setup, &stop, &mut |c| path.measure(c)),
+                    Err(_) => servo_measured(&poses[from], &poses[to], setup, &stop, &mut |_| Err(String::new())),
+                },
+            };
             on_done();
             (outcome.stop_reason != StopReason::Interrupted).then_some(RunRow { from, to, outcome })
         })

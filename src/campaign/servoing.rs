@@ -82,6 +82,8 @@ pub enum StopReason {
     NonFiniteCommand,
     /// The run was interrupted before it ended (Ctrl-C).
     Interrupted,
+    /// The image path lost the object while every node was still in the image.
+    TrackingLost,
 }
 
 impl StopReason {
@@ -92,6 +94,7 @@ impl StopReason {
             StopReason::IterationLimit => "iteration_limit",
             StopReason::NonFiniteCommand => "non_finite_command",
             StopReason::Interrupted => "interrupted",
+            StopReason::TrackingLost => "tracking_lost",
         }
     }
 }
@@ -135,6 +138,18 @@ fn margin_px(points: &[nalgebra::Vector3<f64>], setup: &ServoingSetup) -> f64 {
 
 /// Servoes from `c_m_o` to `cd_m_o`; `interrupted` is polled every iteration.
 pub fn servo(start: &Pose, cd_m_o: &Pose, setup: &ServoingSetup, interrupted: &dyn Fn() -> bool) -> ServoingOutcome {
+    servo_measured(start, cd_m_o, setup, interrupted, &mut |c_m_o| Ok(*c_m_o))
+}
+
+/// As [`servo`], with the features computed from `measure(true cMo)` (the pose an image path
+/// measures, or `Err` with the reason when the object is lost) instead of the truth.
+pub fn servo_measured(
+    start: &Pose,
+    cd_m_o: &Pose,
+    setup: &ServoingSetup,
+    interrupted: &dyn Fn() -> bool,
+    measure: &mut dyn FnMut(&Pose) -> Result<Pose, String>,
+) -> ServoingOutcome {
     let desired = observe(cd_m_o, &setup.nodes);
     let robot = free_flying();
     let mut controller = Controller::new(setup.controller);
@@ -174,12 +189,17 @@ pub fn servo(start: &Pose, cd_m_o: &Pose, setup: &ServoingSetup, interrupted: &d
             outcome.stop_reason = StopReason::Interrupted;
             return outcome;
         }
+        let Ok(measured) = measure(&c_m_o) else {
+            outcome.stop_reason = StopReason::TrackingLost;
+            return outcome;
+        };
+        let measured_points = observe(&measured, &setup.nodes);
         groups.clear();
-        groups.push(pbvs_group(&cd_m_c, &robot));
+        groups.push(pbvs_group(&(cd_m_o * measured.inverse()), &robot));
         if setup.case == CampaignCase::Visibility {
             groups.push(visibility_group(
                 "visibility",
-                &points,
+                &measured_points,
                 &desired,
                 &robot,
                 setup.limits.clone(),

@@ -78,7 +78,7 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
     let poses = random_poses(30, 1, &nodes, &camera.intrinsics, size, &PoseSampling::default())
         .map_err(|e| ExperimentError::Output { path: "campaign".into(), message: e.to_string() })?;
     let start = Instant::now();
-    let rows = run_pairs(&poses, &setup, &AtomicBool::new(false), &|| {});
+    let rows = run_pairs(&poses, &setup, &AtomicBool::new(false), &|| {}, None);
     let wall = start.elapsed().as_secs_f64();
     let _ = writeln!(
         table,

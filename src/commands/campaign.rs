@@ -37,6 +37,8 @@ pub struct CampaignRequest {
     pub out: PathBuf,
     /// Apply the law without the discrete-time guard (the paper's law exactly).
     pub no_step_guard: bool,
+    /// Measure cMo on rendered images with the edge tracker instead of taking the truth.
+    pub images: bool,
 }
 
 pub enum PoseSource {
@@ -50,7 +52,7 @@ fn output(path: &Path, e: impl std::fmt::Display) -> CampaignError {
 
 /// Runs the campaign; Ctrl-C stops it early and keeps the runs already finished.
 pub fn run(request: &CampaignRequest) -> Result<(CampaignSummary, Vec<RunRow>), CampaignError> {
-    let (_, scene) = Scene::load(&request.scenario)?;
+    let (scenario, scene) = Scene::load(&request.scenario)?;
     let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
     let camera = scene.eye_in_hand;
     let size = (camera.width, camera.height);
@@ -77,7 +79,8 @@ pub fn run(request: &CampaignRequest) -> Result<(CampaignSummary, Vec<RunRow>), 
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let start = Instant::now();
-    let rows = run_pairs(&poses, &setup, &interrupted, &|| bar.inc(1));
+    let images = request.images.then_some((&scenario, &scene));
+    let rows = run_pairs(&poses, &setup, &interrupted, &|| bar.inc(1), images);
     bar.finish_and_clear();
     let summary = summarize(&rows, pairs, start.elapsed().as_secs_f64(), interrupted.load(Ordering::Relaxed));
 
