@@ -106,6 +106,9 @@ enum Command {
         /// (about a thousand times slower than `ideal`: use a few poses).
         #[arg(long, value_enum, default_value = "ideal")]
         perception: PerceptionMode,
+        /// Put the camera on the gantry (vpAfma6); pairs out of its reach are counted apart.
+        #[arg(long)]
+        robot: bool,
         #[arg(long, default_value = "out/campaign")]
         out: PathBuf,
     },
@@ -183,7 +186,7 @@ fn main() -> ExitCode {
             let request = commands::compare::CompareRequest { scenario, perception, out };
             commands::compare::run(&request).map(|(_, table)| print!("{table}")).map_err(|e| e.to_string())
         }
-        Command::Campaign { poses, poses_file, seed, case, scenario, no_step_guard, perception, out } => {
+        Command::Campaign { poses, poses_file, seed, case, scenario, no_step_guard, perception, robot, out } => {
             let case = match case {
                 0 => Ok(CampaignCase::Pbvs),
                 1 => Ok(CampaignCase::Visibility),
@@ -196,15 +199,16 @@ fn main() -> ExitCode {
                 };
                 let images = perception == PerceptionMode::Images;
                 let request =
-                    commands::campaign::CampaignRequest { poses, case, scenario, out: out.clone(), no_step_guard, images };
+                    commands::campaign::CampaignRequest { poses, case, scenario, out: out.clone(), no_step_guard, images, robot };
                 commands::campaign::run(&request)
                     .map(|(s, _)| {
                         println!(
-                            "{} of {} runs converged ({:.1} %), {} with a visibility violation; max weight p50 {:.2}, p95 {:.2}, p99 {:.2}, max {:.2}; below 20 in {:.1} % of runs; {:.1} s on {} threads{}; {}",
+                            "{} of {} runs converged ({:.1} %), {} with a visibility violation, {} pairs out of the gantry's reach; max weight p50 {:.2}, p95 {:.2}, p99 {:.2}, max {:.2}; below 20 in {:.1} % of runs; {:.1} s on {} threads{}; {}",
                             s.converged,
                             s.runs,
                             100.0 * s.converged_ratio,
                             s.violations,
+                            s.outside_workspace,
                             s.max_weight.p50,
                             s.max_weight.p95,
                             s.max_weight.p99,

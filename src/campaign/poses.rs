@@ -20,11 +20,14 @@ pub struct PoseSampling {
     /// Every node must project at least this far inside the image border, as a fraction of the
     /// image size (the safe region of eq 11 when equal to ρ).
     pub image_margin: f64,
+    /// Cameras look from the object's +z side (1) or −z side (−1): a gantry above a table needs
+    /// the side the object's frame points away from the table.
+    pub side: f64,
 }
 
 impl Default for PoseSampling {
     fn default() -> Self {
-        PoseSampling { distance: (0.45, 0.8), max_tilt: 0.9, aim_offset: 0.03, image_margin: 0.05 }
+        PoseSampling { distance: (0.45, 0.8), max_tilt: 0.9, aim_offset: 0.03, image_margin: 0.05, side: 1.0 }
     }
 }
 
@@ -79,7 +82,8 @@ pub fn random_poses(
         let tilt = sampling.max_tilt * rng.random::<f64>().sqrt();
         let azimuth = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
         let distance = rng.random_range(sampling.distance.0..=sampling.distance.1);
-        let direction = Vector3::new(tilt.sin() * azimuth.cos(), tilt.sin() * azimuth.sin(), tilt.cos());
+        let direction =
+            Vector3::new(tilt.sin() * azimuth.cos(), tilt.sin() * azimuth.sin(), sampling.side * tilt.cos());
         let aim = centre
             + Vector3::new(
                 rng.random_range(-1.0..=1.0) * sampling.aim_offset,

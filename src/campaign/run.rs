@@ -101,6 +101,8 @@ pub struct CampaignSummary {
     pub converged_ratio: f64,
     /// Runs with a feature beyond its physical bound (a node out of the image).
     pub violations: usize,
+    /// Pairs out of the gantry's reach (`--robot`), counted apart: not in `runs`.
+    pub outside_workspace: usize,
     pub stop_reasons: std::collections::BTreeMap<String, usize>,
     pub max_weight: WeightStatistics,
     /// Share of the runs whose visibility weight stayed below 20 (the paper's figure).
@@ -120,7 +122,11 @@ pub struct WeightStatistics {
     pub p99: f64,
 }
 
-pub fn summarize(rows: &[RunRow], pairs: usize, wall_seconds: f64, interrupted: bool) -> CampaignSummary {
+pub fn summarize(all: &[RunRow], pairs: usize, wall_seconds: f64, interrupted: bool) -> CampaignSummary {
+    let outside_workspace = all.iter().filter(|r| r.outcome.stop_reason == StopReason::OutsideWorkspace).count();
+    let rows: Vec<RunRow> =
+        all.iter().filter(|r| r.outcome.stop_reason != StopReason::OutsideWorkspace).copied().collect();
+    let rows = rows.as_slice();
     let runs = rows.len();
     let converged = rows.iter().filter(|r| r.outcome.converged()).count();
     let mut weights: Vec<f64> = rows.iter().map(|r| r.outcome.max_weight).collect();
@@ -138,6 +144,7 @@ pub fn summarize(rows: &[RunRow], pairs: usize, wall_seconds: f64, interrupted: 
         converged,
         converged_ratio: ratio(converged),
         violations: rows.iter().filter(|r| r.outcome.violations > 0).count(),
+        outside_workspace,
         stop_reasons,
         max_weight: WeightStatistics {
             max: weights.last().copied().unwrap_or(0.0),

@@ -6,7 +6,8 @@ use crate::control::step_guard::step_scale;
 use crate::control::{ControlError, Controller, ControllerSettings, FeatureGroup, Limits, Weighting};
 use crate::geometry::{exponential_map, Pose};
 use crate::tasks::{free_flying, observe, pbvs_group, visibility_group, ImageBounds};
-use nalgebra::{Point3, Vector6};
+use crate::visp::Afma6;
+use nalgebra::{DMatrix, Point3, Vector6};
 
 /// Which features the law uses (§V): PBVS alone, or PBVS with the visibility constraint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -37,6 +38,9 @@ pub struct ServoingSetup {
     /// When set, q̇ is scaled so that no node moves by more than this fraction of its margin
     /// band in one period (see `control::step_guard`); `None` applies the law as is.
     pub step_guard: Option<f64>,
+    /// `Some(fMo)`: the camera rides the gantry (`vpAfma6`, joints integrated within their
+    /// physical limits) with the object at fMo; `None`: a free-flying camera.
+    pub gantry: Option<Pose>,
 }
 
 impl ServoingSetup {
@@ -66,6 +70,7 @@ impl ServoingSetup {
             translation_tolerance: 1e-3,
             rotation_tolerance: 0.1f64.to_radians(),
             step_guard: Some(0.5),
+            gantry: None,
         })
     }
 }
@@ -84,6 +89,8 @@ pub enum StopReason {
     Interrupted,
     /// The image path lost the object while every node was still in the image.
     TrackingLost,
+    /// A pose of the pair is out of the gantry's reach: not a servoing the robot can make.
+    OutsideWorkspace,
 }
 
 impl StopReason {
@@ -95,6 +102,7 @@ impl StopReason {
             StopReason::NonFiniteCommand => "non_finite_command",
             StopReason::Interrupted => "interrupted",
             StopReason::TrackingLost => "tracking_lost",
+            StopReason::OutsideWorkspace => "outside_workspace",
         }
     }
 }
@@ -118,6 +126,56 @@ pub struct ServoingOutcome {
 impl ServoingOutcome {
     pub fn converged(&self) -> bool {
         self.stop_reason == StopReason::Converged
+    }
+}
+
+/// A servoing the gantry cannot make: a pose out of its reach.
+fn outside_workspace() -> ServoingOutcome {
+    ServoingOutcome {
+        stop_reason: StopReason::OutsideWorkspace,
+        iterations: 0,
+        translation_error: f64::NAN,
+        rotation_error: f64::NAN,
+        max_weight: 0.0,
+        min_margin_px: f64::NAN,
+        violations: 0,
+    }
+}
+
+/// The camera on the gantry: joints integrated at the control period, stopped at the model's
+/// physical limits; the command is q̇, the camera twist cVe eJe q̇.
+struct Gantry {
+    model: Afma6,
+    q: Vector6<f64>,
+    f_m_o: Pose,
+    q_min: Vector6<f64>,
+    q_max: Vector6<f64>,
+}
+
+impl Gantry {
+    /// The gantry at the start pose when both poses are within its reach and joint limits.
+    fn reach(f_m_o: &Pose, start: &Pose, goal: &Pose) -> Option<Self> {
+        let model = Afma6::new().ok()?;
+        let (q_min, q_max) = model.joint_limits().ok()?;
+        let middle = (q_min + q_max) / 2.0;
+        let inside = |q: &Vector6<f64>| (0..6).all(|i| q[i] > q_min[i] && q[i] < q_max[i]);
+        let q = model.inverse(&(f_m_o * start.inverse()), &middle).ok()??;
+        let q_goal = model.inverse(&(f_m_o * goal.inverse()), &q).ok()??;
+        (inside(&q) && inside(&q_goal)).then_some(Gantry { model, q, f_m_o: *f_m_o, q_min, q_max })
+    }
+
+    /// ᶜW_e ᵉJ_q at the current joints.
+    fn c_w_j(&self) -> Option<DMatrix<f64>> {
+        let m = self.model.c_v_e().ok()? * self.model.e_j_e(&self.q).ok()?;
+        Some(DMatrix::from_column_slice(6, 6, m.as_slice()))
+    }
+
+    /// Integrates q̇ for `dt`; the new cMo.
+    fn step(&mut self, q_dot: &Vector6<f64>, dt: f64) -> Option<Pose> {
+        for i in 0..6 {
+            self.q[i] = (self.q[i] + dt * q_dot[i]).clamp(self.q_min[i], self.q_max[i]);
+        }
+        Some(self.model.f_m_c(&self.q).ok()?.inverse() * self.f_m_o)
     }
 }
 
@@ -151,9 +209,16 @@ pub fn servo_measured(
     measure: &mut dyn FnMut(&Pose) -> Result<Pose, String>,
 ) -> ServoingOutcome {
     let desired = observe(cd_m_o, &setup.nodes);
-    let robot = free_flying();
+    let mut robot = free_flying();
     let mut controller = Controller::new(setup.controller);
     let mut c_m_o = *start;
+    let mut gantry = match setup.gantry {
+        None => None,
+        Some(f_m_o) => match Gantry::reach(&f_m_o, start, cd_m_o) {
+            Some(gantry) => Some(gantry),
+            None => return outside_workspace(),
+        },
+    };
     let mut outcome = ServoingOutcome {
         stop_reason: StopReason::IterationLimit,
         iterations: 0,
@@ -194,6 +259,12 @@ pub fn servo_measured(
             return outcome;
         };
         let measured_points = observe(&measured, &setup.nodes);
+        if let Some(g) = &gantry {
+            match g.c_w_j() {
+                Some(c_w_j) => robot = c_w_j,
+                None => return outside_workspace(),
+            }
+        }
         groups.clear();
         groups.push(pbvs_group(&(cd_m_o * measured.inverse()), &robot));
         if setup.case == CampaignCase::Visibility {
@@ -221,9 +292,15 @@ pub fn servo_measured(
             return outcome;
         }
         let scale = setup.step_guard.map_or(1.0, |fraction| step_scale(&groups, &step.q_dot, setup.period, fraction));
-        let twist = Vector6::from_column_slice(step.q_dot.as_slice()) * scale;
-        // The camera moves by exp(v dt) in its own frame: c'Mo = exp(v dt)⁻¹ cMo.
-        c_m_o = exponential_map(&twist, setup.period).inverse() * c_m_o;
+        let command = Vector6::from_column_slice(step.q_dot.as_slice()) * scale;
+        match gantry.as_mut() {
+            // The camera moves by exp(v dt) in its own frame: c'Mo = exp(v dt)⁻¹ cMo.
+            None => c_m_o = exponential_map(&command, setup.period).inverse() * c_m_o,
+            Some(g) => match g.step(&command, setup.period) {
+                Some(next) => c_m_o = next,
+                None => return outside_workspace(),
+            },
+        }
     }
     outcome.stop_reason = StopReason::IterationLimit;
     outcome

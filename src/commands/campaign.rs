@@ -39,6 +39,8 @@ pub struct CampaignRequest {
     pub no_step_guard: bool,
     /// Measure cMo on rendered images with the edge tracker instead of taking the truth.
     pub images: bool,
+    /// Put the camera on the gantry (the scenario's object pose fMo) instead of free-flying.
+    pub robot: bool,
 }
 
 pub enum PoseSource {
@@ -60,9 +62,18 @@ pub fn run(request: &CampaignRequest) -> Result<(CampaignSummary, Vec<RunRow>), 
     if request.no_step_guard {
         setup.step_guard = None;
     }
+    if request.robot {
+        setup.gantry = Some(scene.f_m_o);
+    }
     let poses = match &request.poses {
         PoseSource::Random { count, seed } => {
-            random_poses(*count, *seed, &nodes, &camera.intrinsics, size, &PoseSampling::default())?
+            // On the gantry, the camera is above the table: the object frame's z points down.
+            let sampling = if request.robot {
+                PoseSampling { side: -1.0, max_tilt: 0.5, ..PoseSampling::default() }
+            } else {
+                PoseSampling::default()
+            };
+            random_poses(*count, *seed, &nodes, &camera.intrinsics, size, &sampling)?
         }
         PoseSource::File(path) => read_poses_file(path, &nodes)?,
     };
