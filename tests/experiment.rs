@@ -109,14 +109,14 @@ fn case_0_command_equals_visp_vpservo() {
     assert!(gap < 1e-9, "|q̇ − q̇_vpServo| reached {gap:e}");
 }
 
-/// With rendered images and ViSP's tracking, the cases whose outcome does not rest on the
-/// eye-in-hand tracker's accuracy at the goal: case 0 loses the object, case 2 holds both views
-/// while a joint passes its experiment limit. (Cases 1 and 3 with images: see the README.)
+/// With rendered images and ViSP's tracking, cases 0–2 behave as in the paper: case 0 loses
+/// the object, case 1 converges while the landmark leaves the eye-to-hand view, case 2 holds
+/// both views while a joint passes its experiment limit. (Case 3 with images: see the README.)
 #[test]
-fn cases_0_and_2_with_image_perception() {
+fn cases_0_to_2_with_image_perception() {
     let dir = scratch("images");
     let request = ExperimentRequest {
-        cases: vec![Case::Pbvs, Case::EyeToHandVisibility],
+        cases: vec![Case::Pbvs, Case::EyeInHandVisibility, Case::EyeToHandVisibility],
         scenario: default_scenario(),
         perception: Some(PerceptionMode::Images),
         out: dir.clone(),
@@ -125,6 +125,11 @@ fn cases_0_and_2_with_image_perception() {
     let (runs, _) = run(&request).expect("experiment with images");
     let case0 = summary(&dir, 0);
     assert!(is_set(&case0, "object_lost_at"), "case 0: {case0}");
+    let case1 = summary(&dir, 1);
+    assert_eq!(case1["converged"], true, "case 1: {}", case1["stop_reason"]);
+    assert_eq!(case1["object_left_view_at"], Value::Null);
+    assert!(is_set(&case1, "landmark_left_view_at"));
+    assert!(case1["final_translation_error_mm"].as_f64().unwrap_or(f64::NAN) < 2.0);
     let case2 = summary(&dir, 2);
     assert_eq!(case2["object_left_view_at"], Value::Null);
     assert_eq!(case2["landmark_left_view_at"], Value::Null);

@@ -17,7 +17,7 @@
       <mu2>0.5</mu2>
     </contrast>
     <sample>
-      <step>2</step>
+      <step>4</step>
     </sample>
   </ecm>
   <camera>

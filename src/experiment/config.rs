@@ -79,6 +79,8 @@ pub struct TrackingHealthConfig {
     /// Largest RMS distance (pixels) between the dots found and the dots reprojected at the
     /// landmark's pose: above it, a dot was mistracked and the landmark is lost.
     pub max_landmark_rms_px: f64,
+    /// Restart the edge tracker's moving edges from its own pose every this many frames.
+    pub refresh_every: u32,
 }
 
 impl Default for TrackingHealthConfig {
@@ -91,6 +93,7 @@ impl Default for TrackingHealthConfig {
             // The plate is often seen at a grazing angle, where a dot's centroid and its centre's
             // projection part by a pixel or so; a mistracked dot is much farther.
             max_landmark_rms_px: 2.5,
+            refresh_every: h.refresh_every,
         }
     }
 }
@@ -216,6 +219,7 @@ impl Experiment {
                 max_projection_error_deg: t.max_projection_error_deg,
                 min_edge_features: t.min_edge_features,
                 max_outside_fraction: t.max_outside_fraction,
+                refresh_every: t.refresh_every,
             },
             controller,
             world_path,

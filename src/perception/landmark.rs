@@ -214,7 +214,7 @@ impl LandmarkTracker {
     }
 
     /// On a plate seen at a grazing angle a dot can slide onto a neighbour between two frames.
-    /// A dot found farther from its prediction at the last pose than half the distance to its
+    /// A dot found farther from its prediction at the last pose than 0.3 of the distance to its
     /// nearest neighbour's prediction restarts at that prediction.
     fn separate(
         &self,
@@ -233,7 +233,7 @@ impl LandmarkTracker {
                 .filter(|(j, _)| *j != k)
                 .filter_map(|(_, p)| p.map(|p| (p - prediction).norm()))
                 .fold(f64::INFINITY, f64::min);
-            if (cog - prediction).norm() <= 0.5 * spacing {
+            if (cog - prediction).norm() <= 0.3 * spacing {
                 continue;
             }
             match dots[k].init(image, prediction.x, prediction.y).and_then(|_| dots[k].cog()) {

@@ -48,11 +48,21 @@ pub struct TrackingHealth {
     /// Share of the model's nodes that may project outside the image before the object counts
     /// as leaving the field of view (the edge tracker itself holds on to the visible part).
     pub max_outside_fraction: f64,
+    /// Restart the moving edges from the tracked pose every this many frames (0: never). On
+    /// long sequences ViSP's edge tracker keeps adding sites, more and more of them on wrong
+    /// gradients, and its pose drifts; a restart from its own estimate (no truth involved)
+    /// sheds them.
+    pub refresh_every: u32,
 }
 
 impl Default for TrackingHealth {
     fn default() -> Self {
-        TrackingHealth { max_projection_error_deg: 30.0, min_edge_features: 20, max_outside_fraction: 0.25 }
+        TrackingHealth {
+            max_projection_error_deg: 30.0,
+            min_edge_features: 20,
+            max_outside_fraction: 0.25,
+            refresh_every: 0,
+        }
     }
 }
 
@@ -109,6 +119,7 @@ pub struct ObjectTracker {
     health: TrackingHealth,
     field_of_view: Option<FieldOfView>,
     lost: Option<String>,
+    frames: u32,
 }
 
 impl ObjectTracker {
@@ -120,7 +131,7 @@ impl ObjectTracker {
         health: TrackingHealth,
     ) -> Result<Self, VispError> {
         tracker.init_from_pose(first, c_m_o)?;
-        Ok(ObjectTracker { tracker, health, field_of_view: None, lost: None })
+        Ok(ObjectTracker { tracker, health, field_of_view: None, lost: None, frames: 0 })
     }
 
     /// Also marks the object lost when too many of its nodes leave the image.
@@ -162,6 +173,10 @@ impl ObjectTracker {
         if let Some(reason) = reason {
             self.lost = Some(reason.clone());
             return Ok(lost(reason, Some(error), features));
+        }
+        self.frames += 1;
+        if self.health.refresh_every > 0 && self.frames.is_multiple_of(self.health.refresh_every) {
+            self.tracker.init_from_pose(image, &pose)?;
         }
         Ok(TrackedFrame {
             c_m_o: Some(pose),
