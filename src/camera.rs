@@ -29,6 +29,19 @@ impl Intrinsics {
     pub fn project(&self, point: &Vector3<f64>) -> Option<Vector2<f64>> {
         (point.z > 0.0).then(|| self.to_pixel(&Vector2::new(point.x / point.z, point.y / point.z)))
     }
+
+    /// Smallest distance in pixels of points (camera frame) to the border of a `size` image:
+    /// negative outside it, −∞ for a point behind the camera.
+    pub fn border_margin<'a>(&self, points: impl IntoIterator<Item = &'a Vector3<f64>>, size: (u32, u32)) -> f64 {
+        let (w, h) = (size.0 as f64, size.1 as f64);
+        points
+            .into_iter()
+            .map(|p| match self.project(p) {
+                Some(px) => px.x.min(w - px.x).min(px.y).min(h - px.y),
+                None => f64::NEG_INFINITY,
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
 }
 
 /// What a ViSP XML file says about a camera.

@@ -45,12 +45,41 @@ pub struct IterationRecord {
 impl IterationRecord {
     /// The record of a controller step over `groups` (the ones given to `step`), robot state `q`.
     pub fn from_step(iter: usize, q: &[f64], groups: &[FeatureGroup], step: &StepOutput) -> Self {
+        let applied: Vec<(Vec<f64>, Vec<f64>)> = step
+            .groups
+            .iter()
+            .map(|out| (out.weights.iter().copied().collect(), out.errors.iter().copied().collect()))
+            .collect();
+        let mut record = Self::with_groups(iter, q, step.q_dot.as_slice(), step.lambda, groups, applied);
+        record.alpha = step.alpha;
+        record.local_minimum = step.local_minimum;
+        record.rank_deficient = matches!(step.rank, RankStatus::Deficient { .. });
+        record
+    }
+
+    /// The record of a law with no weights of its own (ViSP's tasks, a QP): each group at its
+    /// task weight hᵗ.
+    pub fn unweighted(iter: usize, q: &[f64], v: &[f64], lambda: f64, groups: &[FeatureGroup]) -> Self {
+        let applied =
+            groups.iter().map(|g| (vec![g.task_weight; g.rows()], g.error().iter().copied().collect())).collect();
+        Self::with_groups(iter, q, v, lambda, groups, applied)
+    }
+
+    /// Weights and errors per group (in `groups` order), margins from the groups' constraints.
+    fn with_groups(
+        iter: usize,
+        q: &[f64],
+        v: &[f64],
+        lambda: f64,
+        groups: &[FeatureGroup],
+        applied: Vec<(Vec<f64>, Vec<f64>)>,
+    ) -> Self {
         let mut weights = BTreeMap::new();
         let mut errors = BTreeMap::new();
         let mut margins = BTreeMap::new();
-        for (group, out) in groups.iter().zip(&step.groups) {
-            weights.insert(group.name.clone(), out.weights.iter().copied().collect());
-            errors.insert(group.name.clone(), out.errors.iter().copied().collect());
+        for (group, (w, e)) in groups.iter().zip(applied) {
+            weights.insert(group.name.clone(), w);
+            errors.insert(group.name.clone(), e);
             if let Some(c) = &group.constraint {
                 let margin =
                     c.limits.iter().zip(group.value.iter()).map(|(l, &s)| l.margin(s)).fold(f64::INFINITY, f64::min);
@@ -60,14 +89,14 @@ impl IterationRecord {
         IterationRecord {
             iter,
             q: q.to_vec(),
-            v: step.q_dot.iter().copied().collect(),
-            lambda: step.lambda,
-            alpha: step.alpha,
+            v: v.to_vec(),
+            lambda,
+            alpha: 1.0,
             weights,
             errors,
             margins,
-            local_minimum: step.local_minimum,
-            rank_deficient: matches!(step.rank, RankStatus::Deficient { .. }),
+            local_minimum: false,
+            rank_deficient: false,
             extra: Map::new(),
         }
     }

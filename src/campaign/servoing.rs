@@ -179,21 +179,6 @@ impl Gantry {
     }
 }
 
-/// Smallest distance (pixels) of the observed points to the image border.
-fn margin_px(points: &[nalgebra::Vector3<f64>], setup: &ServoingSetup) -> f64 {
-    let (w, h) = (setup.image_size.0 as f64, setup.image_size.1 as f64);
-    points
-        .iter()
-        .map(|p| {
-            if p.z <= 0.0 {
-                return f64::NEG_INFINITY;
-            }
-            let px = setup.camera.to_pixel(&nalgebra::Vector2::new(p.x, p.y));
-            px.x.min(w - px.x).min(px.y).min(h - px.y)
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
 /// Servoes from `c_m_o` to `cd_m_o`; `interrupted` is polled every iteration.
 pub fn servo(start: &Pose, cd_m_o: &Pose, setup: &ServoingSetup, interrupted: &dyn Fn() -> bool) -> ServoingOutcome {
     servo_measured(start, cd_m_o, setup, interrupted, &mut |c_m_o| Ok(*c_m_o))
@@ -234,8 +219,8 @@ pub fn servo_measured(
         let cd_m_c = cd_m_o * c_m_o.inverse();
         outcome.translation_error = cd_m_c.translation.vector.norm();
         outcome.rotation_error = cd_m_c.rotation.angle();
-        let points = observe(&c_m_o, &setup.nodes);
-        let margin = margin_px(&points, setup);
+        let in_camera: Vec<nalgebra::Vector3<f64>> = setup.nodes.iter().map(|n| (c_m_o * n).coords).collect();
+        let margin = setup.camera.border_margin(&in_camera, setup.image_size);
         outcome.min_margin_px = outcome.min_margin_px.min(margin);
         if margin < 0.0 {
             outcome.violations += 1;

@@ -165,14 +165,7 @@ fn targets(experiment: &Experiment, scenario: &Scenario, scene: &Scene) -> Resul
 
 /// Smallest distance (pixels) of points to the border of a camera's image; −∞ behind it.
 fn margin_px(camera: &CameraModel, points: &[Vector3<f64>]) -> f64 {
-    let (w, h) = (camera.width as f64, camera.height as f64);
-    points
-        .iter()
-        .map(|p| match camera.intrinsics.project(p) {
-            Some(px) => px.x.min(w - px.x).min(px.y).min(h - px.y),
-            None => f64::NEG_INFINITY,
-        })
-        .fold(f64::INFINITY, f64::min)
+    camera.intrinsics.border_margin(points, (camera.width, camera.height))
 }
 
 /// Where a run writes, besides its record.
@@ -316,9 +309,9 @@ pub fn run_method(
             break;
         }
         let c_v_e = robot.c_v_e()?;
-        let e_j_e = robot.e_j_e()?;
-        let c_w_j = DMatrix::from_column_slice(6, 6, (c_v_e * e_j_e).as_slice());
-        let e_j_e = DMatrix::from_column_slice(6, 6, e_j_e.as_slice());
+        let e_j_e_fixed = robot.e_j_e()?;
+        let c_w_j = DMatrix::from_column_slice(6, 6, (c_v_e * e_j_e_fixed).as_slice());
+        let e_j_e = DMatrix::from_column_slice(6, 6, e_j_e_fixed.as_slice());
         groups.clear();
         groups.push(pbvs_group(&cd_m_c, &c_w_j));
         if case.uses_eye_in_hand_visibility() {
@@ -358,7 +351,6 @@ pub fn run_method(
         let observed_nodes = observe(&c_m_o, &targets.nodes);
         let q_min = limits.lower;
         let q_max = limits.upper;
-        let e_j_e_fixed = robot.e_j_e()?;
         let inputs = LawInputs {
             groups: &groups,
             cd_m_c: &cd_m_c,
@@ -390,7 +382,7 @@ pub fn run_method(
         }
         if let (Some(servo), Some(max)) = (visp.as_mut(), facts.visp_pbvs_max_difference.as_mut()) {
             servo.set_constant_gain(lambda)?;
-            servo.set_robot(&c_v_e, &robot.e_j_e()?)?;
+            servo.set_robot(&c_v_e, &e_j_e_fixed)?;
             servo.set_pbvs(&cd_m_c)?;
             let theirs = servo.compute()?;
             *max = max.max((theirs - q_dot).abs().max());
@@ -398,7 +390,7 @@ pub fn run_method(
 
         let mut record = match &step {
             Some(step) => IterationRecord::from_step(iteration, q.as_slice(), &groups, step),
-            None => unweighted_record(iteration, &q, &q_dot, lambda, &groups),
+            None => IterationRecord::unweighted(iteration, q.as_slice(), q_dot.as_slice(), lambda, &groups),
         };
         record.extra.insert("step_scale".into(), json!(scale));
         record.extra.insert("camera_position".into(), json!(f_m_c.translation.vector.as_slice()));
@@ -437,41 +429,6 @@ pub fn run_method(
     };
     let summary = recorder.finish(facts.converged, &stop_reason, extra)?;
     Ok(CaseRun { facts, summary, history })
-}
-
-/// The record of a step of a law that has no weights of its own: each group at its task weight.
-fn unweighted_record(
-    iteration: usize,
-    q: &Vector6<f64>,
-    q_dot: &Vector6<f64>,
-    lambda: f64,
-    groups: &[FeatureGroup],
-) -> IterationRecord {
-    let mut weights = std::collections::BTreeMap::new();
-    let mut errors = std::collections::BTreeMap::new();
-    let mut margins = std::collections::BTreeMap::new();
-    for group in groups {
-        weights.insert(group.name.clone(), vec![group.task_weight; group.rows()]);
-        errors.insert(group.name.clone(), group.error().iter().copied().collect());
-        if let Some(c) = &group.constraint {
-            let margin =
-                c.limits.iter().zip(group.value.iter()).map(|(l, &s)| l.margin(s)).fold(f64::INFINITY, f64::min);
-            margins.insert(group.name.clone(), margin);
-        }
-    }
-    IterationRecord {
-        iter: iteration,
-        q: q.iter().copied().collect(),
-        v: q_dot.iter().copied().collect(),
-        lambda,
-        alpha: 1.0,
-        weights,
-        errors,
-        margins,
-        local_minimum: false,
-        rank_deficient: false,
-        extra: Map::new(),
-    }
 }
 
 /// Active points of a group: a point is active when the weight of its x or y row is not 0.
