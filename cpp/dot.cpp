@@ -44,6 +44,16 @@ int vs_dot_init(vs_dot *d, const unsigned char *image, unsigned int width, unsig
   VS_CATCH(err)
 }
 
+int vs_dot_set_ellipsoid_shape_precision(vs_dot *d, double precision, vs_error *err) {
+  VS_REQUIRE(d != nullptr, err, "null dot");
+  VS_REQUIRE(precision >= 0.0 && precision <= 1.0, err, "ellipsoid shape precision outside [0, 1]");
+  VS_TRY {
+    d->dot.setEllipsoidShapePrecision(precision);
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
 int vs_dot_track(vs_dot *d, const unsigned char *image, unsigned int width, unsigned int height, vs_error *err) {
   VS_REQUIRE(d != nullptr && image != nullptr, err, "null dot or image");
   VS_REQUIRE(d->initialized, err, "dot not initialized: call init first");

@@ -157,6 +157,8 @@ int vs_dot_new(vs_dot **out, vs_error *err);
 void vs_dot_free(vs_dot *d);
 int vs_dot_init(vs_dot *d, const unsigned char *image, unsigned int width, unsigned int height, double u,
                 double v, vs_error *err);
+/* precision in [0, 1]: how ellipse-like the blob must be (vpDot2's default 0.65; 0 disables the test). */
+int vs_dot_set_ellipsoid_shape_precision(vs_dot *d, double precision, vs_error *err);
 int vs_dot_track(vs_dot *d, const unsigned char *image, unsigned int width, unsigned int height, vs_error *err);
 /* out: centre of gravity u, v (pixels) */
 int vs_dot_cog(const vs_dot *d, double out[2], vs_error *err);

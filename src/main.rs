@@ -7,6 +7,7 @@ use constrained_servo::experiment::case::Case;
 use constrained_servo::experiment::config::PerceptionMode;
 use constrained_servo::perception::landmark::LandmarkQuality;
 use constrained_servo::perception::model_tracking::TrackingHealth;
+use constrained_servo::world::conditions::{CalibrationErrorSize, Conditions};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -65,6 +66,16 @@ enum Command {
         /// With image perception: an annotated PNG of both views every this many iterations.
         #[arg(long, default_value_t = 20)]
         frame_every: usize,
+        /// Rough calibration MM,DEG: the world file's calibration errors of cMo2 and fMc2,
+        /// rescaled to this size (the paper's is 10,2).
+        #[arg(long, value_name = "MM,DEG")]
+        calibration_error: Option<CalibrationErrorSize>,
+        /// Image noise, standard deviation in gray levels (both cameras; the paper's σ = 2).
+        #[arg(long, value_name = "SIGMA")]
+        noise: Option<f64>,
+        /// Seed of the image noise.
+        #[arg(long)]
+        noise_seed: Option<u64>,
     },
     /// Measure the speed figures of the README on the default scenario (one run, this machine).
     Bench {
@@ -168,10 +179,20 @@ fn main() -> ExitCode {
                 })
                 .map_err(|e| e.to_string())
         }
-        Command::Experiment { case, scenario, perception, out, frame_every } => parse_cases(&case).and_then(|cases| {
-            let request = commands::experiment::ExperimentRequest { cases, scenario, perception, out, frame_every };
-            commands::experiment::run(&request).map(|(_, table)| print!("{table}")).map_err(|e| e.to_string())
-        }),
+        Command::Experiment { case, scenario, perception, out, frame_every, calibration_error, noise, noise_seed } => {
+            parse_cases(&case).and_then(|cases| {
+                let conditions = Conditions { calibration_error, noise_sigma: noise, seed: noise_seed };
+                let request = commands::experiment::ExperimentRequest {
+                    cases,
+                    scenario,
+                    perception,
+                    out,
+                    frame_every,
+                    conditions,
+                };
+                commands::experiment::run(&request).map(|(_, table)| print!("{table}")).map_err(|e| e.to_string())
+            })
+        }
         Command::Bench { scenario, out } => {
             let request = commands::experiment::ExperimentRequest {
                 cases: vec![],
@@ -179,6 +200,7 @@ fn main() -> ExitCode {
                 perception: None,
                 out,
                 frame_every: 1,
+                conditions: Conditions::default(),
             };
             commands::bench::run(&request).map(|table| print!("{table}")).map_err(|e| e.to_string())
         }

@@ -7,6 +7,7 @@ use constrained_servo::experiment::case::Case;
 use constrained_servo::experiment::closed_loop::{run_case, Outputs};
 use constrained_servo::experiment::config::{Experiment, PerceptionMode};
 use constrained_servo::experiment::perception::Perception;
+use constrained_servo::world::conditions::{CalibrationErrorSize, Conditions};
 use constrained_servo::world::scene::Scene;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -27,8 +28,10 @@ fn is_set(v: &Value, field: &str) -> bool {
     !v[field].is_null()
 }
 
-/// The facts of the four cases, as the paper reports them (Fig. 13a, 13b, 15c, 19).
-fn assert_paper_outcomes(dir: &Path) {
+/// The facts of the four cases, as the paper reports them (Fig. 13a, 13b, 15c, 19). Case 3
+/// converges on the measured PBVS error (< 1 mm and 0.1°); the true one must be within
+/// `truth_bound` (mm, degrees), which leaves room for the tracker's own error with images.
+fn assert_paper_outcomes(dir: &Path, truth_bound: (f64, f64)) {
     let case0 = summary(dir, 0);
     assert_eq!(case0["converged"], false);
     assert!(is_set(&case0, "object_lost_at"), "case 0: the object must be lost: {case0}");
@@ -43,19 +46,25 @@ fn assert_paper_outcomes(dir: &Path) {
     assert_eq!(case2["landmark_left_view_at"], Value::Null, "case 2: the landmark stays in view");
     assert!(is_set(&case2, "joint_limit_passed"), "case 2: a joint must pass its experiment limit");
 
-    let case3 = summary(dir, 3);
+    assert_case_3_holds(&summary(dir, 3), truth_bound);
+}
+
+/// Every constraint held, no view lost, no joint past its limit, and converged.
+fn assert_case_3_holds(case3: &Value, (mm, deg): (f64, f64)) {
     assert_eq!(case3["converged"], true, "case 3 must converge: {}", case3["stop_reason"]);
-    assert_eq!(case3["constraints_held"], true);
+    assert_eq!(case3["constraints_held"], true, "{case3}");
     assert_eq!(case3["object_left_view_at"], Value::Null);
     assert_eq!(case3["landmark_left_view_at"], Value::Null);
     assert_eq!(case3["joint_limit_passed"], Value::Null);
-    assert!(case3["final_translation_error_mm"].as_f64().unwrap_or(f64::NAN) < 1.0);
-    assert!(case3["final_rotation_error_deg"].as_f64().unwrap_or(f64::NAN) < 0.1 + 1e-9);
+    let number = |field: &str| case3[field].as_f64().unwrap_or(f64::NAN);
+    assert!(number("final_measured_translation_error_mm") < 1.0 && number("final_measured_rotation_error_deg") < 0.1);
+    assert!(number("final_translation_error_mm") < mm, "{case3}");
+    assert!(number("final_rotation_error_deg") < deg, "{case3}");
 }
 
 /// Every number of every log line is finite, and the command is bounded.
-fn assert_logs_finite(dir: &Path) {
-    for case in 0..4 {
+fn assert_logs_finite(dir: &Path, cases: &[u8]) {
+    for case in cases {
         let path = dir.join(format!("case{case}")).join("log.jsonl");
         let text = std::fs::read_to_string(&path).expect("log.jsonl");
         assert!(!text.contains("NaN") && !text.contains("null"), "case {case}: a non-finite value in the log");
@@ -79,12 +88,13 @@ fn the_four_cases_behave_as_in_the_paper_with_ideal_perception() {
         perception: Some(PerceptionMode::Ideal),
         out: dir.clone(),
         frame_every: 50,
+        conditions: Conditions::default(),
     };
     let (runs, table) = run(&request).expect("experiment");
     assert_eq!(runs.len(), 4);
     assert!(table.lines().count() == 6, "{table}");
-    assert_paper_outcomes(&dir);
-    assert_logs_finite(&dir);
+    assert_paper_outcomes(&dir, (1.0, 0.1 + 1e-9));
+    assert_logs_finite(&dir, &[0, 1, 2, 3]);
     assert!(dir.join("trajectories.png").is_file() && dir.join("case3").join("weights_joints.png").is_file());
 }
 
@@ -109,32 +119,57 @@ fn case_0_command_equals_visp_vpservo() {
     assert!(gap < 1e-9, "|q̇ − q̇_vpServo| reached {gap:e}");
 }
 
-/// With rendered images and ViSP's tracking, cases 0–2 behave as in the paper: case 0 loses
-/// the object, case 1 converges while the landmark leaves the eye-to-hand view, case 2 holds
-/// both views while a joint passes its experiment limit. (Case 3 with images: see the README.)
+/// With rendered images and ViSP's tracking, the four cases behave as in the paper; case 3's
+/// true pose ends within 1 mm and 0.2° (the tracker's own error is in it).
 #[test]
-fn cases_0_to_2_with_image_perception() {
+fn the_four_cases_behave_as_in_the_paper_with_image_perception() {
     let dir = scratch("images");
     let request = ExperimentRequest {
-        cases: vec![Case::Pbvs, Case::EyeInHandVisibility, Case::EyeToHandVisibility],
+        cases: Case::ALL.to_vec(),
         scenario: default_scenario(),
         perception: Some(PerceptionMode::Images),
         out: dir.clone(),
         frame_every: 100,
+        conditions: Conditions::default(),
     };
     let (runs, _) = run(&request).expect("experiment with images");
-    let case0 = summary(&dir, 0);
-    assert!(is_set(&case0, "object_lost_at"), "case 0: {case0}");
+    assert_paper_outcomes(&dir, (1.0, 0.2));
+    assert_logs_finite(&dir, &[0, 1, 2, 3]);
     let case1 = summary(&dir, 1);
     assert_eq!(case1["converged"], true, "case 1: {}", case1["stop_reason"]);
-    assert_eq!(case1["object_left_view_at"], Value::Null);
-    assert!(is_set(&case1, "landmark_left_view_at"));
     assert!(case1["final_translation_error_mm"].as_f64().unwrap_or(f64::NAN) < 2.0);
-    let case2 = summary(&dir, 2);
-    assert_eq!(case2["object_left_view_at"], Value::Null);
-    assert_eq!(case2["landmark_left_view_at"], Value::Null);
-    assert!(is_set(&case2, "joint_limit_passed"));
     assert!(runs.iter().all(|r| r.history.camera_velocity.iter().all(|v| v.iter().all(|x| x.is_finite()))));
     assert!(dir.join("case2").join("views.avi").is_file(), "the side-by-side video");
     assert!(dir.join("case2").join("frames").join("iter_0000.png").is_file(), "annotated frames");
+}
+
+/// §V's rough calibration (1 cm and 2° on cMo2 and fMc2) with image noise σ = 2: case 3 still
+/// converges with every constraint held.
+#[test]
+fn case_3_holds_under_rough_calibration_and_noise() {
+    let dir = scratch("rough");
+    let conditions = Conditions {
+        calibration_error: Some(CalibrationErrorSize { translation_mm: 10.0, rotation_deg: 2.0 }),
+        noise_sigma: Some(2.0),
+        seed: Some(7),
+    };
+    let request = ExperimentRequest {
+        cases: vec![Case::JointLimits],
+        scenario: default_scenario(),
+        perception: Some(PerceptionMode::Images),
+        out: dir.clone(),
+        frame_every: 500,
+        conditions,
+    };
+    run(&request).expect("case 3, rough calibration");
+    let case3 = summary(&dir, 3);
+    let applied = &case3["conditions"];
+    assert_eq!(applied["noise_sigma"], 2.0);
+    for error in ["c_m_o2_calibration_error", "f_m_c2_calibration_error"] {
+        let e: Vec<f64> = applied[error].as_array().expect(error).iter().filter_map(Value::as_f64).collect();
+        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!((norm(&e[..3]) - 10.0).abs() < 1e-9 && (norm(&e[3..]) - 2.0).abs() < 1e-9, "{error}: {e:?}");
+    }
+    assert_case_3_holds(&case3, (1.0, 0.2));
+    assert_logs_finite(&dir, &[3]);
 }

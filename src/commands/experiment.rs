@@ -7,7 +7,8 @@ use crate::experiment::figures::{case_figures, trajectories};
 use crate::experiment::frames::FrameWriter;
 use crate::experiment::perception::Perception;
 use crate::plot::PlotError;
-use crate::world::scenario::ScenarioError;
+use crate::world::conditions::Conditions;
+use crate::world::scenario::{Scenario, ScenarioError};
 use crate::world::scene::Scene;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -34,13 +35,18 @@ pub struct ExperimentRequest {
     pub out: PathBuf,
     /// With images: one annotated PNG every this many iterations (the video has them all).
     pub frame_every: usize,
+    /// Rough calibration and image noise over the world file.
+    pub conditions: Conditions,
 }
 
 /// Runs the cases, writes `DIR/caseN/` (log, summary, figures), `DIR/trajectories.png` and
 /// `DIR/cases.md`; returns the runs and the table.
 pub fn run(request: &ExperimentRequest) -> Result<(Vec<CaseRun>, String), ExperimentError> {
     let experiment = Experiment::read(&request.scenario)?;
-    let (scenario, scene) = Scene::load(&experiment.world_path)?;
+    let scenario = request
+        .conditions
+        .apply(&Scenario::read(&experiment.world_path)?, &experiment.world_path.display().to_string())?;
+    let scene = Scene::from_scenario(&scenario)?;
     let mode = request.perception.unwrap_or(experiment.config.perception);
     let mut runs = Vec::new();
     for &case in &request.cases {

@@ -60,6 +60,11 @@ pub struct CaseFacts {
     /// True PBVS error at the end, mm and degrees.
     pub final_translation_error_mm: f64,
     pub final_rotation_error_deg: f64,
+    /// The PBVS error the controller saw last (the one `converged` tests), mm and degrees.
+    pub final_measured_translation_error_mm: f64,
+    pub final_measured_rotation_error_deg: f64,
+    /// Calibration errors and image noise of the run.
+    pub conditions: RunConditions,
     /// Iteration at which the eye-in-hand measurement was lost (case 0's tracker failure).
     pub object_lost_at: Option<usize>,
     /// First iteration with an object node outside the eye-in-hand image (truth).
@@ -81,6 +86,27 @@ pub struct CaseFacts {
     /// Largest |q̇_ours − q̇_vpServo| over the run, when compared (case 0).
     pub visp_pbvs_max_difference: Option<f64>,
     pub mean_iteration_ms: f64,
+}
+
+/// The calibration errors ([mm, mm, mm, deg, deg, deg], calibrated = true ∘ offset) and the
+/// image noise a run had.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RunConditions {
+    pub c_m_o2_calibration_error: [f64; 6],
+    pub f_m_c2_calibration_error: [f64; 6],
+    pub noise_sigma: f64,
+    pub noise_seed: u64,
+}
+
+impl RunConditions {
+    fn of(scenario: &Scenario) -> Self {
+        RunConditions {
+            c_m_o2_calibration_error: scenario.landmark.calibration_error,
+            f_m_c2_calibration_error: scenario.eye_to_hand.calibration_error,
+            noise_sigma: scenario.render.noise_sigma,
+            noise_seed: scenario.render.seed,
+        }
+    }
 }
 
 /// Per-iteration series kept for the figures.
@@ -228,6 +254,9 @@ pub fn run_method(
         stop_reason: String::new(),
         final_translation_error_mm: f64::NAN,
         final_rotation_error_deg: f64::NAN,
+        final_measured_translation_error_mm: f64::NAN,
+        final_measured_rotation_error_deg: f64::NAN,
+        conditions: RunConditions::of(scenario),
         object_lost_at: None,
         object_left_view_at: None,
         landmark_left_view_at: None,
@@ -299,6 +328,8 @@ pub fn run_method(
 
         // Features (eq 52) and the law (eq 17).
         let cd_m_c = targets.cd_m_o * c_m_o.inverse();
+        facts.final_measured_translation_error_mm = 1e3 * cd_m_c.translation.vector.norm();
+        facts.final_measured_rotation_error_deg = cd_m_c.rotation.angle().to_degrees();
         if cd_m_c.translation.vector.norm() < convergence.translation
             && cd_m_c.rotation.angle().to_degrees() < convergence.rotation_deg
         {

@@ -43,11 +43,15 @@ pub struct LandmarkQuality {
     /// Largest distance between a dot found at initialization and its tag-based prediction,
     /// as a share of the dot's radius in the image.
     pub max_init_offset: f64,
+    /// How ellipse-like a dot must be for `vpDot2`, in [0, 1]. A dot of a few tens of pixels
+    /// fails ViSP's default 0.65 on its pixel staircase now and then, and `vpDot2` then jumps to
+    /// the nearest blob that passes: a neighbour.
+    pub dot_shape_precision: f64,
 }
 
 impl Default for LandmarkQuality {
     fn default() -> Self {
-        LandmarkQuality { max_rms_px: 0.5, border_margin_px: 2.0, max_init_offset: 0.5 }
+        LandmarkQuality { max_rms_px: 0.5, border_margin_px: 2.0, max_init_offset: 0.5, dot_shape_precision: 0.5 }
     }
 }
 
@@ -168,6 +172,7 @@ impl LandmarkTracker {
                 return Ok(Err((none, format!("dot {i} is predicted at the image border"))));
             }
             let mut dot = Dot2::new()?;
+            dot.set_ellipsoid_shape_precision(self.quality.dot_shape_precision)?;
             if let Err(e) = dot.init(image, pixel.x, pixel.y) {
                 return Ok(Err((none, format!("dot {i} not found: {}", e.message.trim()))));
             }

@@ -25,6 +25,14 @@ impl Dot2 {
         })
     }
 
+    /// How ellipse-like the blob must be, in [0, 1] (ViSP's default 0.65; 0 disables the test).
+    /// Small dots (tens of pixels) fail the default on their pixel staircase.
+    pub fn set_ellipsoid_shape_precision(&mut self, precision: f64) -> Result<()> {
+        call("vpDot2::setEllipsoidShapePrecision", |e| unsafe {
+            sys::vs_dot_set_ellipsoid_shape_precision(self.raw.as_ptr(), precision, e)
+        })
+    }
+
     pub fn track(&mut self, image: &GrayImage) -> Result<()> {
         call("vpDot2::track", |e| unsafe {
             sys::vs_dot_track(self.raw.as_ptr(), image.pixels().as_ptr(), image.width(), image.height(), e)
