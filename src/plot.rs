@@ -141,6 +141,7 @@ pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), PlotError> {
     ctx.draw_series(chart.markers.iter().map(|&p| Cross::new(p, 8, BLACK.stroke_width(2)))).map_err(|e| fail(&e))?;
     if chart.series.iter().any(|s| !s.label.is_empty()) {
         ctx.configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()

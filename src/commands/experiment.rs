@@ -85,7 +85,7 @@ fn optional(v: Option<usize>) -> String {
 /// The markdown table of the cases.
 pub fn table(runs: &[CaseRun]) -> String {
     let mut out = String::from(
-        "| case | features | converged | iterations | object left the eye-in-hand view | landmark left the eye-to-hand view | joint past its experiment limit | final error | max weights | stop reason |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "| case | features | converged | iterations | object left the eye-in-hand view | landmark left the eye-to-hand view | joint past its experiment limit | final error, true (measured) | max weights | stop reason |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for run in runs {
         let f = &run.facts;
@@ -94,7 +94,7 @@ pub fn table(runs: &[CaseRun]) -> String {
             run.summary.constraints.iter().map(|(name, c)| format!("{name} {:.1}", c.max_weight)).collect();
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {:.2} mm, {:.2}° | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {:.2} mm, {:.2}° ({:.2} mm, {:.2}°) | {} | {} |",
             f.case,
             f.description,
             if f.converged { "yes" } else { "no" },
@@ -104,6 +104,8 @@ pub fn table(runs: &[CaseRun]) -> String {
             joint,
             f.final_translation_error_mm,
             f.final_rotation_error_deg,
+            f.final_measured_translation_error_mm,
+            f.final_measured_rotation_error_deg,
             if weights.is_empty() { "—".to_owned() } else { weights.join(", ") },
             f.stop_reason
         );

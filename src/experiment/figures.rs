@@ -26,7 +26,14 @@ pub fn case_figures(run: &CaseRun, limits: &JointLimits, dir: &Path) -> Result<V
         }
         let count = rows.first().map_or(0, Vec::len);
         let mut series: Vec<Series> = (0..count)
-            .map(|r| Series::vs_iteration("", rows.iter().map(|w| w.get(r).copied().unwrap_or(0.0))))
+            .map(|r| {
+                let weight = || rows.iter().map(|w| w.get(r).copied().unwrap_or(0.0));
+                // The six joints are named in the legend when they weigh; the 24 or 60 image
+                // coordinates would only crowd it.
+                let label =
+                    if group == "joints" && weight().any(|w| w != 0.0) { format!("q{}", r + 1) } else { String::new() };
+                Series::vs_iteration(label, weight())
+            })
             .collect();
         series.push(Series::vs_iteration("adaptive gain λ", h.lambda.iter().copied()));
         let path = dir.join(format!("weights_{group}.png"));
@@ -75,7 +82,7 @@ pub fn case_figures(run: &CaseRun, limits: &JointLimits, dir: &Path) -> Result<V
 }
 
 /// Fig. 20: the camera paths of every case projected in the eye-to-hand image (pixels, v up
-/// the page as in the image), with the image border.
+/// the page as in the image), framed on the paths: they span a tenth of the image.
 pub fn trajectories(runs: &[CaseRun], scene: &Scene, path: &Path) -> Result<(), PlotError> {
     let camera = &scene.eye_to_hand;
     let c2_m_f = scene.f_m_c2.truth.inverse();
@@ -92,17 +99,15 @@ pub fn trajectories(runs: &[CaseRun], scene: &Scene, path: &Path) -> Result<(), 
                 .collect(),
         })
         .collect();
-    let (w, h) = (camera.width as f64, -(camera.height as f64));
-    let border = [[(0.0, 0.0), (w, 0.0)], [(w, 0.0), (w, h)], [(w, h), (0.0, h)], [(0.0, h), (0.0, 0.0)]];
     let markers: Vec<(f64, f64)> = series.iter().filter_map(|s| s.points.first().copied()).take(1).collect();
     line_chart(
         path,
         &Chart {
-            title: "camera paths seen from the eye-to-hand camera (start: cross)",
+            title: "camera paths in the eye-to-hand image (start: cross)",
             x_label: "u (pixels)",
             y_label: "−v (pixels)",
             series: &series,
-            segments: &border,
+            segments: &[],
             markers: &markers,
             equal_aspect: true,
         },
