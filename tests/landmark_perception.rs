@@ -3,7 +3,7 @@
 
 use constrained_servo::geometry::Pose;
 use constrained_servo::image::GrayImage;
-use constrained_servo::perception::landmark::{LandmarkModel, LandmarkQuality, LandmarkTracker};
+use constrained_servo::perception::landmark::{LandmarkModel, LandmarkQuality, LandmarkStatus, LandmarkTracker};
 use constrained_servo::render::scene::SceneRenderer;
 use constrained_servo::visp::{DetectorSettings, TagDetector};
 use constrained_servo::world::robot::Robot;
@@ -180,4 +180,46 @@ fn landmark_is_localized_through_image_noise() {
     }
     println!("noise σ = 3: worst {worst_mm:.3} mm, {worst_deg:.3}°, dots {worst_px:.3} px");
     assert!(worst_mm <= 6.0 && worst_deg <= 2.0 && worst_px <= 3.0);
+}
+
+/// Joints of iteration 1117 of case 3 in the experiment's world, where one dot (about 40 pixels)
+/// fails `vpDot2`'s default ellipse-shape test and a dot started on it jumps to its neighbour.
+/// With the tracker's shape precision every dot is found on its own disc.
+#[test]
+fn small_dots_are_found_on_their_own_disc() {
+    let (scenario, scene) = Scene::load(Path::new("data/scenarios/paper_world.toml")).expect("scenario");
+    let q = [
+        -0.2324721350917101,
+        -0.28965297395603723,
+        0.1190041140478946,
+        -1.1479712209955772,
+        -0.05456165104372207,
+        0.05303332703987695,
+    ];
+    let mut robot = Robot::new(scenario.q_start(), scenario.robot_settings()).expect("robot");
+    robot.set_q(nalgebra::Vector6::from_row_slice(&q)).expect("joints");
+    let f_m_c = robot.f_m_c().expect("fMc");
+    let image =
+        SceneRenderer::new(&scene, scenario.render).expect("renderer").render_eye_to_hand(&f_m_c).expect("render");
+    let model = LandmarkModel::from_layout(&scene.landmark);
+    let truth: Vec<Vector2<f64>> = scene
+        .landmark_dots_in_c2(&f_m_c)
+        .iter()
+        .map(|p| scene.eye_to_hand.intrinsics.project(p).expect("in front"))
+        .collect();
+    let visp_default = LandmarkQuality { dot_shape_precision: 0.65, ..LandmarkQuality::default() };
+    let frame = LandmarkTracker::new(model.clone(), scene.eye_to_hand, visp_default)
+        .expect("tracker")
+        .process(&image)
+        .expect("process");
+    let jumped = matches!(&frame.status, LandmarkStatus::Lost(reason) if reason.starts_with("dot 5 found"));
+    assert!(jumped, "with ViSP's 0.65, dot 5 is expected to jump to a neighbour here: {:?}", frame.status);
+    let frame = LandmarkTracker::new(model, scene.eye_to_hand, LandmarkQuality::default())
+        .expect("tracker")
+        .process(&image)
+        .expect("process");
+    assert!(frame.is_ok(), "{:?}", frame.status);
+    for (k, (found, truth)) in frame.dots.iter().flatten().zip(&truth).enumerate() {
+        assert!((found - truth).norm() < 0.5, "dot {k} at {found:?}, projects to {truth:?}");
+    }
 }

@@ -220,7 +220,8 @@ impl LandmarkTracker {
 
     /// On a plate seen at a grazing angle a dot can slide onto a neighbour between two frames.
     /// A dot found farther from its prediction at the last pose than 0.3 of the distance to its
-    /// nearest neighbour's prediction restarts at that prediction.
+    /// nearest neighbour's prediction restarts at that prediction; if it lands on the neighbour
+    /// again the frame is not trusted.
     fn separate(
         &self,
         image: &GrayImage,
@@ -242,7 +243,13 @@ impl LandmarkTracker {
                 continue;
             }
             match dots[k].init(image, prediction.x, prediction.y).and_then(|_| dots[k].cog()) {
-                Ok((u, v)) => found[k] = Some(Vector2::new(u, v)),
+                Ok((u, v)) if (Vector2::new(u, v) - prediction).norm() <= 0.3 * spacing => {
+                    found[k] = Some(Vector2::new(u, v));
+                }
+                Ok((u, v)) => {
+                    found[k] = Some(Vector2::new(u, v));
+                    return Some(format!("dot {k} slid onto a neighbour at ({u:.1}, {v:.1}) and stays there"));
+                }
                 Err(e) => return Some(format!("dot {k} slid off and was not found again: {}", e.message.trim())),
             }
         }
