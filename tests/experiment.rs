@@ -173,3 +173,25 @@ fn case_3_holds_under_rough_calibration_and_noise() {
     assert_case_3_holds(&case3, (1.0, 0.2));
     assert_logs_finite(&dir, &[3]);
 }
+
+/// Conditions the world cannot take are refused before anything runs, naming the field.
+#[test]
+fn bad_conditions_name_the_field() {
+    let dir = scratch("bad-conditions");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_cservo"))
+        .args(["experiment", "--case", "3", "--noise=-1", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("cservo runs");
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("render.noise_sigma") && stderr.contains("-1"), "{stderr}");
+    assert!(!dir.join("case3").exists(), "nothing is written");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_cservo"))
+        .args(["experiment", "--calibration-error", "10", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("cservo runs");
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("expected MM,DEG"));
+}
