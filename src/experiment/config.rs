@@ -4,6 +4,7 @@
 use crate::control::config::{ConfigError, ControllerConfig, RatioConstraintConfig};
 use crate::control::{ControllerSettings, Weighting};
 use crate::geometry::{pose_from_vector, Pose};
+use crate::perception::landmark::LandmarkQuality;
 use crate::perception::model_tracking::TrackingHealth;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -79,6 +80,9 @@ pub struct TrackingHealthConfig {
     /// Largest RMS distance (pixels) between the dots found and the dots reprojected at the
     /// landmark's pose: above it, a dot was mistracked and the landmark is lost.
     pub max_landmark_rms_px: f64,
+    /// How ellipse-like a landmark dot must be for `vpDot2`, in [0, 1]
+    /// (`LandmarkQuality::dot_shape_precision`).
+    pub landmark_dot_shape_precision: f64,
     /// Restart the edge tracker's moving edges from its own pose every this many frames.
     pub refresh_every: u32,
 }
@@ -93,6 +97,7 @@ impl Default for TrackingHealthConfig {
             // The plate is often seen at a grazing angle, where a dot's centroid and its centre's
             // projection part by a pixel or so; a mistracked dot is much farther.
             max_landmark_rms_px: 2.5,
+            landmark_dot_shape_precision: LandmarkQuality::default().dot_shape_precision,
             refresh_every: h.refresh_every,
         }
     }
@@ -208,6 +213,12 @@ impl Experiment {
         if !(t.max_landmark_rms_px > 0.0 && t.max_landmark_rms_px.is_finite()) {
             return Err(field("tracking.max_landmark_rms_px", format!("{} is not positive", t.max_landmark_rms_px)));
         }
+        if !(0.0..=1.0).contains(&t.landmark_dot_shape_precision) {
+            return Err(field(
+                "tracking.landmark_dot_shape_precision",
+                format!("{} is not in [0, 1]", t.landmark_dot_shape_precision),
+            ));
+        }
         let world_path = if config.world.is_relative() {
             path.parent().unwrap_or(Path::new(".")).join(&config.world)
         } else {
@@ -256,6 +267,10 @@ mod tests {
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nstep_guard = 2.0\n"), "step_guard"),
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[controller.gain]\nat_zero = -1.0\n"), "controller.gain.at_zero"),
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nunknown_field = 1\n"), "unknown_field"),
+            (
+                format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[tracking]\nlandmark_dot_shape_precision = 1.5\n"),
+                "tracking.landmark_dot_shape_precision",
+            ),
         ];
         for (text, name) in cases {
             let message = parse(&text).expect_err(name).to_string();

@@ -77,6 +77,7 @@ impl Perception {
         let model = LandmarkModel::from_layout(&scene.landmark);
         let quality = LandmarkQuality {
             max_rms_px: experiment.config.tracking.max_landmark_rms_px,
+            dot_shape_precision: experiment.config.tracking.landmark_dot_shape_precision,
             ..LandmarkQuality::default()
         };
         let landmark = LandmarkTracker::new(model, scene.eye_to_hand, quality).map_err(setup)?;
