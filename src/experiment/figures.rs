@@ -82,7 +82,7 @@ pub fn case_figures(run: &CaseRun, limits: &JointLimits, dir: &Path) -> Result<V
 }
 
 /// Fig. 20: the camera paths of every case projected in the eye-to-hand image (pixels, v up
-/// the page as in the image), framed on the paths: they span a tenth of the image.
+/// the page as in the image), framed on the paths, which cover a small part of the image.
 pub fn trajectories(runs: &[CaseRun], scene: &Scene, path: &Path) -> Result<(), PlotError> {
     let camera = &scene.eye_to_hand;
     let c2_m_f = scene.f_m_c2.truth.inverse();

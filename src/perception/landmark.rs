@@ -243,12 +243,12 @@ impl LandmarkTracker {
                 continue;
             }
             match dots[k].init(image, prediction.x, prediction.y).and_then(|_| dots[k].cog()) {
-                Ok((u, v)) if (Vector2::new(u, v) - prediction).norm() <= 0.3 * spacing => {
-                    found[k] = Some(Vector2::new(u, v));
-                }
                 Ok((u, v)) => {
-                    found[k] = Some(Vector2::new(u, v));
-                    return Some(format!("dot {k} slid onto a neighbour at ({u:.1}, {v:.1}) and stays there"));
+                    let cog = Vector2::new(u, v);
+                    found[k] = Some(cog);
+                    if (cog - prediction).norm() > 0.3 * spacing {
+                        return Some(format!("dot {k} slid onto a neighbour at ({u:.1}, {v:.1}) and stays there"));
+                    }
                 }
                 Err(e) => return Some(format!("dot {k} slid off and was not found again: {}", e.message.trim())),
             }
