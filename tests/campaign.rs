@@ -73,3 +73,27 @@ fn ctrl_c_keeps_the_finished_runs() {
     let rows = std::fs::read_to_string(out.join("runs.csv")).expect("runs.csv").lines().count() as u64;
     assert_eq!(rows, runs + 1, "one row per finished run, plus the header");
 }
+
+/// With a measured pose, `converged` is the controller's own test on what it measures; a
+/// tracker that holds a pose far from the truth ends the run as `tracker_off`, not converged.
+#[test]
+fn convergence_is_measured_and_a_wrong_pose_is_flagged() {
+    use constrained_servo::campaign::servoing::{servo_measured, StopReason};
+    use constrained_servo::geometry::Pose;
+    use nalgebra::{Translation3, UnitQuaternion};
+    let setup = setup(CampaignCase::Visibility);
+    let goal = Pose::from_parts(Translation3::new(0.0, 0.0, 0.5), UnitQuaternion::identity());
+    let start =
+        Pose::from_parts(Translation3::new(0.03, -0.02, 0.55), UnitQuaternion::from_euler_angles(0.0, 0.0, 0.3));
+    let never = || false;
+    let biased = |bias: f64| {
+        let offset = Pose::from_parts(Translation3::new(bias, 0.0, 0.0), UnitQuaternion::identity());
+        servo_measured(&start, &goal, &setup, &never, &mut |c_m_o: &Pose| Ok(offset * c_m_o))
+    };
+    let small = biased(0.002);
+    assert_eq!(small.stop_reason, StopReason::Converged, "{small:?}");
+    assert!((small.translation_error - 0.002).abs() < 1e-3, "the true error is kept: {small:?}");
+    let large = biased(0.05);
+    assert_eq!(large.stop_reason, StopReason::TrackerOff, "{large:?}");
+    assert!(!large.converged());
+}

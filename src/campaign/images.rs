@@ -35,7 +35,10 @@ impl ImageMeasurement {
             camera: scene.eye_in_hand.intrinsics,
             size: (scene.eye_in_hand.width, scene.eye_in_hand.height),
         };
-        let tracker = ObjectTracker::start(tracker, &first, c_m_o, TrackingHealth::default())
+        // As in the experiment: over a long servo the moving-edge sites drift; restart them from
+        // the tracker's own pose every 10 frames.
+        let health = TrackingHealth { refresh_every: 10, ..TrackingHealth::default() };
+        let tracker = ObjectTracker::start(tracker, &first, c_m_o, health)
             .map_err(|e| e.to_string())?
             .with_field_of_view(field_of_view);
         Ok(ImageMeasurement { renderer, tracker, f_m_o })

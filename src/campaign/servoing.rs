@@ -1,5 +1,6 @@
 //! One campaign servoing: a free-flying camera driven from cMo_i to cMo_j by the weighted law
-//! (its velocity applied directly, as in the paper's simulations), with ideal perception.
+//! (its velocity applied directly, as in the paper's simulations), with ideal perception or
+//! through rendered images.
 
 use crate::camera::Intrinsics;
 use crate::control::step_guard::step_scale;
@@ -91,6 +92,9 @@ pub enum StopReason {
     TrackingLost,
     /// A pose of the pair is out of the gantry's reach: not a servoing the robot can make.
     OutsideWorkspace,
+    /// The measured pose reached the goal while the true one is more than ten times the
+    /// tolerances away: the tracker holds a wrong pose.
+    TrackerOff,
 }
 
 impl StopReason {
@@ -103,6 +107,7 @@ impl StopReason {
             StopReason::Interrupted => "interrupted",
             StopReason::TrackingLost => "tracking_lost",
             StopReason::OutsideWorkspace => "outside_workspace",
+            StopReason::TrackerOff => "tracker_off",
         }
     }
 }
@@ -112,7 +117,7 @@ impl StopReason {
 pub struct ServoingOutcome {
     pub stop_reason: StopReason,
     pub iterations: usize,
-    /// Final PBVS errors: metres, radians.
+    /// Final true PBVS errors: metres, radians.
     pub translation_error: f64,
     pub rotation_error: f64,
     /// Largest visibility weight over the run (0 in case 0).
@@ -227,9 +232,19 @@ pub fn servo_measured(
             outcome.stop_reason = StopReason::ObjectLeftImage;
             return outcome;
         }
-        if outcome.translation_error < setup.translation_tolerance && outcome.rotation_error < setup.rotation_tolerance
+        let Ok(measured) = measure(&c_m_o) else {
+            outcome.stop_reason = StopReason::TrackingLost;
+            return outcome;
+        };
+        // Converged is the controller's own test, on the pose it measures (as in the
+        // experiment); the errors kept are the true ones.
+        let measured_error = cd_m_o * measured.inverse();
+        if measured_error.translation.vector.norm() < setup.translation_tolerance
+            && measured_error.rotation.angle() < setup.rotation_tolerance
         {
-            outcome.stop_reason = StopReason::Converged;
+            let truly = outcome.translation_error < 10.0 * setup.translation_tolerance
+                && outcome.rotation_error < 10.0 * setup.rotation_tolerance;
+            outcome.stop_reason = if truly { StopReason::Converged } else { StopReason::TrackerOff };
             return outcome;
         }
         if iteration == setup.max_iterations {
@@ -239,10 +254,6 @@ pub fn servo_measured(
             outcome.stop_reason = StopReason::Interrupted;
             return outcome;
         }
-        let Ok(measured) = measure(&c_m_o) else {
-            outcome.stop_reason = StopReason::TrackingLost;
-            return outcome;
-        };
         let measured_points = observe(&measured, &setup.nodes);
         if let Some(g) = &gantry {
             match g.c_w_j() {
@@ -251,7 +262,7 @@ pub fn servo_measured(
             }
         }
         groups.clear();
-        groups.push(pbvs_group(&(cd_m_o * measured.inverse()), &robot));
+        groups.push(pbvs_group(&measured_error, &robot));
         if setup.case == CampaignCase::Visibility {
             groups.push(visibility_group(
                 "visibility",
