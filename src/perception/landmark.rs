@@ -44,8 +44,8 @@ pub struct LandmarkQuality {
     /// as a share of the dot's radius in the image.
     pub max_init_offset: f64,
     /// How ellipse-like a dot must be for `vpDot2`, in [0, 1]. A dot of a few tens of pixels
-    /// fails ViSP's default 0.65 on its pixel staircase now and then, and `vpDot2` then jumps to
-    /// the nearest blob that passes: a neighbour.
+    /// fails ViSP's default 0.65 on its pixel staircase now and then, and `vpDot2` then takes
+    /// another blob of its search window that passes: a neighbour.
     pub dot_shape_precision: f64,
 }
 
