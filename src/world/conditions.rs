@@ -43,10 +43,6 @@ pub struct Conditions {
 }
 
 impl Conditions {
-    pub fn is_empty(&self) -> bool {
-        *self == Conditions::default()
-    }
-
     /// The scenario under these conditions; the error names the field that cannot take them.
     pub fn apply(&self, scenario: &Scenario, path: &str) -> Result<Scenario, ScenarioError> {
         let mut changed = scenario.clone();
