@@ -14,8 +14,35 @@ use crate::experiment::perception::Perception;
 use crate::world::scene::Scene;
 use nalgebra::Point3;
 use std::fmt::Write as _;
+use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
+
+/// `cservo bench`: its command-line arguments.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Experiment file (TOML) whose scenario is measured.
+    #[arg(long, default_value_os_t = super::experiment::default_scenario())]
+    pub scenario: PathBuf,
+    /// Output folder of the measured runs.
+    #[arg(long, default_value = "out/bench")]
+    pub out: PathBuf,
+}
+
+/// Runs `cservo bench` and prints its table.
+pub fn main(args: Args) -> Result<(), String> {
+    let request = ExperimentRequest {
+        cases: vec![],
+        scenario: args.scenario,
+        perception: None,
+        out: args.out,
+        frame_every: 1,
+        conditions: crate::world::conditions::Conditions::default(),
+    };
+    let table = run(&request).map_err(|e| e.to_string())?;
+    print!("{table}");
+    Ok(())
+}
 
 /// Runs the measurements and returns them as a markdown table.
 pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {

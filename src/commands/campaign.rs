@@ -4,6 +4,7 @@ use crate::campaign::poses::{random_poses, read_poses_file, PoseSampling, PosesE
 use crate::campaign::run::{run_pairs, summarize, write_runs_csv, CampaignSummary, RunRow};
 use crate::campaign::servoing::{CampaignCase, ServoingSetup};
 use crate::control::ControlError;
+use crate::experiment::config::PerceptionMode;
 use crate::plot::{line_chart, Chart, PlotError, Series};
 use crate::world::scenario::ScenarioError;
 use crate::world::scene::Scene;
@@ -13,6 +14,80 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
+
+/// `cservo campaign`: its command-line arguments.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Number of random poses around the object (N(N−1) runs).
+    #[arg(long, default_value_t = 100)]
+    pub poses: usize,
+    /// A file of cMo poses (`tx,ty,tz,tux,tuy,tuz` per line) instead of random ones.
+    #[arg(long)]
+    pub poses_file: Option<PathBuf>,
+    /// Seed of the random poses.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// 1: PBVS + visibility constraint; 0: PBVS alone (the baseline).
+    #[arg(long, default_value_t = 1)]
+    pub case: u8,
+    /// World scenario giving the object model and the camera.
+    #[arg(long, default_value = "data/scenarios/world_default.toml")]
+    pub scenario: PathBuf,
+    /// Apply eq 17 without the discrete-time step guard.
+    #[arg(long)]
+    pub no_step_guard: bool,
+    /// `images`: render the eye-in-hand view and measure cMo with ViSP's edge tracker
+    /// (about a thousand times slower than `ideal`: use a few poses).
+    #[arg(long, value_enum, default_value = "ideal")]
+    pub perception: PerceptionMode,
+    /// Put the camera on the gantry (vpAfma6); pairs out of its reach are counted apart.
+    #[arg(long)]
+    pub robot: bool,
+    /// Output folder: DIR/runs.csv, DIR/summary.json, histograms.
+    #[arg(long, default_value = "out/campaign")]
+    pub out: PathBuf,
+}
+
+/// Runs `cservo campaign` and prints its summary line.
+pub fn main(args: Args) -> Result<(), String> {
+    let case = match args.case {
+        0 => CampaignCase::Pbvs,
+        1 => CampaignCase::Visibility,
+        other => return Err(format!("--case {other}: expected 0 (PBVS) or 1 (visibility)")),
+    };
+    let poses = match args.poses_file {
+        Some(path) => PoseSource::File(path),
+        None => PoseSource::Random { count: args.poses, seed: args.seed },
+    };
+    let request = CampaignRequest {
+        poses,
+        case,
+        scenario: args.scenario,
+        out: args.out.clone(),
+        no_step_guard: args.no_step_guard,
+        images: args.perception == PerceptionMode::Images,
+        robot: args.robot,
+    };
+    let (s, _) = run(&request).map_err(|e| e.to_string())?;
+    println!(
+        "{} of {} runs converged ({:.1} %), {} with a visibility violation, {} pairs out of the gantry's reach; max weight p50 {:.2}, p95 {:.2}, p99 {:.2}, max {:.2}; below 20 in {:.1} % of runs; {:.1} s on {} threads{}; {}",
+        s.converged,
+        s.runs,
+        100.0 * s.converged_ratio,
+        s.violations,
+        s.outside_workspace,
+        s.max_weight.p50,
+        s.max_weight.p95,
+        s.max_weight.p99,
+        s.max_weight.max,
+        100.0 * s.max_weight_below_20_ratio,
+        s.wall_seconds,
+        s.threads,
+        if s.interrupted { " (interrupted)" } else { "" },
+        args.out.join("summary.json").display()
+    );
+    Ok(())
+}
 
 #[derive(Debug, thiserror::Error)]
 pub enum CampaignError {

@@ -12,6 +12,28 @@ use crate::world::scene::Scene;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
+/// `cservo compare`: its command-line arguments.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Experiment file (TOML).
+    #[arg(long, default_value_os_t = super::experiment::default_scenario())]
+    pub scenario: PathBuf,
+    /// Rendered images with tracking, or the analytic (ideal) values; default: the file's.
+    #[arg(long, value_enum)]
+    pub perception: Option<PerceptionMode>,
+    /// Output folder: DIR/<method>/{log.jsonl,summary.json}, DIR/compare.{md,csv}, DIR/trajectories.png.
+    #[arg(long, default_value = "out/compare")]
+    pub out: PathBuf,
+}
+
+/// Runs `cservo compare` and prints its table.
+pub fn main(args: Args) -> Result<(), String> {
+    let request = CompareRequest { scenario: args.scenario, perception: args.perception, out: args.out };
+    let (_, table) = run(&request).map_err(|e| e.to_string())?;
+    print!("{table}");
+    Ok(())
+}
+
 pub struct CompareRequest {
     pub scenario: PathBuf,
     pub perception: Option<PerceptionMode>,

@@ -7,11 +7,75 @@ use crate::experiment::figures::{case_figures, trajectories};
 use crate::experiment::frames::FrameWriter;
 use crate::experiment::perception::Perception;
 use crate::plot::PlotError;
-use crate::world::conditions::Conditions;
+use crate::world::conditions::{CalibrationErrorSize, Conditions};
 use crate::world::scenario::{Scenario, ScenarioError};
 use crate::world::scene::Scene;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+/// `cservo experiment`: its command-line arguments.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// 0, 1, 2, 3 or all.
+    #[arg(long, default_value = "all", value_parser = parse_cases)]
+    pub case: Cases,
+    /// Experiment file (TOML).
+    #[arg(long, default_value_os_t = default_scenario())]
+    pub scenario: PathBuf,
+    /// Rendered images with tracking, or the analytic (ideal) values; default: the file's.
+    #[arg(long, value_enum)]
+    pub perception: Option<PerceptionMode>,
+    /// Output folder: DIR/caseN/{log.jsonl,summary.json,*.png,frames/,views.avi}, DIR/trajectories.png,
+    /// DIR/cases.md.
+    #[arg(long, default_value = "out/experiment")]
+    pub out: PathBuf,
+    /// With image perception: an annotated PNG of both views every this many iterations.
+    #[arg(long, default_value_t = 20)]
+    pub frame_every: usize,
+    /// Rough calibration MM,DEG: the world file's calibration errors of cMo2 and fMc2,
+    /// rescaled to this size (the paper's is 10,2).
+    #[arg(long, value_name = "MM,DEG")]
+    pub calibration_error: Option<CalibrationErrorSize>,
+    /// Image noise, standard deviation in gray levels (both cameras; the paper's σ = 2).
+    #[arg(long, value_name = "SIGMA")]
+    pub noise: Option<f64>,
+    /// Seed of the image noise.
+    #[arg(long)]
+    pub noise_seed: Option<u64>,
+}
+
+/// The cases asked for on the command line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Cases(pub Vec<Case>);
+
+/// `0`..`3` or `all`.
+fn parse_cases(text: &str) -> Result<Cases, String> {
+    if text == "all" {
+        return Ok(Cases(Case::ALL.to_vec()));
+    }
+    text.parse::<u8>()
+        .ok()
+        .and_then(Case::from_number)
+        .map(|c| Cases(vec![c]))
+        .ok_or_else(|| format!("expected 0, 1, 2, 3 or all, not `{text}`"))
+}
+
+/// Runs `cservo experiment` and prints the table of the cases.
+pub fn main(args: Args) -> Result<(), String> {
+    let conditions =
+        Conditions { calibration_error: args.calibration_error, noise_sigma: args.noise, seed: args.noise_seed };
+    let request = ExperimentRequest {
+        cases: args.case.0,
+        scenario: args.scenario,
+        perception: args.perception,
+        out: args.out,
+        frame_every: args.frame_every,
+        conditions,
+    };
+    let (_, table) = run(&request).map_err(|e| e.to_string())?;
+    print!("{table}");
+    Ok(())
+}
 
 #[derive(Debug, thiserror::Error)]
 pub enum ExperimentError {

@@ -15,6 +15,43 @@ use crate::world::scenario::{CameraModel, Scenario, ScenarioError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// `cservo landmark`: its command-line arguments.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// printf pattern (e.g. `dir/image%04d.png`) or a folder of images.
+    #[arg(long)]
+    pub images: String,
+    /// ViSP camera XML with the eye-to-hand intrinsics.
+    #[arg(long)]
+    pub camera: PathBuf,
+    /// Scenario holding the landmark layout.
+    #[arg(long, default_value = "data/scenarios/world_default.toml")]
+    pub scenario: PathBuf,
+    /// Output folder.
+    #[arg(long, default_value = "out/landmark")]
+    pub out: PathBuf,
+}
+
+/// Runs `cservo landmark` and prints its one-line report.
+pub fn main(args: Args) -> Result<(), String> {
+    let request = LandmarkRequest {
+        images: args.images,
+        camera: args.camera,
+        scenario: args.scenario,
+        out: args.out,
+        quality: LandmarkQuality::default(),
+    };
+    let report = run(&request).map_err(|e| e.to_string())?;
+    println!(
+        "{} frames ({} lost); poses in {}, dots in {}",
+        report.frames.len(),
+        report.lost_frames(),
+        report.poses_csv.display(),
+        report.dots_csv.display()
+    );
+    Ok(())
+}
+
 /// What `cservo landmark` is asked to do.
 #[derive(Debug, Clone)]
 pub struct LandmarkRequest {

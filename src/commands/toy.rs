@@ -8,6 +8,47 @@ use crate::toy::{run, Scenario, ScenarioError, StopReason, ToyError};
 use serde_json::{json, Map};
 use std::path::{Path, PathBuf};
 
+/// `cservo toy`: its command-line arguments.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Scenario TOML (see data/scenarios/toy_*.toml).
+    #[arg(long)]
+    pub scenario: PathBuf,
+    /// Output folder: DIR/<variant>/{log.jsonl,summary.json,weights.png}, DIR/trajectory.png.
+    #[arg(long, default_value = "out/toy")]
+    pub out: PathBuf,
+}
+
+/// Runs `cservo toy` and prints one line per variant.
+pub fn main(args: Args) -> Result<(), String> {
+    let report = run_scenario(&args.scenario, &args.out).map_err(|e| e.to_string())?;
+    for v in &report.variants {
+        let s = &v.summary;
+        let constraints: Vec<String> = s
+            .constraints
+            .iter()
+            .map(|(g, c)| {
+                format!(
+                    "{g}: max weight {:.3}, min margin {:.3}, {} violations",
+                    c.max_weight, c.min_margin, c.violations
+                )
+            })
+            .collect();
+        println!(
+            "{}: {} after {} iterations ({}); {}",
+            v.name,
+            s.stop_reason,
+            s.iterations,
+            constraints.join("; "),
+            v.dir.display()
+        );
+    }
+    for e in &report.plot_errors {
+        eprintln!("cservo: plot skipped: {e}");
+    }
+    Ok(())
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum ToyCommandError {
     #[error(transparent)]

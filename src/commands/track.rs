@@ -16,6 +16,55 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// `cservo track`: its command-line arguments.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// printf pattern (e.g. `dir/image%04d.pgm`) or a folder of images.
+    #[arg(long)]
+    pub images: String,
+    /// CAD model (.cao).
+    #[arg(long)]
+    pub model: PathBuf,
+    /// ViSP camera XML or tracker XML (with <camera> px, py, u0, v0).
+    #[arg(long)]
+    pub camera: PathBuf,
+    /// Initial pose cMo, ViSP .pos (tx ty tz θux θuy θuz).
+    #[arg(long)]
+    pub init: PathBuf,
+    /// Output folder.
+    #[arg(long, default_value = "out/track")]
+    pub out: PathBuf,
+    /// Write one PNG per frame with the projected model.
+    #[arg(long)]
+    pub overlay: bool,
+    /// Frames whose projection error exceeds this (degrees) are marked lost.
+    #[arg(long, default_value_t = TrackingHealth::default().max_projection_error_deg)]
+    pub max_projection_error: f64,
+}
+
+/// Runs `cservo track` and prints its one-line report.
+pub fn main(args: Args) -> Result<(), String> {
+    let health = TrackingHealth { max_projection_error_deg: args.max_projection_error, ..TrackingHealth::default() };
+    let request = TrackRequest {
+        images: args.images,
+        model: args.model,
+        camera: args.camera,
+        init: args.init,
+        out: args.out,
+        overlay: args.overlay,
+        health,
+    };
+    let report = run(&request).map_err(|e| e.to_string())?;
+    println!(
+        "tracked {} frames ({} lost), {:.2} ms per frame; poses in {}",
+        report.rows.len(),
+        report.lost_frames(),
+        report.mean_track_ms,
+        report.csv.display()
+    );
+    Ok(())
+}
+
 /// What `cservo track` is asked to do.
 #[derive(Debug, Clone)]
 pub struct TrackRequest {
