@@ -8,6 +8,7 @@
 pub mod baselines;
 pub mod camera;
 pub mod campaign;
+pub mod closed_loop;
 pub mod commands;
 pub mod control;
 pub mod experiment;

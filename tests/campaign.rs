@@ -1,52 +1,61 @@
 //! The free-flying campaign: deterministic whatever the threads, and the visibility constraint
 //! keeps the object in view where PBVS alone loses it.
 
-use constrained_servo::camera::Intrinsics;
 use constrained_servo::campaign::poses::{random_poses, PoseSampling};
 use constrained_servo::campaign::run::{run_pairs, summarize};
 use constrained_servo::campaign::servoing::{CampaignCase, ServoingSetup};
+use constrained_servo::closed_loop::PerceptionMode;
+use constrained_servo::geometry::Pose;
+use constrained_servo::world::scenario::Scenario;
+use constrained_servo::world::scene::Scene;
 use nalgebra::Point3;
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
-/// An extruded L: 6 profile vertices at two heights, 12 nodes (centred on the origin).
-fn l_block() -> Vec<Point3<f64>> {
-    let profile = [(0.0, 0.0), (0.12, 0.0), (0.12, 0.05), (0.05, 0.05), (0.05, 0.12), (0.0, 0.12)];
-    [0.0, 0.06].iter().flat_map(|&z| profile.iter().map(move |&(x, y)| Point3::new(x - 0.05, y - 0.05, z))).collect()
+fn world() -> (Scenario, Scene) {
+    Scene::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenarios/world_default.toml"))).expect("world")
 }
 
-fn setup(case: CampaignCase) -> ServoingSetup {
-    let camera = Intrinsics { px: 600.0, py: 600.0, u0: 320.0, v0: 240.0 };
-    ServoingSetup::paper(case, l_block(), camera, (640, 480)).expect("setup")
+fn poses(scene: &Scene, count: usize, seed: u64) -> Vec<Pose> {
+    let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
+    let camera = scene.eye_in_hand;
+    random_poses(count, seed, &nodes, &camera.intrinsics, (camera.width, camera.height), &PoseSampling::default())
+        .expect("poses")
 }
 
 #[test]
 fn same_seed_same_rows_whatever_the_threads() {
-    let setup = setup(CampaignCase::Visibility);
-    let poses =
-        random_poses(8, 42, &setup.nodes, &setup.camera, setup.image_size, &PoseSampling::default()).expect("poses");
+    let (scenario, scene) = world();
+    let setup = ServoingSetup::paper(CampaignCase::Visibility);
+    let poses = poses(&scene, 8, 42);
     let never = AtomicBool::new(false);
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
     let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("pool");
-    let a = one.install(|| run_pairs(&poses, &setup, &never, &|| {}, None));
-    let b = two.install(|| run_pairs(&poses, &setup, &never, &|| {}, None));
+    let run = || run_pairs((&scenario, &scene), &poses, &setup, PerceptionMode::Ideal, &never, &|| {});
+    let a = one.install(run);
+    let b = two.install(run);
     assert_eq!(a.len(), 56);
     assert_eq!(a, b);
 }
 
+/// §V-F: with the visibility constraint (the paper's law, no step guard) nearly every run
+/// converges and keeps the object in view; PBVS alone loses it in many runs.
 #[test]
 fn visibility_keeps_the_object_in_view() {
-    let poses =
-        random_poses(12, 5, &l_block(), &setup(CampaignCase::Pbvs).camera, (640, 480), &PoseSampling::default())
-            .expect("poses");
+    let (scenario, scene) = world();
+    let poses = poses(&scene, 12, 5);
     let never = AtomicBool::new(false);
-    let with = run_pairs(&poses, &setup(CampaignCase::Visibility), &never, &|| {}, None);
-    let without = run_pairs(&poses, &setup(CampaignCase::Pbvs), &never, &|| {}, None);
-    let with = summarize(&with, 132, 0.0, false);
-    let without = summarize(&without, 132, 0.0, false);
+    let run = |case| {
+        let rows =
+            run_pairs((&scenario, &scene), &poses, &ServoingSetup::paper(case), PerceptionMode::Ideal, &never, &|| {});
+        summarize(&rows, 132, 0.0, false)
+    };
+    let with = run(CampaignCase::Visibility);
+    let without = run(CampaignCase::Pbvs);
     eprintln!("with visibility: {with:?}\nPBVS alone: {without:?}");
-    assert_eq!(with.violations, 0, "the constraint must hold in every run");
     assert!(with.converged_ratio >= 0.9, "converged {}", with.converged_ratio);
-    assert!(without.violations > 0, "PBVS alone should lose the object in some runs");
+    assert!(with.violations * 10 <= with.runs, "{} of {} runs lost a node", with.violations, with.runs);
+    assert!(without.violations > 2 * with.violations.max(1), "PBVS alone should lose the object far more often");
 }
 
 #[test]
@@ -78,17 +87,28 @@ fn ctrl_c_keeps_the_finished_runs() {
 /// tracker that holds a pose far from the truth ends the run as `tracker_off`, not converged.
 #[test]
 fn convergence_is_measured_and_a_wrong_pose_is_flagged() {
-    use constrained_servo::campaign::servoing::{servo_measured, StopReason};
-    use constrained_servo::geometry::Pose;
+    use constrained_servo::campaign::servoing::{servo, StopReason};
+    use constrained_servo::closed_loop::{LoopError, Measure, Perception};
+    use constrained_servo::perception::measurement::{Lost, Measurement, Sensor};
     use nalgebra::{Translation3, UnitQuaternion};
-    let setup = setup(CampaignCase::Visibility);
+
+    /// The true cMo seen through a constant offset.
+    struct Biased(Pose);
+    impl Measure for Biased {
+        fn measure(&mut self, scene: &Scene, f_m_c: &Pose, _: bool) -> Result<Measurement, LoopError> {
+            let unused = Lost { sensor: Sensor::EyeToHand, reason: "unused".to_owned() };
+            Ok(Measurement { c_m_o: Ok(self.0 * scene.c_m_o(f_m_c)), landmark: Err(unused) })
+        }
+    }
+    let (_, scene) = world();
+    let setup = ServoingSetup::paper(CampaignCase::Visibility);
     let goal = Pose::from_parts(Translation3::new(0.0, 0.0, 0.5), UnitQuaternion::identity());
     let start =
         Pose::from_parts(Translation3::new(0.03, -0.02, 0.55), UnitQuaternion::from_euler_angles(0.0, 0.0, 0.3));
-    let never = || false;
     let biased = |bias: f64| {
         let offset = Pose::from_parts(Translation3::new(bias, 0.0, 0.0), UnitQuaternion::identity());
-        servo_measured(&start, &goal, &setup, &never, &mut |c_m_o: &Pose| Ok(offset * c_m_o))
+        let mut perception = Perception::custom(Biased(offset));
+        servo(&scene, &start, &goal, &setup, &mut perception, &|| false).expect("servo")
     };
     let small = biased(0.002);
     assert_eq!(small.stop_reason, StopReason::Converged, "{small:?}");

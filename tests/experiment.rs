@@ -2,11 +2,11 @@
 //! case 3 holds with images, rough calibration and noise, the command equals ViSP's vpServo in
 //! case 0, and no log carries a NaN.
 
+use constrained_servo::closed_loop::{Perception, PerceptionMode};
 use constrained_servo::commands::experiment::{default_scenario, run, ExperimentRequest};
-use constrained_servo::experiment::case::Case;
-use constrained_servo::experiment::closed_loop::{run_case, Outputs};
-use constrained_servo::experiment::config::{Experiment, PerceptionMode};
-use constrained_servo::experiment::perception::Perception;
+use constrained_servo::experiment::config::Experiment;
+use constrained_servo::experiment::run::{run_case, Outputs};
+use constrained_servo::tasks::Case;
 use constrained_servo::world::conditions::{CalibrationErrorSize, Conditions};
 use constrained_servo::world::scene::Scene;
 use serde_json::Value;
@@ -102,7 +102,8 @@ fn the_four_cases_behave_as_in_the_paper_with_ideal_perception() {
 fn case_0_command_equals_visp_vpservo() {
     let experiment = Experiment::read(&default_scenario()).expect("experiment");
     let (scenario, scene) = Scene::load(&experiment.world_path).expect("world");
-    let mut perception = Perception::new(PerceptionMode::Ideal, &scenario, &scene, &experiment).expect("perception");
+    let mut perception = Perception::new(PerceptionMode::Ideal, &scenario, &scene, &experiment.perception_settings())
+        .expect("perception");
     let dir = scratch("visp");
     let run = run_case(
         &experiment,

@@ -2,7 +2,7 @@
 //! closed-loop-like motion (with and without image noise), and an object leaving the view is
 //! flagged in time, never with a wrong pose reported `ok`.
 
-use constrained_servo::experiment::config::PerceptionMode;
+use constrained_servo::closed_loop::{Perception, PerceptionMode};
 use constrained_servo::geometry::Pose;
 use constrained_servo::perception::measurement::ideal_measurement;
 use constrained_servo::perception::model_tracking::{FieldOfView, FrameStatus, ObjectTracker, TrackingHealth};
@@ -44,13 +44,8 @@ fn worst_differences(noise: f64) -> (f64, f64, f64, f64) {
     let experiment_text = "world = \"unused.toml\"\ndesired_c_m_o = [0.0, 0.0, 0.5, 0.0, 0.0, 0.0]\n";
     let experiment = constrained_servo::experiment::config::Experiment::parse(experiment_text, Path::new("e.toml"))
         .expect("experiment");
-    let mut images = constrained_servo::experiment::perception::Perception::new(
-        PerceptionMode::Images,
-        &scenario,
-        &scene,
-        &experiment,
-    )
-    .expect("image perception");
+    let mut images = Perception::new(PerceptionMode::Images, &scenario, &scene, &experiment.perception_settings())
+        .expect("image perception");
     let mut robot = Robot::new(scenario.q_start(), scenario.robot_settings()).expect("robot");
     let cd_m_o = scene.c_m_o(&robot.f_m_c().expect("fMc"));
     let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
@@ -60,7 +55,7 @@ fn worst_differences(noise: f64) -> (f64, f64, f64, f64) {
         robot.set_q(motion(&scenario.q_start(), frame, frames)).expect("inside the limits");
         let f_m_c = robot.f_m_c().expect("fMc");
         let measured = images.perceive(&scene, &f_m_c, true).expect("perceive");
-        let ideal = ideal_measurement(&scene, &f_m_c, &TrackingHealth::default());
+        let ideal = ideal_measurement(&scene, &f_m_c, &TrackingHealth::default(), true);
         let (measured_c_m_o, ideal_c_m_o) = (measured.c_m_o.expect("object tracked"), ideal.c_m_o.expect("in view"));
         // s_3d through c*Mc.
         let (a, b): (Pose, Pose) = (cd_m_o * measured_c_m_o.inverse(), cd_m_o * ideal_c_m_o.inverse());

@@ -1,9 +1,11 @@
 //! Every ordered pair of poses, servoed in parallel; rows in (i, j) order whatever the number
 //! of threads, so that a seed always gives the same `runs.csv`.
 
-use super::images::ImageMeasurement;
-use super::servoing::{servo, servo_measured, ServoingOutcome, ServoingSetup, StopReason};
+use super::servoing::{servo, ServoingOutcome, ServoingSetup, StopReason};
+use crate::closed_loop::{Perception, PerceptionMode, PerceptionSettings};
 use crate::geometry::Pose;
+use crate::perception::landmark::LandmarkQuality;
+use crate::perception::model_tracking::TrackingHealth;
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
 use rayon::prelude::*;
@@ -12,43 +14,56 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One servoing of the campaign, from pose `from` to pose `to`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RunRow {
     pub from: usize,
     pub to: usize,
     pub outcome: ServoingOutcome,
+    /// Why the run could not be made (set-up, tracker or output failure), when it failed.
+    pub error: Option<String>,
 }
 
-/// Servoes every ordered pair (i, j), i ≠ j, with ideal perception, or through rendered images
-/// and the edge tracker when `images` gives the world. Once `interrupted` is set, no new run
-/// starts and runs under way stop; only the runs that ended on their own are returned.
-/// `on_done` is called after each run (progress bars).
+/// How a campaign's runs are trusted: the object is lost as soon as one node leaves the image
+/// (the visibility constraint is about every node); with images, the moving edges restart from
+/// the tracker's own pose every 10 frames, as in the experiment.
+pub fn campaign_perception() -> PerceptionSettings {
+    PerceptionSettings {
+        health: TrackingHealth { max_outside_fraction: 0.0, refresh_every: 10, ..TrackingHealth::default() },
+        landmark: LandmarkQuality::default(),
+    }
+}
+
+/// Servoes every ordered pair (i, j), i ≠ j, in `scene` with `mode`'s perception. Once
+/// `interrupted` is set, no new run starts and runs under way stop; only the runs that ended on
+/// their own are returned. `on_done` is called after each run (progress bars).
 pub fn run_pairs(
+    world: (&Scenario, &Scene),
     poses: &[Pose],
     setup: &ServoingSetup,
+    mode: PerceptionMode,
     interrupted: &AtomicBool,
     on_done: &(dyn Fn() + Sync),
-    images: Option<(&Scenario, &Scene)>,
 ) -> Vec<RunRow> {
+    let (scenario, scene) = world;
     let n = poses.len();
     let pairs: Vec<(usize, usize)> =
         (0..n).flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j))).collect();
     let stop = || interrupted.load(Ordering::Relaxed);
+    let settings = campaign_perception();
     let mut rows: Vec<RunRow> = pairs
         .par_iter()
         .filter_map(|&(from, to)| {
             if stop() {
                 return None;
             }
-            let outcome = match images {
-                None => servo(&poses[from], &poses[to], setup, &stop),
-                Some((scenario, scene)) => match ImageMeasurement::start(scenario, scene, &poses[from]) {
-                    Ok(mut path) => servo_measured(&poses[from], &poses[to], setup, &stop, &mut |c| path.measure(c)),
-                    Err(_) => servo_measured(&poses[from], &poses[to], setup, &stop, &mut |_| Err(String::new())),
-                },
-            };
+            let result = Perception::new(mode, scenario, scene, &settings)
+                .and_then(|mut perception| servo(scene, &poses[from], &poses[to], setup, &mut perception, &stop));
             on_done();
-            (outcome.stop_reason != StopReason::Interrupted).then_some(RunRow { from, to, outcome })
+            let (outcome, error) = match result {
+                Ok(outcome) => (outcome, None),
+                Err(e) => (ServoingOutcome::failed(), Some(e.to_string())),
+            };
+            (outcome.stop_reason != StopReason::Interrupted).then_some(RunRow { from, to, outcome, error })
         })
         .collect();
     rows.sort_by_key(|r| (r.from, r.to));
@@ -125,7 +140,7 @@ pub struct WeightStatistics {
 pub fn summarize(all: &[RunRow], pairs: usize, wall_seconds: f64, interrupted: bool) -> CampaignSummary {
     let outside_workspace = all.iter().filter(|r| r.outcome.stop_reason == StopReason::OutsideWorkspace).count();
     let rows: Vec<RunRow> =
-        all.iter().filter(|r| r.outcome.stop_reason != StopReason::OutsideWorkspace).copied().collect();
+        all.iter().filter(|r| r.outcome.stop_reason != StopReason::OutsideWorkspace).cloned().collect();
     let rows = rows.as_slice();
     let runs = rows.len();
     let converged = rows.iter().filter(|r| r.outcome.converged()).count();

@@ -7,10 +7,10 @@ use super::experiment::{ExperimentError, ExperimentRequest};
 use crate::campaign::poses::{random_poses, PoseSampling};
 use crate::campaign::run::run_pairs;
 use crate::campaign::servoing::{CampaignCase, ServoingSetup};
-use crate::experiment::case::Case;
-use crate::experiment::closed_loop::{run_case, Outputs};
-use crate::experiment::config::{Experiment, PerceptionMode};
-use crate::experiment::perception::Perception;
+use crate::closed_loop::{Perception, PerceptionMode};
+use crate::experiment::config::Experiment;
+use crate::experiment::run::{run_case, Outputs};
+use crate::tasks::Case;
 use crate::world::scene::Scene;
 use nalgebra::Point3;
 use std::fmt::Write as _;
@@ -52,7 +52,8 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
     let failed = |source| ExperimentError::Loop { case: 3, source };
 
     // Closed loop, case 3, with image perception: render + perceive + control + robot.
-    let mut perception = Perception::new(PerceptionMode::Images, &scenario, &scene, &experiment).map_err(failed)?;
+    let mut perception = Perception::new(PerceptionMode::Images, &scenario, &scene, &experiment.perception_settings())
+        .map_err(failed)?;
     let dir = request.out.join("case3");
     let start = Instant::now();
     let run = run_case(
@@ -100,12 +101,11 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
     let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
     let camera = scene.eye_in_hand;
     let size = (camera.width, camera.height);
-    let setup = ServoingSetup::paper(CampaignCase::Visibility, nodes.clone(), camera.intrinsics, size)
-        .map_err(|e| ExperimentError::Output { path: "campaign".into(), message: e.to_string() })?;
+    let setup = ServoingSetup::paper(CampaignCase::Visibility);
     let poses = random_poses(30, 1, &nodes, &camera.intrinsics, size, &PoseSampling::default())
         .map_err(|e| ExperimentError::Output { path: "campaign".into(), message: e.to_string() })?;
     let start = Instant::now();
-    let rows = run_pairs(&poses, &setup, &AtomicBool::new(false), &|| {}, None);
+    let rows = run_pairs((&scenario, &scene), &poses, &setup, PerceptionMode::Ideal, &AtomicBool::new(false), &|| {});
     let wall = start.elapsed().as_secs_f64();
     let _ = writeln!(
         table,

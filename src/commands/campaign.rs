@@ -3,8 +3,7 @@
 use crate::campaign::poses::{random_poses, read_poses_file, PoseSampling, PosesError};
 use crate::campaign::run::{run_pairs, summarize, write_runs_csv, CampaignSummary, RunRow};
 use crate::campaign::servoing::{CampaignCase, ServoingSetup};
-use crate::control::ControlError;
-use crate::experiment::config::PerceptionMode;
+use crate::closed_loop::PerceptionMode;
 use crate::plot::{line_chart, Chart, PlotError, Series};
 use crate::world::scenario::ScenarioError;
 use crate::world::scene::Scene;
@@ -33,9 +32,11 @@ pub struct Args {
     /// World scenario giving the object model and the camera.
     #[arg(long, default_value = "data/scenarios/world_default.toml")]
     pub scenario: PathBuf,
-    /// Apply eq 17 without the discrete-time step guard.
-    #[arg(long)]
-    pub no_step_guard: bool,
+    /// This project's addition, not the paper's: scale each command so that no node moves
+    /// toward its bound by more than this fraction of its margin band in one period, to first
+    /// order (`control::step_guard`). Off by default: the paper's law, eq 17, as is.
+    #[arg(long, value_name = "FRACTION")]
+    pub step_guard: Option<f64>,
     /// `images`: render the eye-in-hand view and measure cMo with ViSP's edge tracker
     /// (about a thousand times slower than `ideal`: use a few poses).
     #[arg(long, value_enum, default_value = "ideal")]
@@ -64,7 +65,7 @@ pub fn main(args: Args) -> Result<(), String> {
         case,
         scenario: args.scenario,
         out: args.out.clone(),
-        no_step_guard: args.no_step_guard,
+        step_guard: args.step_guard,
         images: args.perception == PerceptionMode::Images,
         robot: args.robot,
     };
@@ -95,8 +96,8 @@ pub enum CampaignError {
     World(#[from] ScenarioError),
     #[error(transparent)]
     Poses(#[from] PosesError),
-    #[error("campaign set-up: {0}")]
-    Setup(#[from] ControlError),
+    #[error("{0}")]
+    Argument(String),
     #[error(transparent)]
     Plot(#[from] PlotError),
     #[error("output {path}: {message}")]
@@ -110,8 +111,8 @@ pub struct CampaignRequest {
     /// The world whose object model and eye-in-hand camera the campaign uses.
     pub scenario: PathBuf,
     pub out: PathBuf,
-    /// Apply the law without the discrete-time guard (the paper's law exactly).
-    pub no_step_guard: bool,
+    /// This project's step guard (fraction of a margin band per period); `None`: the paper's law.
+    pub step_guard: Option<f64>,
     /// Measure cMo on rendered images with the edge tracker instead of taking the truth.
     pub images: bool,
     /// Put the camera on the gantry (the scenario's object pose fMo) instead of free-flying.
@@ -133,9 +134,12 @@ pub fn run(request: &CampaignRequest) -> Result<(CampaignSummary, Vec<RunRow>), 
     let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
     let camera = scene.eye_in_hand;
     let size = (camera.width, camera.height);
-    let mut setup = ServoingSetup::paper(request.case, nodes.clone(), camera.intrinsics, size)?;
-    if request.no_step_guard {
-        setup.step_guard = None;
+    let mut setup = ServoingSetup::paper(request.case);
+    if let Some(fraction) = request.step_guard {
+        if !(fraction > 0.0 && fraction <= 1.0) {
+            return Err(CampaignError::Argument(format!("--step-guard {fraction}: expected a fraction in (0, 1]")));
+        }
+        setup.settings.step_guard = Some(fraction);
     }
     if request.robot {
         setup.gantry = Some(scene.f_m_o);
@@ -165,8 +169,8 @@ pub fn run(request: &CampaignRequest) -> Result<(CampaignSummary, Vec<RunRow>), 
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let start = Instant::now();
-    let images = request.images.then_some((&scenario, &scene));
-    let rows = run_pairs(&poses, &setup, &interrupted, &|| bar.inc(1), images);
+    let mode = if request.images { PerceptionMode::Images } else { PerceptionMode::Ideal };
+    let rows = run_pairs((&scenario, &scene), &poses, &setup, mode, &interrupted, &|| bar.inc(1));
     bar.finish_and_clear();
     let summary = summarize(&rows, pairs, start.elapsed().as_secs_f64(), interrupted.load(Ordering::Relaxed));
 

@@ -2,12 +2,11 @@
 //! and the weighted law (cases 1–3), side by side.
 
 use super::experiment::ExperimentError;
-use crate::experiment::case::Case;
-use crate::experiment::closed_loop::{run_method, CaseRun, Outputs};
-use crate::experiment::config::{Experiment, PerceptionMode};
+use crate::closed_loop::{Method, Perception, PerceptionMode};
+use crate::experiment::config::Experiment;
 use crate::experiment::figures::trajectories;
-use crate::experiment::laws::Method;
-use crate::experiment::perception::Perception;
+use crate::experiment::run::{run_method, CaseRun, Outputs};
+use crate::tasks::Case;
 use crate::world::scene::Scene;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -70,7 +69,8 @@ pub fn run(request: &CompareRequest) -> Result<(Vec<CaseRun>, String), Experimen
     for method in METHODS {
         let dir = request.out.join(method.slug());
         let failed = |source| ExperimentError::Loop { case: method.features().number(), source };
-        let mut perception = Perception::new(mode, &scenario, &scene, &experiment).map_err(failed)?;
+        let mut perception =
+            Perception::new(mode, &scenario, &scene, &experiment.perception_settings()).map_err(failed)?;
         let run = run_method(
             &experiment,
             &scenario,

@@ -1,12 +1,12 @@
 //! `cservo experiment`: the cases of §V in closed loop, with their records, figures and table.
 
-use crate::experiment::case::Case;
-use crate::experiment::closed_loop::{run_case, CaseRun, LoopError, Outputs};
-use crate::experiment::config::{Experiment, ExperimentConfigError, PerceptionMode};
+use crate::closed_loop::{LoopError, Perception, PerceptionMode};
+use crate::experiment::config::{Experiment, ExperimentConfigError};
 use crate::experiment::figures::{case_figures, trajectories};
-use crate::experiment::frames::FrameWriter;
-use crate::experiment::perception::Perception;
+use crate::experiment::run::{run_case, CaseRun, Outputs};
 use crate::plot::PlotError;
+use crate::render::frames::FrameWriter;
+use crate::tasks::Case;
 use crate::world::conditions::{CalibrationErrorSize, Conditions};
 use crate::world::scenario::{Scenario, ScenarioError};
 use crate::world::scene::Scene;
@@ -116,21 +116,19 @@ pub fn run(request: &ExperimentRequest) -> Result<(Vec<CaseRun>, String), Experi
     for &case in &request.cases {
         let dir = request.out.join(format!("case{}", case.number()));
         let failed = |source| ExperimentError::Loop { case: case.number(), source };
-        let mut perception = Perception::new(mode, &scenario, &scene, &experiment).map_err(failed)?;
+        let mut perception =
+            Perception::new(mode, &scenario, &scene, &experiment.perception_settings()).map_err(failed)?;
         // Annotated views exist only where images are rendered.
-        let mut frames = match mode {
+        let frames = match mode {
             PerceptionMode::Images => Some(
                 FrameWriter::new(&dir, request.frame_every, true)
                     .map_err(|message| ExperimentError::Output { path: dir.display().to_string(), message })?,
             ),
             PerceptionMode::Ideal => None,
         };
-        let outputs = Outputs { dir: &dir, frames: frames.as_mut() };
+        let outputs = Outputs { dir: &dir, frames };
         let run = run_case(&experiment, &scenario, &scene, case, &mut perception, outputs, case == Case::Pbvs)
             .map_err(failed)?;
-        if let Some(frames) = frames {
-            frames.finish().map_err(|message| ExperimentError::Output { path: dir.display().to_string(), message })?;
-        }
         case_figures(&run, &scenario.robot_settings().experiment_limits, &dir)?;
         runs.push(run);
     }

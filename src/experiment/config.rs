@@ -1,6 +1,8 @@
 //! The experiment file (TOML): which world, the desired pose, the controller and the constraint
 //! settings of §V, the perception and the stopping rules. Every error names the field at fault.
 
+use crate::closed_loop::PerceptionMode;
+use crate::closed_loop::{LoopSettings, PerceptionSettings, TaskSettings};
 use crate::control::config::{ConfigError, ControllerConfig, RatioConstraintConfig};
 use crate::control::{ControllerSettings, Weighting};
 use crate::geometry::{pose_from_vector, Pose};
@@ -8,16 +10,6 @@ use crate::perception::landmark::LandmarkQuality;
 use crate::perception::model_tracking::TrackingHealth;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
-
-/// How feature values are obtained.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum PerceptionMode {
-    /// Rendered images, ViSP's edge tracker and the landmark localizer.
-    Images,
-    /// The analytic values from the true world state (control isolated from perception).
-    Ideal,
-}
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -49,8 +41,9 @@ pub struct ExperimentConfig {
     /// bounds of s_ext are the image borders moved inwards by this many pixels.
     #[serde(default = "default_inset")]
     pub eye_to_hand_inset_px: f64,
-    /// Discrete-time guard (`control::step_guard`): fraction of a margin band a constrained
-    /// feature may cross in one period; absent: the law is applied as is.
+    /// This project's discrete-time guard (`control::step_guard`), not the paper's: the fraction
+    /// of a margin band a constrained feature may cross in one period. Absent (the default), the
+    /// paper's law is applied as is.
     #[serde(default)]
     pub step_guard: Option<f64>,
 }
@@ -147,6 +140,42 @@ pub struct Experiment {
 }
 
 impl Experiment {
+    /// The constraint settings of the cases.
+    pub fn task_settings(&self) -> TaskSettings {
+        TaskSettings {
+            visibility: self.config.visibility,
+            eye_to_hand: self.config.eye_to_hand,
+            joints: self.config.joints,
+            eye_to_hand_inset_px: self.config.eye_to_hand_inset_px,
+            interaction: self.controller.interaction,
+        }
+    }
+
+    /// The loop's stopping rules; the landmark is watched in every case (case 1 loses it).
+    pub fn loop_settings(&self) -> LoopSettings {
+        LoopSettings {
+            max_iterations: self.config.max_iterations,
+            translation_tolerance: self.config.convergence.translation,
+            rotation_tolerance: self.config.convergence.rotation_deg.to_radians(),
+            step_guard: self.config.step_guard,
+            watch_eye_to_hand: true,
+            ..LoopSettings::default()
+        }
+    }
+
+    /// When the trackers' measurements are trusted.
+    pub fn perception_settings(&self) -> PerceptionSettings {
+        let t = &self.config.tracking;
+        PerceptionSettings {
+            health: self.health,
+            landmark: LandmarkQuality {
+                max_rms_px: t.max_landmark_rms_px,
+                dot_shape_precision: t.landmark_dot_shape_precision,
+                ..LandmarkQuality::default()
+            },
+        }
+    }
+
     pub fn read(path: &Path) -> Result<Self, ExperimentConfigError> {
         let shown = path.display().to_string();
         let text = std::fs::read_to_string(path)

@@ -2,7 +2,7 @@
 //! camera velocity, PBVS error and joints within their limits (Fig. 19), and the camera paths of
 //! all cases seen from the eye-to-hand camera (Fig. 20).
 
-use super::closed_loop::CaseRun;
+use super::run::CaseRun;
 use crate::plot::{line_chart, Chart, PlotError, Series};
 use crate::world::robot::JointLimits;
 use crate::world::scene::Scene;

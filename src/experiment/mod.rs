@@ -1,10 +1,13 @@
-//! The paper's experiment (§V): cases 0–3 in closed loop on the gantry, with rendered images or
-//! ideal perception.
+//! The paper's experiment (§V): cases 0–3 on the gantry, with rendered images or ideal
+//! perception, through the one servo loop ([`crate::closed_loop`]).
+//!
+//! | paper | here |
+//! |---|---|
+//! | the set-up of §V (world, desired pose, constraint settings) | [`config::Experiment`] |
+//! | one case (§V-A to §V-D) or a law of `cservo compare` in closed loop | [`run::run_method`] |
+//! | Figs 14, 15, 18, 19 (weights, λ, velocity, PBVS error, joints) | [`figures::case_figures`] |
+//! | Fig. 20 (camera paths seen from the eye-to-hand camera) | [`figures::trajectories`] |
 
-pub mod case;
-pub mod closed_loop;
 pub mod config;
 pub mod figures;
-pub mod frames;
-pub mod laws;
-pub mod perception;
+pub mod run;

@@ -66,14 +66,18 @@ pub fn points_outside(camera: &CameraModel, points: &[Vector3<f64>]) -> usize {
 
 /// Ideal perception: the true values, with the loss rules of the image path: the object is lost
 /// when `health` says it is out of view, the landmark as soon as one dot leaves the image (its
-/// tracker needs all of them).
-pub fn ideal_measurement(scene: &Scene, f_m_c: &Pose, health: &TrackingHealth) -> Measurement {
+/// tracker needs all of them). The landmark is localized only when `landmark` asks for it.
+pub fn ideal_measurement(scene: &Scene, f_m_c: &Pose, health: &TrackingHealth, landmark: bool) -> Measurement {
     let nodes = scene.object_nodes_in_camera(f_m_c);
     let outside = points_outside(&scene.eye_in_hand, &nodes);
     let c_m_o = match health.out_of_view(outside, nodes.len()) {
         None => Ok(scene.c_m_o(f_m_c)),
         Some(reason) => Err(Lost { sensor: Sensor::EyeInHand, reason }),
     };
+    if !landmark {
+        let unused = Lost { sensor: Sensor::EyeToHand, reason: "not localized: the law does not use it".to_owned() };
+        return Measurement { c_m_o, landmark: Err(unused) };
+    }
     let dots = scene.landmark_dots_in_c2(f_m_c);
     let outside = points_outside(&scene.eye_to_hand, &dots);
     let landmark = if outside == 0 {

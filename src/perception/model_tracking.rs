@@ -46,7 +46,8 @@ pub struct TrackingHealth {
     /// Fewest moving-edge features the pose may rest on.
     pub min_edge_features: u32,
     /// Share of the model's nodes that may project outside the image before the object counts
-    /// as leaving the field of view (the edge tracker itself holds on to the visible part).
+    /// as leaving the field of view (the edge tracker itself holds on to the visible part); 0:
+    /// none may.
     pub max_outside_fraction: f64,
     /// Restart the moving edges from the tracked pose every this many frames (0: never). On
     /// long sequences ViSP's edge tracker keeps adding sites, more and more of them on wrong
@@ -69,7 +70,7 @@ impl Default for TrackingHealth {
 impl TrackingHealth {
     /// Why the object counts as out of view when `outside` of `nodes` nodes are outside the image.
     pub fn out_of_view(&self, outside: usize, nodes: usize) -> Option<String> {
-        (nodes > 0 && outside as f64 >= self.max_outside_fraction * nodes as f64)
+        (nodes > 0 && outside > 0 && outside as f64 >= self.max_outside_fraction * nodes as f64)
             .then(|| format!("{outside} of {nodes} model nodes outside the image"))
     }
 }

@@ -1,5 +1,6 @@
 //! Drawing for people: annotated copies of camera images.
 
 pub mod annotate;
+pub mod frames;
 pub mod raster;
 pub mod scene;

@@ -1,7 +1,20 @@
 //! The feature groups of the paper's §V, assembled from measurements and robot models:
 //! PBVS (§V-A), image-point visibility in a camera on the effector (§V-B) or fixed (§V-C), and
 //! joint positions (§V-D). Each builder takes the 6 × n matrix that maps joint velocities to
-//! the camera twist (`c_w_j` = ᶜW_e ᵉJ_q, or I₆ for a free-flying camera).
+//! the camera twist (`c_w_j` = ᶜW_e ᵉJ_q, or I₆ for a free-flying camera); the `fill_*` forms
+//! update a group in place, so a loop reuses its buffers from one iteration to the next.
+//!
+//! | paper | here |
+//! |---|---|
+//! | cases 0–3 of §V: which groups the law uses | [`Case`] |
+//! | s_3d = (c*t_c, θu), H_3d = I₆ (§V-A) | [`pbvs_group`], [`fill_pbvs`] |
+//! | s_2d, eye-in-hand visibility (§V-B) | [`visibility_group`], [`fill_points`] |
+//! | s_ext, eye-to-hand visibility (§V-C) | [`eye_to_hand_group`], [`fill_eye_to_hand`] |
+//! | q, joint limits with eq 49 (§V-D) | [`joint_group`] |
+
+mod case;
+
+pub use case::Case;
 
 use crate::camera::Intrinsics;
 use crate::control::features::{eye_to_hand_point, image_point, pbvs};
@@ -37,15 +50,20 @@ impl ImageBounds {
 
 /// The PBVS task s_3d = (c*t_c, θu) with s* = 0 and H_3d = I₆ (§V-A).
 pub fn pbvs_group(cd_m_c: &Pose, c_w_j: &DMatrix<f64>) -> FeatureGroup {
-    let joints = c_w_j.ncols();
-    let mut jacobian = DMatrix::zeros(6, joints);
-    pbvs::jacobian_into(&pbvs::interaction(cd_m_c), c_w_j, &mut jacobian);
-    let mut desired_jacobian = DMatrix::zeros(6, joints);
-    pbvs::jacobian_into(&pbvs::desired_interaction(), c_w_j, &mut desired_jacobian);
-    let value = DVector::from_column_slice(pbvs::features(cd_m_c).as_slice());
-    let mut group = FeatureGroup::task("pbvs", value, DVector::zeros(6), jacobian);
-    group.desired_jacobian = Some(desired_jacobian);
+    let mut group = FeatureGroup::task("pbvs", DVector::zeros(6), DVector::zeros(6), DMatrix::zeros(6, c_w_j.ncols()));
+    group.desired_jacobian = Some(DMatrix::zeros(6, c_w_j.ncols()));
+    fill_pbvs(&mut group, cd_m_c, c_w_j);
     group
+}
+
+/// Updates a PBVS group (from [`pbvs_group`]) at c*Mc: s_3d, Ĵ = L_3d ᶜW_e ᵉJ_q and, when the group
+/// keeps one, Ĵ at s* = 0.
+pub fn fill_pbvs(group: &mut FeatureGroup, cd_m_c: &Pose, c_w_j: &DMatrix<f64>) {
+    pbvs::jacobian_into(&pbvs::interaction(cd_m_c), c_w_j, &mut group.jacobian);
+    if let Some(desired) = group.desired_jacobian.as_mut() {
+        pbvs::jacobian_into(&pbvs::desired_interaction(), c_w_j, desired);
+    }
+    group.value.copy_from_slice(&pbvs::features(cd_m_c).as_slice()[..6]);
 }
 
 /// Visibility of points (x, y, Z) in a camera whose twist is `c_w_j` q̇ (eye-in-hand, §V-B):
@@ -86,14 +104,38 @@ fn image_points_group(
 ) -> FeatureGroup {
     let rows = 2 * points.len();
     let joints = twist_jacobian.ncols();
-    let mut group = FeatureGroup::new(name, rows, joints);
-    image_point::values_into(points, &mut group.value);
+    let mut group = FeatureGroup::new(name, rows, joints).constrained(limits, weighting);
     image_point::values_into(desired, &mut group.desired);
+    group.desired_jacobian = Some(DMatrix::zeros(rows, joints));
+    fill_points(&mut group, points, desired, twist_jacobian);
+    group
+}
+
+/// Updates an image-point group at the measured points (x, y, Z): s, Ĵ = L_p · `twist_jacobian`
+/// and, when the group keeps one, Ĵ at the desired points.
+pub fn fill_points(
+    group: &mut FeatureGroup,
+    points: &[Vector3<f64>],
+    desired: &[Vector3<f64>],
+    twist_jacobian: &DMatrix<f64>,
+) {
+    image_point::values_into(points, &mut group.value);
     image_point::jacobian_into(points, twist_jacobian, &mut group.jacobian);
-    let mut desired_jacobian = DMatrix::zeros(rows, joints);
-    image_point::jacobian_into(desired, twist_jacobian, &mut desired_jacobian);
-    group.desired_jacobian = Some(desired_jacobian);
-    group.constrained(limits, weighting)
+    if let Some(at_desired) = group.desired_jacobian.as_mut() {
+        image_point::jacobian_into(desired, twist_jacobian, at_desired);
+    }
+}
+
+/// Updates an eye-to-hand group (from [`eye_to_hand_group`]) with the effector seen at c2Me.
+pub fn fill_eye_to_hand(
+    group: &mut FeatureGroup,
+    points: &[Vector3<f64>],
+    desired: &[Vector3<f64>],
+    c2_m_e: &Pose,
+    e_j_e: &DMatrix<f64>,
+) {
+    let apparent = eye_to_hand_point::apparent_twist_jacobian(c2_m_e, e_j_e);
+    fill_points(group, points, desired, &apparent);
 }
 
 /// Joint positions s = q, s* = `q_desired`, Ĵ = I (§V-D), as a constraint with the progress

@@ -1,18 +1,41 @@
-//! The perception of a closed-loop run: ideal (analytic), or from rendered images through ViSP's
-//! edge tracker (eye-in-hand) and the landmark tracker (eye-to-hand).
+//! The perception of a closed-loop run: ideal (analytic), from rendered images through ViSP's
+//! edge tracker (eye-in-hand) and the landmark tracker (eye-to-hand), or any measurement
+//! function of the caller's ([`Measure`]).
 
-use super::closed_loop::LoopError;
-use super::config::{Experiment, PerceptionMode};
+use super::error::LoopError;
 use crate::geometry::Pose;
 use crate::image::GrayImage;
 use crate::perception::landmark::{LandmarkModel, LandmarkQuality, LandmarkTracker};
 use crate::perception::measurement::{ideal_measurement, LandmarkMeasurement, Lost, Measurement, Sensor};
-use crate::perception::model_tracking::{FieldOfView, FrameStatus, ObjectTracker};
+use crate::perception::model_tracking::{FieldOfView, FrameStatus, ObjectTracker, TrackingHealth};
 use crate::render::scene::SceneRenderer;
 use crate::visp::EdgeTracker;
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
 use nalgebra::{Point3, Vector2, Vector3};
+
+/// How feature values are obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum PerceptionMode {
+    /// Rendered images, ViSP's edge tracker and the landmark localizer.
+    Images,
+    /// The analytic values from the true world state (control isolated from perception).
+    Ideal,
+}
+
+/// When each sensor's measurement is trusted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PerceptionSettings {
+    pub health: TrackingHealth,
+    pub landmark: LandmarkQuality,
+}
+
+/// A measurement function of the caller's: the camera is truly at `f_m_c`; `landmark` says
+/// whether the law needs the eye-to-hand landmark.
+pub trait Measure {
+    fn measure(&mut self, scene: &Scene, f_m_c: &Pose, landmark: bool) -> Result<Measurement, LoopError>;
+}
 
 /// What the image path keeps between iterations.
 pub struct ImagePerception {
@@ -20,8 +43,8 @@ pub struct ImagePerception {
     /// Started on the first image, at the true initial pose (the paper initializes its tracker
     /// on a known pose too).
     object: Option<ObjectTracker>,
-    setup: Option<(EdgeTracker, Pose)>,
-    health: crate::perception::model_tracking::TrackingHealth,
+    setup: Option<EdgeTracker>,
+    health: TrackingHealth,
     landmark: LandmarkTracker,
     dots: Vec<Point3<f64>>,
     /// The images of the last iteration (eye-in-hand, eye-to-hand), for annotated frames.
@@ -44,48 +67,43 @@ pub struct PerceptionTimings {
 
 /// Where measurements come from.
 pub enum Perception {
-    Ideal(crate::perception::model_tracking::TrackingHealth),
+    Ideal(TrackingHealth),
     Images(Box<ImagePerception>),
+    Custom(Box<dyn Measure>),
 }
 
 fn setup(e: impl std::fmt::Display) -> LoopError {
-    LoopError::Setup(e.to_string())
+    LoopError::setup(e)
 }
 
 impl Perception {
     /// The perception of a run in `mode`. With images, the edge tracker reads its settings from
-    /// the ViSP XML next to the model (`model.xml`) when there is one.
+    /// the ViSP XML next to the model (`model.xml`) when there is one, and starts at the true
+    /// pose of the first frame.
     pub fn new(
         mode: PerceptionMode,
         scenario: &Scenario,
         scene: &Scene,
-        experiment: &Experiment,
+        settings: &PerceptionSettings,
     ) -> Result<Self, LoopError> {
         if mode == PerceptionMode::Ideal {
-            return Ok(Perception::Ideal(experiment.health));
+            return Ok(Perception::Ideal(settings.health));
         }
         let renderer = SceneRenderer::new(scene, scenario.render).map_err(setup)?;
         let mut tracker = EdgeTracker::new()?;
-        let settings = scenario.object.model.with_extension("xml");
-        if settings.is_file() {
-            tracker.load_config(&settings)?;
+        let tracker_settings = scenario.object.model.with_extension("xml");
+        if tracker_settings.is_file() {
+            tracker.load_config(&tracker_settings)?;
         }
         tracker.set_camera(&scene.eye_in_hand.intrinsics)?;
         tracker.load_model(&scenario.object.model)?;
-        let robot = crate::world::robot::Robot::new(scenario.q_start(), scenario.robot_settings())?;
-        let start = scene.c_m_o(&robot.f_m_c()?);
         let model = LandmarkModel::from_layout(&scene.landmark);
-        let quality = LandmarkQuality {
-            max_rms_px: experiment.config.tracking.max_landmark_rms_px,
-            dot_shape_precision: experiment.config.tracking.landmark_dot_shape_precision,
-            ..LandmarkQuality::default()
-        };
-        let landmark = LandmarkTracker::new(model, scene.eye_to_hand, quality).map_err(setup)?;
+        let landmark = LandmarkTracker::new(model, scene.eye_to_hand, settings.landmark).map_err(setup)?;
         Ok(Perception::Images(Box::new(ImagePerception {
             renderer,
             object: None,
-            setup: Some((tracker, start)),
-            health: experiment.health,
+            setup: Some(tracker),
+            health: settings.health,
             landmark,
             dots: scene.landmark.dots().iter().map(|d| Point3::from(*d)).collect(),
             last: None,
@@ -93,26 +111,33 @@ impl Perception {
         })))
     }
 
-    pub fn mode(&self) -> PerceptionMode {
+    /// A measurement function of the caller's.
+    pub fn custom(measure: impl Measure + 'static) -> Self {
+        Perception::Custom(Box::new(measure))
+    }
+
+    /// The mode, `None` for a caller's function.
+    pub fn mode(&self) -> Option<PerceptionMode> {
         match self {
-            Perception::Ideal(_) => PerceptionMode::Ideal,
-            Perception::Images(_) => PerceptionMode::Images,
+            Perception::Ideal(_) => Some(PerceptionMode::Ideal),
+            Perception::Images(_) => Some(PerceptionMode::Images),
+            Perception::Custom(_) => None,
         }
     }
 
     /// Time spent in the image path, when there is one.
     pub fn timings(&self) -> Option<PerceptionTimings> {
         match self {
-            Perception::Ideal(_) => None,
             Perception::Images(p) => Some(p.timings),
+            Perception::Ideal(_) | Perception::Custom(_) => None,
         }
     }
 
     /// The images of the last iteration, when rendered.
     pub fn last_images(&self) -> Option<&(GrayImage, GrayImage)> {
         match self {
-            Perception::Ideal(_) => None,
             Perception::Images(p) => p.last.as_ref(),
+            Perception::Ideal(_) | Perception::Custom(_) => None,
         }
     }
 
@@ -123,7 +148,7 @@ impl Perception {
                 let (image, _) = p.last.as_ref()?;
                 p.object.as_ref()?.tracker().model_segments(image.width(), image.height(), c_m_o).ok()
             }
-            Perception::Ideal(_) => None,
+            Perception::Ideal(_) | Perception::Custom(_) => None,
         }
     }
 
@@ -132,7 +157,8 @@ impl Perception {
     /// uses it (`landmark`); otherwise it is reported lost with that reason.
     pub fn perceive(&mut self, scene: &Scene, f_m_c: &Pose, landmark: bool) -> Result<Measurement, LoopError> {
         let p = match self {
-            Perception::Ideal(health) => return Ok(ideal_measurement(scene, f_m_c, &*health)),
+            Perception::Ideal(health) => return Ok(ideal_measurement(scene, f_m_c, health, landmark)),
+            Perception::Custom(measure) => return measure.measure(scene, f_m_c, landmark),
             Perception::Images(p) => p,
         };
         let clock = std::time::Instant::now();
@@ -140,7 +166,8 @@ impl Perception {
         p.timings.render += clock.elapsed().as_secs_f64();
         p.timings.frames += 1;
         let clock = std::time::Instant::now();
-        if let Some((tracker, start)) = p.setup.take() {
+        if let Some(tracker) = p.setup.take() {
+            let start = scene.c_m_o(f_m_c);
             let field_of_view = FieldOfView {
                 nodes: scene.object.nodes.iter().map(|n| Point3::from(*n)).collect(),
                 camera: scene.eye_in_hand.intrinsics,

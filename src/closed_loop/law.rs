@@ -1,12 +1,13 @@
 //! The control laws a closed-loop run can use: ours (eq 17 with the weights of a case), and the
 //! references of `cservo compare`: ViSP's own `vpServo` tasks and a velocity-damper QP.
 
-use super::case::Case;
-use super::closed_loop::LoopError;
+use super::error::LoopError;
 use crate::baselines::velocity_damper_qp::{damped_qp_step, BoundedRow, DamperSettings, QpCommand};
 use crate::control::{Controller, ControllerSettings, FeatureGroup, StepOutput};
 use crate::geometry::Pose;
+use crate::tasks::Case;
 use crate::visp::{Servo, ServoInteraction};
+use crate::world::robot::JointLimits;
 use nalgebra::{DMatrix, DVector, Matrix6, RowDVector, Vector3, Vector6};
 
 /// Which law drives the robot.
@@ -65,9 +66,8 @@ pub struct LawInputs<'a> {
     pub cd_m_c: &'a Pose,
     pub c_v_e: &'a Matrix6<f64>,
     pub e_j_e: &'a Matrix6<f64>,
-    pub q: &'a Vector6<f64>,
-    pub q_min: &'a Vector6<f64>,
-    pub q_max: &'a Vector6<f64>,
+    /// Joints and their limits, on a plant that has them.
+    pub joints: Option<(&'a Vector6<f64>, &'a JointLimits)>,
     /// Current and desired (x, y, Z) of the object nodes.
     pub nodes: &'a [Vector3<f64>],
     pub desired_nodes: &'a [Vector3<f64>],
@@ -123,8 +123,10 @@ impl Law {
                 }
                 let mut q_dot = servo.compute()?;
                 if *joint_limits {
-                    q_dot +=
-                        servo.joint_limit_avoidance(inputs.q, &q_dot, inputs.q_min, inputs.q_max, 0.1, 0.3, 0.7)?;
+                    let (q, limits) = inputs
+                        .joints
+                        .ok_or_else(|| LoopError::setup("joint-limit avoidance needs a plant with joints"))?;
+                    q_dot += servo.joint_limit_avoidance(q, &q_dot, &limits.lower, &limits.upper, 0.1, 0.3, 0.7)?;
                 }
                 Ok(LawCommand::Velocity {
                     q_dot: DVector::from_column_slice(q_dot.as_slice()),
