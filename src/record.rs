@@ -2,12 +2,15 @@
 //! `DIR/log.jsonl` (one JSON object per iteration) and `DIR/summary.json`.
 //!
 //! Each log line has `iter`, `q`, `v`, `lambda`, `alpha`, `weights` and `errors` (group → array),
-//! `margins` (constraint group → smallest distance to its physical bound), `local_minimum`,
-//! `rank_deficient`, plus any caller fields. The summary has `converged`, `iterations`,
+//! `margins` (constraint group → smallest distance to its physical bound), `weighting`
+//! (constraint group → the weighting of each row: safe, minimal, generic or capped), `h_min` and
+//! `injection` (group with minimal weights → {row: value} of h^min (eq 42) and μ (eq 44) for
+//! the rows where they were computed; a NaN would show as a null, so none is ever written),
+//! `local_minimum`, `rank_deficient`, plus any caller fields. The summary has `converged`, `iterations`,
 //! `stop_reason`, per constraint group `max_weight`, `min_margin`, `violations` (steps with a
 //! feature at or beyond its bound), plus any caller fields.
 
-use crate::control::{FeatureGroup, RankStatus, StepOutput};
+use crate::control::{AppliedWeighting, FeatureGroup, RankStatus, StepOutput, Weighting};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use std::collections::BTreeMap;
@@ -36,6 +39,12 @@ pub struct IterationRecord {
     pub weights: BTreeMap<String, Vec<f64>>,
     pub errors: BTreeMap<String, Vec<f64>>,
     pub margins: BTreeMap<String, f64>,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub weighting: BTreeMap<String, Vec<AppliedWeighting>>,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub h_min: BTreeMap<String, BTreeMap<usize, f64>>,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub injection: BTreeMap<String, BTreeMap<usize, f64>>,
     pub local_minimum: bool,
     pub rank_deficient: bool,
     #[serde(flatten)]
@@ -51,6 +60,14 @@ impl IterationRecord {
             .map(|out| (out.weights.iter().copied().collect(), out.errors.iter().copied().collect()))
             .collect();
         let mut record = Self::with_groups(iter, q, step.q_dot.as_slice(), step.lambda, groups, applied);
+        for (group, out) in groups.iter().zip(&step.groups) {
+            let Some(constraint) = &group.constraint else { continue };
+            record.weighting.insert(group.name.clone(), out.weighting.clone());
+            if constraint.weighting == Weighting::Minimal {
+                record.h_min.insert(group.name.clone(), out.minimal.iter().map(|m| (m.row, m.weight.value)).collect());
+                record.injection.insert(group.name.clone(), out.minimal.iter().map(|m| (m.row, m.injection)).collect());
+            }
+        }
         record.alpha = step.alpha;
         record.local_minimum = step.local_minimum;
         record.rank_deficient = matches!(step.rank, RankStatus::Deficient { .. });
@@ -95,6 +112,9 @@ impl IterationRecord {
             weights,
             errors,
             margins,
+            weighting: BTreeMap::new(),
+            h_min: BTreeMap::new(),
+            injection: BTreeMap::new(),
             local_minimum: false,
             rank_deficient: false,
             extra: Map::new(),

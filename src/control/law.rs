@@ -186,6 +186,20 @@ pub struct MinimalRow {
     pub weight: MinimalWeight,
 }
 
+/// Which weighting gave a constrained row its hᶜ at a step (§III-C5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AppliedWeighting {
+    /// In the safe interval [s^s⁻, s^s⁺]: hᶜ = 0.
+    Safe,
+    /// The injected minimal weight μ h^min (eq 43), inside [s^a⁻, s^a⁺].
+    Minimal,
+    /// The generic weight (eq 12).
+    Generic,
+    /// Saturated at `max_weight` (this project's bound on eq 12, which is infinite at the bound).
+    Capped,
+}
+
 /// Per-group result of a step.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GroupOutput {
@@ -195,6 +209,8 @@ pub struct GroupOutput {
     pub errors: DVector<f64>,
     /// Rows where the injected minimal weight was used.
     pub minimal: Vec<MinimalRow>,
+    /// The weighting of each row of a constraint group (empty for a task group).
+    pub weighting: Vec<AppliedWeighting>,
 }
 
 /// A feature at or beyond its physical bound (a crossing between two steps): its weight was
@@ -361,10 +377,29 @@ impl Controller {
         let mut offset = 0;
         for (group, minimal) in groups.iter().zip(minimal_rows) {
             let m = group.rows();
+            let weighting = match &group.constraint {
+                None => Vec::new(),
+                Some(constraint) => (0..m)
+                    .map(|r| {
+                        let (s, limits) = (group.value[r], &constraint.limits[r]);
+                        let applied = alpha * self.scale[offset + r] * self.constraint[offset + r];
+                        if applied >= settings.max_weight || self.constraint[offset + r] >= settings.max_weight {
+                            AppliedWeighting::Capped
+                        } else if s >= limits.safe_lower && s <= limits.safe_upper {
+                            AppliedWeighting::Safe
+                        } else if constraint.weighting == super::group::Weighting::Minimal && limits.in_activation(s) {
+                            AppliedWeighting::Minimal
+                        } else {
+                            AppliedWeighting::Generic
+                        }
+                    })
+                    .collect(),
+            };
             outputs.push(GroupOutput {
                 weights: self.weights.rows(offset, m).into_owned(),
                 errors: self.workspace.error.rows(offset, m).into_owned(),
                 minimal,
+                weighting,
             });
             offset += m;
         }

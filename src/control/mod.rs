@@ -28,7 +28,7 @@ pub mod weights;
 pub use error::ControlError;
 pub use group::{Constraint, FeatureGroup, Limits, Weighting};
 pub use law::{
-    control_law, BoundCrossing, Controller, ControllerSettings, Gain, GroupOutput, Interaction, LawSolution,
-    MinimalRow, RankSettings, RankStatus, StepOutput,
+    control_law, AppliedWeighting, BoundCrossing, Controller, ControllerSettings, Gain, GroupOutput, Interaction,
+    LawSolution, MinimalRow, RankSettings, RankStatus, StepOutput,
 };
 pub mod step_guard;
