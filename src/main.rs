@@ -2,7 +2,7 @@
 //! prints, live in its module under `commands/`; this file only dispatches.
 
 use clap::{Parser, Subcommand};
-use constrained_servo::commands::{bench, campaign, compare, experiment, landmark, toy, track};
+use constrained_servo::commands::{bench, campaign, compare, experiment, landmark, run_control, toy, track};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -45,11 +45,5 @@ fn main() -> ExitCode {
         Command::Toy(args) => toy::main(args),
         Command::Landmark(args) => landmark::main(args),
     };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("cservo: {message}");
-            ExitCode::FAILURE
-        }
-    }
+    run_control::exit_status(result)
 }

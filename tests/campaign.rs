@@ -73,7 +73,7 @@ fn ctrl_c_keeps_the_finished_runs() {
     let sent = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill");
     assert!(sent.success());
     let status = child.wait().expect("wait");
-    assert!(status.success(), "an interrupted campaign still writes its files and exits 0");
+    assert_eq!(status.code(), Some(130), "an interrupted campaign writes its files and exits 130 (SIGINT)");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json")).expect("JSON");
     assert_eq!(summary["interrupted"], true);

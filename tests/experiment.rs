@@ -105,16 +105,8 @@ fn case_0_command_equals_visp_vpservo() {
     let mut perception = Perception::new(PerceptionMode::Ideal, &scenario, &scene, &experiment.perception_settings())
         .expect("perception");
     let dir = scratch("visp");
-    let run = run_case(
-        &experiment,
-        &scenario,
-        &scene,
-        Case::Pbvs,
-        &mut perception,
-        Outputs { dir: &dir, frames: None },
-        true,
-    )
-    .expect("case 0");
+    let run = run_case(&experiment, &scenario, &scene, Case::Pbvs, &mut perception, Outputs::record(&dir), true)
+        .expect("case 0");
     let gap = run.facts.visp_pbvs_max_difference.expect("compared with vpServo");
     assert!(run.facts.iterations >= 5, "compared over {} iterations", run.facts.iterations);
     assert!(gap < 1e-9, "|q̇ − q̇_vpServo| reached {gap:e}");

@@ -56,16 +56,9 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
         .map_err(failed)?;
     let dir = request.out.join("case3");
     let start = Instant::now();
-    let run = run_case(
-        &experiment,
-        &scenario,
-        &scene,
-        Case::JointLimits,
-        &mut perception,
-        Outputs { dir: &dir, frames: None },
-        false,
-    )
-    .map_err(failed)?;
+    let run =
+        run_case(&experiment, &scenario, &scene, Case::JointLimits, &mut perception, Outputs::record(&dir), false)
+            .map_err(failed)?;
     let wall = start.elapsed().as_secs_f64();
     let iterations = run.facts.iterations.max(1) as f64;
     let _ = writeln!(

@@ -1,5 +1,6 @@
 //! `cservo campaign`: the Monte-Carlo campaign of §V-F, every ordered pair of N camera poses.
 
+use super::run_control;
 use crate::campaign::poses::{random_poses, read_poses_file, PoseSampling, PosesError};
 use crate::campaign::run::{run_pairs, summarize, write_runs_csv, CampaignSummary, RunRow};
 use crate::campaign::servoing::{CampaignCase, ServoingSetup};
@@ -11,7 +12,6 @@ use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Point3;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 use std::time::Instant;
 
 /// `cservo campaign`: its command-line arguments.
@@ -159,10 +159,8 @@ pub fn run(request: &CampaignRequest) -> Result<(CampaignSummary, Vec<RunRow>), 
     std::fs::create_dir_all(&request.out).map_err(|e| output(&request.out, e))?;
     let pairs = poses.len() * (poses.len() - 1);
 
-    let interrupted = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&interrupted);
-    // A second handler cannot be installed in the same process (tests): then Ctrl-C just ends it.
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    run_control::catch_signals();
+    let interrupted = AtomicBool::new(false);
     let bar = ProgressBar::new(pairs as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {per_sec}, ETA {eta}")
@@ -170,7 +168,12 @@ pub fn run(request: &CampaignRequest) -> Result<(CampaignSummary, Vec<RunRow>), 
     );
     let start = Instant::now();
     let mode = if request.images { PerceptionMode::Images } else { PerceptionMode::Ideal };
-    let rows = run_pairs((&scenario, &scene), &poses, &setup, mode, &interrupted, &|| bar.inc(1));
+    let rows = run_pairs((&scenario, &scene), &poses, &setup, mode, &interrupted, &|| {
+        bar.inc(1);
+        if run_control::interrupted().is_some() {
+            interrupted.store(true, Ordering::Relaxed);
+        }
+    });
     bar.finish_and_clear();
     let summary = summarize(&rows, pairs, start.elapsed().as_secs_f64(), interrupted.load(Ordering::Relaxed));
 

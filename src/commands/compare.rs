@@ -71,16 +71,8 @@ pub fn run(request: &CompareRequest) -> Result<(Vec<CaseRun>, String), Experimen
         let failed = |source| ExperimentError::Loop { case: method.features().number(), source };
         let mut perception =
             Perception::new(mode, &scenario, &scene, &experiment.perception_settings()).map_err(failed)?;
-        let run = run_method(
-            &experiment,
-            &scenario,
-            &scene,
-            method,
-            &mut perception,
-            Outputs { dir: &dir, frames: None },
-            false,
-        )
-        .map_err(failed)?;
+        let run = run_method(&experiment, &scenario, &scene, method, &mut perception, Outputs::record(&dir), false)
+            .map_err(failed)?;
         runs.push(run);
     }
     trajectories(&runs, &scene, &request.out.join("trajectories.png"))?;

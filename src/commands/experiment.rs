@@ -1,5 +1,6 @@
 //! `cservo experiment`: the cases of §V in closed loop, with their records, figures and table.
 
+use super::run_control;
 use crate::closed_loop::{LoopError, Perception, PerceptionMode};
 use crate::experiment::config::{Experiment, ExperimentConfigError};
 use crate::experiment::figures::{case_figures, trajectories};
@@ -62,6 +63,7 @@ fn parse_cases(text: &str) -> Result<Cases, String> {
 
 /// Runs `cservo experiment` and prints the table of the cases.
 pub fn main(args: Args) -> Result<(), String> {
+    run_control::catch_signals();
     let conditions =
         Conditions { calibration_error: args.calibration_error, noise_sigma: args.noise, seed: args.noise_seed };
     let request = ExperimentRequest {
@@ -126,7 +128,7 @@ pub fn run(request: &ExperimentRequest) -> Result<(Vec<CaseRun>, String), Experi
             ),
             PerceptionMode::Ideal => None,
         };
-        let outputs = Outputs { dir: &dir, frames };
+        let outputs = Outputs { dir: &dir, frames, interrupted: &|| run_control::interrupted().is_some() };
         let run = run_case(&experiment, &scenario, &scene, case, &mut perception, outputs, case == Case::Pbvs)
             .map_err(failed)?;
         case_figures(&run, &scenario.robot_settings().experiment_limits, &dir)?;

@@ -5,5 +5,6 @@ pub mod campaign;
 pub mod compare;
 pub mod experiment;
 pub mod landmark;
+pub mod run_control;
 pub mod toy;
 pub mod track;

@@ -92,10 +92,19 @@ pub struct CaseRun {
     pub history: History,
 }
 
-/// Where a run writes: its record in `dir`, and the annotated views when given a writer.
+/// Where a run writes: its record in `dir`, and the annotated views when given a writer;
+/// `interrupted` is polled once per iteration (a signal stops the run, its record kept).
 pub struct Outputs<'a> {
     pub dir: &'a Path,
     pub frames: Option<FrameWriter>,
+    pub interrupted: &'a dyn Fn() -> bool,
+}
+
+impl<'a> Outputs<'a> {
+    /// The record only, never interrupted.
+    pub fn record(dir: &'a Path) -> Self {
+        Outputs { dir, frames: None, interrupted: &|| false }
+    }
 }
 
 /// Runs one case of the weighted law from the scenario's start to convergence, loss or the
@@ -159,7 +168,7 @@ pub fn run_method(
             tasks: Tasks::new(case, &targets, &tasks),
             settings: experiment.loop_settings(),
         };
-        servo.run(&mut observers, &|| false)?
+        servo.run(&mut observers, outputs.interrupted)?
     };
     if let Some(frames) = frames {
         frames.finish()?;
