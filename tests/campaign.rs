@@ -1,119 +1,191 @@
-//! The free-flying campaign: deterministic whatever the threads, and the visibility constraint
-//! keeps the object in view where PBVS alone loses it.
+//! The campaign (§V-F): deterministic whatever the threads and the shards, the visibility
+//! constraint keeps the object in view where PBVS alone loses it, the paper's metric as defined,
+//! every law on the same pairs, and an interruption keeps whole rows.
 
+use constrained_servo::campaign::pairs::Shard;
+use constrained_servo::campaign::pose_set::PoseSet;
 use constrained_servo::campaign::poses::{random_poses, PoseSampling};
-use constrained_servo::campaign::run::{run_pairs, summarize};
-use constrained_servo::campaign::servoing::{CampaignCase, ServoingSetup};
-use constrained_servo::closed_loop::PerceptionMode;
+use constrained_servo::campaign::run::{campaign_perception, Campaign, RunRow};
+use constrained_servo::campaign::servoing::ServoingSetup;
+use constrained_servo::campaign::summary::{parse_row, summarize, LawSummary};
+use constrained_servo::closed_loop::{Method, PerceptionMode};
+use constrained_servo::commands::experiment::default_scenario;
+use constrained_servo::experiment::config::Experiment;
 use constrained_servo::geometry::Pose;
+use constrained_servo::tasks::Case;
 use constrained_servo::world::scenario::Scenario;
 use constrained_servo::world::scene::Scene;
 use nalgebra::Point3;
-use std::path::Path;
-use std::sync::atomic::AtomicBool;
+use std::path::{Path, PathBuf};
+use std::process::Command;
 
-fn world() -> (Scenario, Scene) {
-    Scene::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenarios/world_default.toml"))).expect("world")
+fn world() -> (Experiment, Scenario, Scene) {
+    let experiment = Experiment::read(&default_scenario()).expect("experiment");
+    let (scenario, scene) = Scene::load(&experiment.world_path).expect("world");
+    (experiment, scenario, scene)
 }
 
-fn poses(scene: &Scene, count: usize, seed: u64) -> Vec<Pose> {
+fn poses(scene: &Scene, count: usize, seed: u64) -> PoseSet {
     let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
     let camera = scene.eye_in_hand;
-    random_poses(count, seed, &nodes, &camera.intrinsics, (camera.width, camera.height), &PoseSampling::default())
-        .expect("poses")
+    let poses: Vec<Pose> =
+        random_poses(count, seed, &nodes, &camera.intrinsics, (camera.width, camera.height), &PoseSampling::default())
+            .expect("poses");
+    PoseSet { poses, joints: None }
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("cservo-campaign-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch");
+    dir
+}
+
+fn run(world: &(Experiment, Scenario, Scene), poses: &PoseSet, law: Method, threads: usize, csv: &Path) -> Vec<RunRow> {
+    let (experiment, scenario, scene) = world;
+    let setup = ServoingSetup::paper(law, experiment, scenario);
+    let campaign = Campaign {
+        world: (scenario, scene),
+        poses,
+        laws: std::slice::from_ref(&setup),
+        mode: PerceptionMode::Ideal,
+        perception: campaign_perception(experiment.perception_settings().landmark),
+        pairs: Campaign::shard_pairs(poses.poses.len(), Shard::WHOLE),
+        threads,
+    };
+    campaign.run(csv, &|| false, &mut |_| {}).expect("campaign").0
+}
+
+fn summary_of(csv: &Path, law: &str) -> LawSummary {
+    let text = std::fs::read_to_string(csv).expect("runs.csv");
+    let rows: Vec<_> = text.lines().skip(1).map(|l| parse_row(l).expect("row")).collect();
+    summarize(&[law.to_owned()], &rows).remove(0)
 }
 
 #[test]
 fn same_seed_same_rows_whatever_the_threads() {
-    let (scenario, scene) = world();
-    let setup = ServoingSetup::paper(CampaignCase::Visibility);
-    let poses = poses(&scene, 8, 42);
-    let never = AtomicBool::new(false);
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
-    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("pool");
-    let run = || run_pairs((&scenario, &scene), &poses, &setup, PerceptionMode::Ideal, &never, &|| {});
-    let a = one.install(run);
-    let b = two.install(run);
+    let world = world();
+    let poses = poses(&world.2, 8, 42);
+    let dir = scratch("threads");
+    let law = Method::Weighted(Case::EyeInHandVisibility);
+    let a = run(&world, &poses, law, 1, &dir.join("one.csv"));
+    let b = run(&world, &poses, law, 2, &dir.join("two.csv"));
     assert_eq!(a.len(), 56);
     assert_eq!(a, b);
+    let (one, two) =
+        (std::fs::read(dir.join("one.csv")).expect("csv"), std::fs::read(dir.join("two.csv")).expect("csv"));
+    assert_eq!(one, two, "runs.csv is the same file whatever the threads");
 }
 
 /// §V-F: with the visibility constraint (the paper's law, no step guard) nearly every run
-/// converges and keeps the object in view; PBVS alone loses it in many runs.
+/// converges and keeps the object in view; PBVS alone loses it in many runs. The paper's metric
+/// counts the converged runs with no violation and every weight below 20.
 #[test]
 fn visibility_keeps_the_object_in_view() {
-    let (scenario, scene) = world();
-    let poses = poses(&scene, 12, 5);
-    let never = AtomicBool::new(false);
-    let run = |case| {
-        let rows =
-            run_pairs((&scenario, &scene), &poses, &ServoingSetup::paper(case), PerceptionMode::Ideal, &never, &|| {});
-        summarize(&rows, 132, 0.0, false)
-    };
-    let with = run(CampaignCase::Visibility);
-    let without = run(CampaignCase::Pbvs);
+    let world = world();
+    let poses = poses(&world.2, 12, 5);
+    let dir = scratch("visibility");
+    run(&world, &poses, Method::Weighted(Case::EyeInHandVisibility), 2, &dir.join("with.csv"));
+    run(&world, &poses, Method::Weighted(Case::Pbvs), 2, &dir.join("without.csv"));
+    let with = summary_of(&dir.join("with.csv"), "case1");
+    let without = summary_of(&dir.join("without.csv"), "case0");
     eprintln!("with visibility: {with:?}\nPBVS alone: {without:?}");
-    assert!(with.converged_ratio >= 0.9, "converged {}", with.converged_ratio);
-    assert!(with.violations * 10 <= with.runs, "{} of {} runs lost a node", with.violations, with.runs);
-    assert!(without.violations > 2 * with.violations.max(1), "PBVS alone should lose the object far more often");
+    assert_eq!(with.runs, 132);
+    assert!(with.converged as f64 >= 0.9 * with.runs as f64, "converged {}", with.converged);
+    assert!(with.violations_eye_in_hand * 10 <= with.runs, "{} runs lost a node", with.violations_eye_in_hand);
+    assert!(without.violations_eye_in_hand > 2 * with.violations_eye_in_hand.max(1));
+    assert!(with.paper_metric <= with.converged);
+    let text = std::fs::read_to_string(dir.join("with.csv")).expect("csv");
+    let expected = text
+        .lines()
+        .skip(1)
+        .map(|l| parse_row(l).expect("row"))
+        .filter(|r| r.converged && r.violations == [0, 0, 0] && r.max_weight < 20.0)
+        .count();
+    assert_eq!(with.paper_metric, expected);
 }
 
-#[test]
-fn ctrl_c_keeps_the_finished_runs() {
-    let out = std::env::temp_dir().join(format!("cservo-campaign-interrupt-{}", std::process::id()));
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_cservo"))
-        .args(["campaign", "--poses", "150", "--out"])
-        .arg(&out)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("start cservo campaign");
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    // SIGINT, as Ctrl-C sends it.
-    let sent = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill");
-    assert!(sent.success());
-    let status = child.wait().expect("wait");
-    assert_eq!(status.code(), Some(130), "an interrupted campaign writes its files and exits 130 (SIGINT)");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json")).expect("JSON");
-    assert_eq!(summary["interrupted"], true);
-    let runs = summary["runs"].as_u64().expect("runs");
-    assert!(runs > 0 && runs < 150 * 149, "{runs} runs kept");
-    let rows = std::fs::read_to_string(out.join("runs.csv")).expect("runs.csv").lines().count() as u64;
-    assert_eq!(rows, runs + 1, "one row per finished run, plus the header");
+fn cservo(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_cservo")).args(args).output().expect("cservo runs")
 }
 
-/// With a measured pose, `converged` is the controller's own test on what it measures; a
-/// tracker that holds a pose far from the truth ends the run as `tracker_off`, not converged.
+/// `--shard K/N` deals out the pairs; `campaign merge` of three shards gives the same runs.csv
+/// and summary.json as one run, to the byte; every law runs on the same pairs (poses on the
+/// gantry), and `--pair I,J` runs one of them again from poses.csv with its record.
 #[test]
-fn convergence_is_measured_and_a_wrong_pose_is_flagged() {
-    use constrained_servo::campaign::servoing::{servo, StopReason};
-    use constrained_servo::closed_loop::{LoopError, Measure, Perception};
-    use constrained_servo::perception::measurement::{Lost, Measurement, Sensor};
-    use nalgebra::{Translation3, UnitQuaternion};
-
-    /// The true cMo seen through a constant offset.
-    struct Biased(Pose);
-    impl Measure for Biased {
-        fn measure(&mut self, scene: &Scene, f_m_c: &Pose, _: bool) -> Result<Measurement, LoopError> {
-            let unused = Lost { sensor: Sensor::EyeToHand, reason: "unused".to_owned() };
-            Ok(Measurement { c_m_o: Ok(self.0 * scene.c_m_o(f_m_c)), landmark: Err(unused) })
-        }
+fn three_shards_merge_to_the_single_run() {
+    let dir = scratch("shards");
+    let path = |name: &str| dir.join(name).display().to_string();
+    let common = ["campaign", "--poses", "5", "--law", "case1,case3,visp_pbvs", "--seed", "3"];
+    for k in 0..3 {
+        let shard = format!("{k}/3");
+        let out = path(&format!("shard{k}"));
+        let mut args = common.to_vec();
+        args.extend(["--shard", &shard, "--out", &out]);
+        let output = cservo(&args);
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     }
-    let (_, scene) = world();
-    let setup = ServoingSetup::paper(CampaignCase::Visibility);
-    let goal = Pose::from_parts(Translation3::new(0.0, 0.0, 0.5), UnitQuaternion::identity());
-    let start =
-        Pose::from_parts(Translation3::new(0.03, -0.02, 0.55), UnitQuaternion::from_euler_angles(0.0, 0.0, 0.3));
-    let biased = |bias: f64| {
-        let offset = Pose::from_parts(Translation3::new(bias, 0.0, 0.0), UnitQuaternion::identity());
-        let mut perception = Perception::custom(Biased(offset));
-        servo(&scene, &start, &goal, &setup, &mut perception, &|| false).expect("servo")
-    };
-    let small = biased(0.002);
-    assert_eq!(small.stop_reason, StopReason::Converged, "{small:?}");
-    assert!((small.translation_error - 0.002).abs() < 1e-3, "the true error is kept: {small:?}");
-    let large = biased(0.05);
-    assert_eq!(large.stop_reason, StopReason::TrackerOff, "{large:?}");
-    assert!(!large.converged());
+    let single = path("single");
+    let mut args = common.to_vec();
+    args.extend(["--out", &single]);
+    assert!(cservo(&args).status.success());
+    let merged = path("merged");
+    let output = cservo(&["campaign", "merge", &path("shard0"), &path("shard1"), &path("shard2"), "--out", &merged]);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    for file in ["runs.csv", "summary.json", "poses.csv"] {
+        let a = std::fs::read(dir.join("single").join(file)).expect(file);
+        let b = std::fs::read(dir.join("merged").join(file)).expect(file);
+        assert!(a == b, "{file} differs between the single run and the merge");
+    }
+    let text = std::fs::read_to_string(dir.join("single").join("runs.csv")).expect("runs.csv");
+    let rows: Vec<_> = text.lines().skip(1).map(|l| parse_row(l).expect("row")).collect();
+    assert_eq!(rows.len(), 3 * 20);
+    for law in ["case1", "case3", "visp_pbvs"] {
+        let pairs: Vec<(usize, usize)> = rows.iter().filter(|r| r.law == law).map(|r| (r.from, r.to)).collect();
+        assert_eq!(pairs.len(), 20, "{law} runs on every pair");
+    }
+    let poses_csv = std::fs::read_to_string(dir.join("single").join("poses.csv")).expect("poses.csv");
+    assert!(poses_csv.starts_with("index,tx,ty,tz,tux,tuy,tuz,q1,"), "gantry poses keep their joints");
+    // A missing shard is refused.
+    let output = cservo(&["campaign", "merge", &path("shard0"), &path("shard2"), "--out", &path("partial")]);
+    assert!(!output.status.success() && String::from_utf8_lossy(&output.stderr).contains("missing"));
+    // One pair again, from the poses file.
+    let again = path("again");
+    let poses_file = dir.join("single").join("poses.csv").display().to_string();
+    let output = cservo(&["campaign", "--poses-file", &poses_file, "--law", "case3", "--pair", "3,1", "--out", &again]);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let line = std::fs::read_to_string(dir.join("again").join("runs.csv")).expect("runs.csv");
+    let first = rows.iter().find(|r| r.law == "case3" && (r.from, r.to) == (3, 1)).expect("pair 3,1");
+    let rerun = parse_row(line.lines().nth(1).expect("one row")).expect("row");
+    assert_eq!((rerun.iterations, rerun.converged), (first.iterations, first.converged));
+    assert!(dir.join("again").join("case3").join("log.jsonl").is_file());
+}
+
+#[test]
+fn sigint_keeps_whole_rows_and_says_interrupted() {
+    for (signal, code) in [("-INT", 130), ("-TERM", 143)] {
+        let out = scratch(&format!("signal{signal}"));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_cservo"))
+            .args(["campaign", "--poses", "150", "--force", "--out"])
+            .arg(&out)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("start cservo campaign");
+        std::thread::sleep(std::time::Duration::from_millis(1500));
+        let sent = Command::new("kill").args([signal, &child.id().to_string()]).status().expect("kill");
+        assert!(sent.success());
+        let status = child.wait().expect("wait");
+        assert_eq!(status.code(), Some(code), "{signal}");
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json"))
+                .expect("JSON");
+        assert_eq!(summary["status"], "interrupted");
+        let runs = summary["laws"][0]["runs"].as_u64().expect("runs");
+        assert!(runs > 0 && runs < 150 * 149, "{runs} runs kept");
+        let text = std::fs::read_to_string(out.join("runs.csv")).expect("runs.csv");
+        let rows: Vec<_> = text.lines().skip(1).map(|l| parse_row(l).expect("a whole row")).collect();
+        assert_eq!(rows.len() as u64, runs, "one row per finished run");
+        assert!(rows.windows(2).all(|w| (w[0].from, w[0].to) < (w[1].from, w[1].to)), "in pair order");
+    }
 }

@@ -1,21 +1,27 @@
-//! Every ordered pair of poses, servoed in parallel; rows in (i, j) order whatever the number
-//! of threads, so that a seed always gives the same `runs.csv`.
+//! Running a campaign: for each law in turn, every pair of the shard, servoed by a pool of
+//! threads that take the pairs in index order. Each row is appended to `runs.csv` and flushed as
+//! soon as its run ends (a kill loses at most the row being written); at the end, even when
+//! interrupted, the file is rewritten in (law, i, j) order, so that a seed gives the same file
+//! whatever the threads or the shards.
 
+use super::pairs::{Pairs, Shard};
+use super::pose_set::PoseSet;
 use super::servoing::{servo, ServoingOutcome, ServoingSetup, StopReason};
 use crate::closed_loop::{Perception, PerceptionMode, PerceptionSettings};
-use crate::geometry::Pose;
 use crate::perception::landmark::LandmarkQuality;
 use crate::perception::model_tracking::TrackingHealth;
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
-use rayon::prelude::*;
-use std::io::Write;
+use std::fs::File;
+use std::io::{BufRead, BufWriter, Write};
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc;
 
-/// One servoing of the campaign, from pose `from` to pose `to`.
+/// One servoing of the campaign: law `law` (its index in the campaign), from pose `from` to `to`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunRow {
+    pub law: usize,
     pub from: usize,
     pub to: usize,
     pub outcome: ServoingOutcome,
@@ -26,75 +32,185 @@ pub struct RunRow {
 /// How a campaign's runs are trusted: the object is lost as soon as one node leaves the image
 /// (the visibility constraint is about every node); with images, the moving edges restart from
 /// the tracker's own pose every 10 frames, as in the experiment.
-pub fn campaign_perception() -> PerceptionSettings {
+pub fn campaign_perception(landmark: LandmarkQuality) -> PerceptionSettings {
     PerceptionSettings {
         health: TrackingHealth { max_outside_fraction: 0.0, refresh_every: 10, ..TrackingHealth::default() },
-        landmark: LandmarkQuality::default(),
+        landmark,
     }
 }
 
-/// Servoes every ordered pair (i, j), i ≠ j, in `scene` with `mode`'s perception. Once
-/// `interrupted` is set, no new run starts and runs under way stop; only the runs that ended on
-/// their own are returned. `on_done` is called after each run (progress bars).
-pub fn run_pairs(
-    world: (&Scenario, &Scene),
-    poses: &[Pose],
-    setup: &ServoingSetup,
-    mode: PerceptionMode,
-    interrupted: &AtomicBool,
-    on_done: &(dyn Fn() + Sync),
-) -> Vec<RunRow> {
-    let (scenario, scene) = world;
-    let n = poses.len();
-    let pairs: Vec<(usize, usize)> =
-        (0..n).flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j))).collect();
-    let stop = || interrupted.load(Ordering::Relaxed);
-    let settings = campaign_perception();
-    let mut rows: Vec<RunRow> = pairs
-        .par_iter()
-        .filter_map(|&(from, to)| {
-            if stop() {
-                return None;
+/// What a campaign runs.
+pub struct Campaign<'a> {
+    pub world: (&'a Scenario, &'a Scene),
+    pub poses: &'a PoseSet,
+    /// One setup per law.
+    pub laws: &'a [ServoingSetup],
+    pub mode: PerceptionMode,
+    pub perception: PerceptionSettings,
+    /// The pairs this process runs: a shard, or the one pair asked for.
+    pub pairs: std::ops::Range<usize>,
+    pub threads: usize,
+}
+
+impl Campaign<'_> {
+    /// The pair indices of shard `shard` of all the pairs.
+    pub fn shard_pairs(poses: usize, shard: Shard) -> std::ops::Range<usize> {
+        shard.range(Pairs { poses }.count())
+    }
+
+    /// One servoing.
+    pub fn run_one(&self, law: usize, pair: usize, interrupted: &dyn Fn() -> bool) -> RunRow {
+        let (scenario, scene) = self.world;
+        let (from, to) = Pairs { poses: self.poses.poses.len() }.pair(pair);
+        let joints = |k: usize| self.poses.joints.as_ref().map(|q| &q[k]);
+        let result = Perception::new(self.mode, scenario, scene, &self.perception).and_then(|mut perception| {
+            servo(
+                scene,
+                (&self.poses.poses[from], joints(from)),
+                (&self.poses.poses[to], joints(to)),
+                &self.laws[law],
+                &mut perception,
+                &mut [],
+                interrupted,
+            )
+        });
+        let (outcome, error) = match result {
+            Ok(outcome) => (outcome, None),
+            Err(e) => (ServoingOutcome::failed(), Some(e.to_string())),
+        };
+        RunRow { law, from, to, outcome, error }
+    }
+
+    /// Runs every law on every pair of `self.pairs`, writing `csv` as the rows come; `on_row`
+    /// sees each finished row (progress); `interrupted` stops new runs and the runs under way,
+    /// which are not kept. Returns the rows kept, in (law, i, j) order, and the wall time of each
+    /// law (seconds).
+    pub fn run(
+        &self,
+        csv: &Path,
+        interrupted: &(dyn Fn() -> bool + Sync),
+        on_row: &mut dyn FnMut(&RunRow),
+    ) -> std::io::Result<(Vec<RunRow>, Vec<f64>)> {
+        let mut writer = RowWriter::create(csv)?;
+        let mut rows = Vec::new();
+        let mut seconds = Vec::with_capacity(self.laws.len());
+        for law in 0..self.laws.len() {
+            let clock = std::time::Instant::now();
+            let next = AtomicUsize::new(self.pairs.start);
+            let (send, receive) = mpsc::channel::<RunRow>();
+            let written = std::thread::scope(|scope| -> std::io::Result<()> {
+                for _ in 0..self.threads.max(1) {
+                    let send = send.clone();
+                    let next = &next;
+                    scope.spawn(move || loop {
+                        let pair = next.fetch_add(1, Ordering::Relaxed);
+                        if pair >= self.pairs.end || interrupted() {
+                            break;
+                        }
+                        let row = self.run_one(law, pair, interrupted);
+                        if row.outcome.stop_reason == StopReason::Interrupted || send.send(row).is_err() {
+                            break;
+                        }
+                    });
+                }
+                drop(send);
+                for row in receive {
+                    writer.append(&row, self.laws)?;
+                    on_row(&row);
+                    rows.push(row);
+                }
+                Ok(())
+            });
+            written?;
+            seconds.push(clock.elapsed().as_secs_f64());
+            if interrupted() {
+                break;
             }
-            let result = Perception::new(mode, scenario, scene, &settings)
-                .and_then(|mut perception| servo(scene, &poses[from], &poses[to], setup, &mut perception, &stop));
-            on_done();
-            let (outcome, error) = match result {
-                Ok(outcome) => (outcome, None),
-                Err(e) => (ServoingOutcome::failed(), Some(e.to_string())),
-            };
-            (outcome.stop_reason != StopReason::Interrupted).then_some(RunRow { from, to, outcome, error })
-        })
-        .collect();
-    rows.sort_by_key(|r| (r.from, r.to));
-    rows
+        }
+        rows.sort_by_key(|r| (r.law, r.from, r.to));
+        writer.rewrite(&rows, self.laws)?;
+        Ok((rows, seconds))
+    }
 }
 
-/// `runs.csv`: one row per run.
-pub fn write_runs_csv(path: &Path, rows: &[RunRow]) -> std::io::Result<()> {
-    let mut file = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(
-        file,
-        "i,j,converged,iterations,translation_error_m,rotation_error_deg,max_weight_visibility,min_margin_px_visibility,violations_visibility,stop_reason"
-    )?;
-    for row in rows {
-        let o = &row.outcome;
-        writeln!(
-            file,
-            "{},{},{},{},{:.6e},{:.6e},{:.6},{:.3},{},{}",
-            row.from,
-            row.to,
-            o.converged(),
-            o.iterations,
-            o.translation_error,
-            o.rotation_error.to_degrees(),
-            o.max_weight,
-            o.min_margin_px,
-            o.violations,
-            o.stop_reason.as_str()
-        )?;
+/// `runs.csv`: the header, then one row per run (see docs/formats.md).
+pub const RUNS_HEADER: &str = "law,plant,i,j,converged,stop_reason,iterations,final_translation_error_m,final_rotation_error_deg,max_weight,min_margin_eye_in_hand_px,violations_eye_in_hand,violations_eye_to_hand,violations_joints,error";
+
+fn row_text(row: &RunRow, laws: &[ServoingSetup]) -> String {
+    let o = &row.outcome;
+    let setup = &laws[row.law];
+    let plant = match setup.plant {
+        super::laws::PlantKind::FreeFlying => "free_flying",
+        super::laws::PlantKind::Gantry => "gantry",
+    };
+    // The message is quoted; a quote inside it is doubled (RFC 4180).
+    let error = row.error.as_ref().map(|e| format!("\"{}\"", e.replace('"', "\"\""))).unwrap_or_default();
+    // Runs that never started (out of the gantry's reach, failed) have no errors nor margins.
+    let number = |v: f64, text: String| if v.is_finite() { text } else { String::new() };
+    format!(
+        "{},{plant},{},{},{},{},{},{},{},{:.6},{},{},{},{},{error}",
+        setup.method.slug(),
+        row.from,
+        row.to,
+        o.converged(),
+        o.stop_reason.as_str(),
+        o.iterations,
+        number(o.translation_error, format!("{:.6e}", o.translation_error)),
+        number(o.rotation_error, format!("{:.6e}", o.rotation_error.to_degrees())),
+        o.max_weight,
+        number(o.min_margin_px, format!("{:.3}", o.min_margin_px)),
+        o.violations,
+        o.eye_to_hand_violations,
+        o.joint_violations,
+    )
+}
+
+/// Appends rows as they come, each flushed; rewrites the file in order at the end.
+struct RowWriter {
+    path: std::path::PathBuf,
+    file: BufWriter<File>,
+}
+
+impl RowWriter {
+    fn create(path: &Path) -> std::io::Result<Self> {
+        let mut file = BufWriter::new(File::create(path)?);
+        writeln!(file, "{RUNS_HEADER}")?;
+        file.flush()?;
+        Ok(RowWriter { path: path.to_path_buf(), file })
     }
-    file.flush()
+
+    fn append(&mut self, row: &RunRow, laws: &[ServoingSetup]) -> std::io::Result<()> {
+        writeln!(self.file, "{}", row_text(row, laws))?;
+        self.file.flush()
+    }
+
+    /// The same rows in order, through a temporary file renamed over the first.
+    fn rewrite(mut self, rows: &[RunRow], laws: &[ServoingSetup]) -> std::io::Result<()> {
+        self.file.flush()?;
+        let sorted = self.path.with_extension("csv.sorting");
+        let mut file = BufWriter::new(File::create(&sorted)?);
+        writeln!(file, "{RUNS_HEADER}")?;
+        for row in rows {
+            writeln!(file, "{}", row_text(row, laws))?;
+        }
+        file.flush()?;
+        drop(file);
+        std::fs::rename(&sorted, &self.path)
+    }
+}
+
+/// The rows of a `runs.csv` as text lines (header excluded), for merging shards.
+pub fn read_rows(path: &Path) -> Result<Vec<String>, String> {
+    let shown = path.display();
+    let file = File::open(path).map_err(|e| format!("{shown}: {e}"))?;
+    let mut lines = std::io::BufReader::new(file).lines();
+    match lines.next() {
+        Some(Ok(header)) if header == RUNS_HEADER => {}
+        Some(Ok(header)) => return Err(format!("{shown}: not a campaign runs.csv (header `{header}`)")),
+        Some(Err(e)) => return Err(format!("{shown}: {e}")),
+        None => return Err(format!("{shown}: empty")),
+    }
+    lines.collect::<Result<Vec<String>, _>>().map_err(|e| format!("{shown}: {e}"))
 }
 
 /// The p-th percentile (0–100) of sorted values, nearest rank.
@@ -104,76 +220,6 @@ pub fn percentile(sorted: &[f64], p: f64) -> f64 {
     }
     let rank = ((p / 100.0) * sorted.len() as f64).ceil() as usize;
     sorted[rank.clamp(1, sorted.len()) - 1]
-}
-
-/// `summary.json` of a campaign.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct CampaignSummary {
-    pub runs: usize,
-    /// Pairs asked for; more than `runs` when interrupted.
-    pub pairs: usize,
-    pub converged: usize,
-    pub converged_ratio: f64,
-    /// Runs with a feature beyond its physical bound (a node out of the image).
-    pub violations: usize,
-    /// Pairs out of the gantry's reach (`--robot`), counted apart: not in `runs`.
-    pub outside_workspace: usize,
-    pub stop_reasons: std::collections::BTreeMap<String, usize>,
-    pub max_weight: WeightStatistics,
-    /// Share of the runs whose visibility weight stayed below 20 (the paper's figure).
-    pub max_weight_below_20_ratio: f64,
-    pub iterations_p50: f64,
-    pub iterations_p95: f64,
-    pub wall_seconds: f64,
-    pub threads: usize,
-    pub interrupted: bool,
-}
-
-#[derive(Debug, Clone, Copy, serde::Serialize)]
-pub struct WeightStatistics {
-    pub max: f64,
-    pub p50: f64,
-    pub p95: f64,
-    pub p99: f64,
-}
-
-pub fn summarize(all: &[RunRow], pairs: usize, wall_seconds: f64, interrupted: bool) -> CampaignSummary {
-    let outside_workspace = all.iter().filter(|r| r.outcome.stop_reason == StopReason::OutsideWorkspace).count();
-    let rows: Vec<RunRow> =
-        all.iter().filter(|r| r.outcome.stop_reason != StopReason::OutsideWorkspace).cloned().collect();
-    let rows = rows.as_slice();
-    let runs = rows.len();
-    let converged = rows.iter().filter(|r| r.outcome.converged()).count();
-    let mut weights: Vec<f64> = rows.iter().map(|r| r.outcome.max_weight).collect();
-    weights.sort_by(f64::total_cmp);
-    let mut iterations: Vec<f64> = rows.iter().map(|r| r.outcome.iterations as f64).collect();
-    iterations.sort_by(f64::total_cmp);
-    let mut stop_reasons = std::collections::BTreeMap::new();
-    for row in rows {
-        *stop_reasons.entry(row.outcome.stop_reason.as_str().to_owned()).or_insert(0) += 1;
-    }
-    let ratio = |count: usize| if runs == 0 { 0.0 } else { count as f64 / runs as f64 };
-    CampaignSummary {
-        runs,
-        pairs,
-        converged,
-        converged_ratio: ratio(converged),
-        violations: rows.iter().filter(|r| r.outcome.violations > 0).count(),
-        outside_workspace,
-        stop_reasons,
-        max_weight: WeightStatistics {
-            max: weights.last().copied().unwrap_or(0.0),
-            p50: percentile(&weights, 50.0),
-            p95: percentile(&weights, 95.0),
-            p99: percentile(&weights, 99.0),
-        },
-        max_weight_below_20_ratio: ratio(weights.iter().filter(|&&w| w < 20.0).count()),
-        iterations_p50: percentile(&iterations, 50.0),
-        iterations_p95: percentile(&iterations, 95.0),
-        wall_seconds,
-        threads: rayon::current_num_threads(),
-        interrupted,
-    }
 }
 
 #[cfg(test)]

@@ -1,66 +1,64 @@
-//! One campaign servoing: the camera driven from cMo_i to cMo_j by the weighted law through the
-//! one servo loop ([`crate::closed_loop`]), free-flying (its twist applied directly, as in the
-//! paper's simulations) or on the gantry, with ideal perception or through rendered images.
+//! One campaign servoing: the camera driven from cMo_i to cMo_j by a law through the one servo
+//! loop ([`crate::closed_loop`]), free-flying (its twist applied directly, as in the paper's
+//! simulations) or on the gantry, with ideal perception or through rendered images.
 
+use super::laws::{plant_of, PlantKind};
 use crate::closed_loop::observers::Facts;
 use crate::closed_loop::{
     FreeFlying, Gantry, Law, LoopError, LoopSettings, Method, Observer, Perception, Plant, ServoLoop, Stop, Targets,
     TaskSettings, Tasks,
 };
 use crate::control::ControllerSettings;
+use crate::experiment::config::Experiment;
 use crate::geometry::Pose;
 use crate::perception::measurement::Sensor;
-use crate::tasks::Case;
-use crate::visp::Afma6;
-use crate::world::robot::{JointLimits, Robot, RobotSettings};
+use crate::world::robot::{Robot, RobotSettings};
+use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
 use nalgebra::Vector6;
-
-/// Which features the law uses (§V): PBVS alone, or PBVS with the visibility constraint.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum CampaignCase {
-    /// Case 0: H = I₆.
-    Pbvs,
-    /// Case 1: + the nodes' image coordinates, hᵗ = 0, generic weights.
-    Visibility,
-}
-
-impl CampaignCase {
-    pub fn case(&self) -> Case {
-        match self {
-            CampaignCase::Pbvs => Case::Pbvs,
-            CampaignCase::Visibility => Case::EyeInHandVisibility,
-        }
-    }
-}
 
 /// Everything a servoing needs besides its two poses and the world.
 #[derive(Debug, Clone)]
 pub struct ServoingSetup {
-    pub case: CampaignCase,
+    pub method: Method,
+    pub plant: PlantKind,
     pub controller: ControllerSettings,
-    /// ρ = 5 % on the image borders (eq 11), generic weights.
+    /// The constraints' settings (§V-B to §V-D).
     pub tasks: TaskSettings,
     /// Iteration limit, tolerances and this project's optional step guard.
     pub settings: LoopSettings,
-    /// Control period, seconds.
+    /// The free-flying camera's period, seconds.
     pub period: f64,
-    /// `Some(fMo)`: the camera rides the gantry (`vpAfma6`, joints integrated within their
-    /// physical limits) with the object at fMo; `None`: a free-flying camera.
-    pub gantry: Option<Pose>,
+    /// The gantry: period, joint speeds and the experiment's joint limits.
+    pub robot: RobotSettings,
+    /// The first guess of the gantry's inverse kinematics (the experiment's start).
+    pub q_guess: Vector6<f64>,
 }
 
 impl ServoingSetup {
-    /// The paper's settings: ρ = 5 %, λ adaptive (1, 0.1, 0.5), 30 Hz, 3000 iterations,
-    /// 1 mm and 0.1°, the law as is (no step guard).
-    pub fn paper(case: CampaignCase) -> Self {
+    /// `method` on its plant in the experiment's world, with the paper's settings: the
+    /// constraints of §V-B to §V-D as the experiment file sets them (ρ = 5 % visibility, joints
+    /// ρ = 10 %, ρᵃ = 5 %, eq 49 from its `[controller.progress]`), λ adaptive (1, 0.1, 0.5), no
+    /// escape, 30 Hz, at most 3000 iterations, 1 mm and 0.1°, the law as is (no step guard).
+    pub fn paper(method: Method, experiment: &Experiment, scenario: &Scenario) -> Self {
+        let mut settings = LoopSettings {
+            translation_tolerance: experiment.config.convergence.translation,
+            rotation_tolerance: experiment.config.convergence.rotation_deg.to_radians(),
+            ..LoopSettings::default()
+        };
+        settings.step_guard = None;
         ServoingSetup {
-            case,
-            controller: ControllerSettings::default(),
-            tasks: TaskSettings::default(),
-            settings: LoopSettings::default(),
-            period: 1.0 / 30.0,
-            gantry: None,
+            method,
+            plant: plant_of(method),
+            controller: ControllerSettings {
+                progress: experiment.controller.progress,
+                ..ControllerSettings::default()
+            },
+            tasks: experiment.task_settings(),
+            settings,
+            period: scenario.robot.period,
+            robot: scenario.robot_settings(),
+            q_guess: scenario.q_start(),
         }
     }
 }
@@ -73,12 +71,18 @@ pub enum StopReason {
     /// A node left the image: a real tracker would have lost the object.
     ObjectLeftImage,
     IterationLimit,
-    /// The law gave a non-finite command (never sent), or could not give one.
+    /// The law gave a non-finite command (never sent).
     NonFiniteCommand,
     /// The run was interrupted before it ended (Ctrl-C).
     Interrupted,
     /// The image path lost the object while every node was still in the image.
     TrackingLost,
+    /// A landmark dot left the eye-to-hand image.
+    LandmarkLeftImage,
+    /// The landmark tracker lost the landmark while every dot was still in the image.
+    LandmarkLost,
+    /// The law could not give a command (QP infeasible).
+    LawStopped,
     /// A pose of the pair is out of the gantry's reach: not a servoing the robot can make.
     OutsideWorkspace,
     /// The measured pose reached the goal while the true one is more than ten times the
@@ -97,6 +101,9 @@ impl StopReason {
             StopReason::NonFiniteCommand => "non_finite_command",
             StopReason::Interrupted => "interrupted",
             StopReason::TrackingLost => "tracking_lost",
+            StopReason::LandmarkLeftImage => "landmark_left_image",
+            StopReason::LandmarkLost => "landmark_lost",
+            StopReason::LawStopped => "law_stopped",
             StopReason::OutsideWorkspace => "outside_workspace",
             StopReason::TrackerOff => "tracker_off",
             StopReason::Failed => "failed",
@@ -112,12 +119,16 @@ pub struct ServoingOutcome {
     /// Final true PBVS errors: metres, radians.
     pub translation_error: f64,
     pub rotation_error: f64,
-    /// Largest visibility weight over the run (0 in case 0).
+    /// Largest constraint weight over the run (0 without constraints).
     pub max_weight: f64,
     /// Smallest distance of a node to the image border over the run, pixels (negative: outside).
     pub min_margin_px: f64,
-    /// Steps with a node beyond the image border.
+    /// Iterations with a node outside the eye-in-hand image (truth).
     pub violations: usize,
+    /// On the gantry: iterations with a landmark dot outside the eye-to-hand image, and with a
+    /// joint past its experiment limit (truth).
+    pub eye_to_hand_violations: usize,
+    pub joint_violations: usize,
 }
 
 impl ServoingOutcome {
@@ -144,45 +155,52 @@ impl ServoingOutcome {
             max_weight: 0.0,
             min_margin_px: f64::NAN,
             violations: 0,
+            eye_to_hand_violations: 0,
+            joint_violations: 0,
         }
     }
 }
 
-/// The gantry at the start pose when both poses are within its reach and joint limits; it
-/// integrates at the campaign's period and stops at the physical limits.
-fn gantry(f_m_o: &Pose, start: &Pose, goal: &Pose, period: f64) -> Result<Option<Gantry>, LoopError> {
-    let model = Afma6::new()?;
-    let (lower, upper) = model.joint_limits()?;
-    let inside = |q: &Vector6<f64>| (0..6).all(|i| q[i] > lower[i] && q[i] < upper[i]);
-    let Some(q) = model.inverse(&(f_m_o * start.inverse()), &((lower + upper) / 2.0))? else { return Ok(None) };
-    let Some(q_goal) = model.inverse(&(f_m_o * goal.inverse()), &q)? else { return Ok(None) };
+/// The gantry at the start: its joints `q` when known, else the inverse kinematics of cMo; `None`
+/// when the start or the goal is out of its reach or outside its joint limits.
+fn gantry(
+    scene: &Scene,
+    start: (&Pose, Option<&Vector6<f64>>),
+    goal: (&Pose, Option<&Vector6<f64>>),
+    setup: &ServoingSetup,
+) -> Result<Option<(Gantry, Vector6<f64>)>, LoopError> {
+    let model = crate::visp::Afma6::new()?;
+    let limits = setup.robot.experiment_limits;
+    let inside = |q: &Vector6<f64>| (0..6).all(|i| q[i] > limits.lower[i] && q[i] < limits.upper[i]);
+    let joints = |pose: &Pose, known: Option<&Vector6<f64>>, guess: &Vector6<f64>| match known {
+        Some(q) => Ok(Some(*q)),
+        None => model.inverse(&(scene.f_m_o * pose.inverse()), guess),
+    };
+    let Some(q) = joints(start.0, start.1, &setup.q_guess)? else { return Ok(None) };
+    let Some(q_goal) = joints(goal.0, goal.1, &q)? else { return Ok(None) };
     if !(inside(&q) && inside(&q_goal)) {
         return Ok(None);
     }
-    let settings = RobotSettings {
-        period,
-        // The free-flying camera has no speed bound; neither has this gantry.
-        max_joint_velocity: Vector6::repeat(1e9),
-        experiment_limits: JointLimits { lower, upper },
-    };
-    Ok(Some(Gantry::new(Robot::new(q, settings)?)?))
+    Ok(Some((Gantry::new(Robot::new(q, setup.robot)?)?, q_goal)))
 }
 
-/// Servoes from `start` (cMo) to `cd_m_o` in `scene` with `perception`; `interrupted` is polled
+/// Servoes from `start` to `goal` (cMo, and the gantry's joints there when known) in `scene`
+/// with `perception`; `observers` watch it besides the campaign's facts; `interrupted` is polled
 /// every iteration.
 pub fn servo(
     scene: &Scene,
-    start: &Pose,
-    cd_m_o: &Pose,
+    start: (&Pose, Option<&Vector6<f64>>),
+    goal: (&Pose, Option<&Vector6<f64>>),
     setup: &ServoingSetup,
     perception: &mut Perception,
+    observers: &mut [&mut dyn Observer],
     interrupted: &dyn Fn() -> bool,
 ) -> Result<ServoingOutcome, LoopError> {
-    let mut free = FreeFlying::new(scene.f_m_o * start.inverse(), setup.period);
-    let mut on_gantry = match setup.gantry {
-        None => None,
-        Some(f_m_o) => match gantry(&f_m_o, start, cd_m_o, setup.period)? {
-            Some(gantry) => Some(gantry),
+    let mut free = FreeFlying::new(scene.f_m_o * start.0.inverse(), setup.period);
+    let (mut on_gantry, q_goal) = match setup.plant {
+        PlantKind::FreeFlying => (None, None),
+        PlantKind::Gantry => match gantry(scene, start, goal, setup)? {
+            Some((gantry, q_goal)) => (Some(gantry), Some(q_goal)),
             None => return Ok(ServoingOutcome::outside_workspace()),
         },
     };
@@ -190,10 +208,17 @@ pub fn servo(
         Some(gantry) => gantry,
         None => &mut free,
     };
-    let case = setup.case.case();
-    let targets = Targets::new(scene, *cd_m_o, plant, case, &setup.tasks)?;
-    let mut law = Law::new(Method::Weighted(case), setup.controller, targets.nodes.len())?;
-    let mut facts = Facts::new(scene.eye_in_hand, scene.eye_to_hand, None);
+    let case = setup.method.features();
+    let targets = Targets::new(scene, *goal.0, q_goal.as_ref(), plant, case, &setup.tasks)?;
+    let mut controller = setup.controller;
+    if !case.uses_joints() {
+        controller.progress = None;
+    }
+    let mut law = Law::new(setup.method, controller, targets.nodes.len())?;
+    let joint_limits = (setup.plant == PlantKind::Gantry).then_some(setup.robot.experiment_limits);
+    let mut facts = Facts::new(scene.eye_in_hand, scene.eye_to_hand, joint_limits);
+    let mut settings = setup.settings;
+    settings.watch_eye_to_hand = setup.plant == PlantKind::Gantry;
     let servo = ServoLoop {
         scene,
         plant,
@@ -201,17 +226,26 @@ pub fn servo(
         law: &mut law,
         targets: &targets,
         tasks: Tasks::new(case, &targets, &setup.tasks),
-        settings: setup.settings,
+        settings,
     };
-    let outcome = servo.run(&mut [&mut facts as &mut dyn Observer], interrupted)?;
+    let mut watching: Vec<&mut dyn Observer> = Vec::with_capacity(1 + observers.len());
+    watching.push(&mut facts);
+    for o in observers.iter_mut() {
+        watching.push(&mut **o);
+    }
+    let outcome = servo.run(&mut watching, interrupted)?;
+    drop(watching);
     let stop_reason = match &outcome.stop {
         Stop::Converged => StopReason::Converged,
         Stop::Lost(lost) if lost.sensor == Sensor::EyeInHand && facts.object_left_view_at.is_some() => {
             StopReason::ObjectLeftImage
         }
-        Stop::Lost(_) => StopReason::TrackingLost,
+        Stop::Lost(lost) if lost.sensor == Sensor::EyeInHand => StopReason::TrackingLost,
+        Stop::Lost(_) if facts.landmark_left_view_at.is_some() => StopReason::LandmarkLeftImage,
+        Stop::Lost(_) => StopReason::LandmarkLost,
         Stop::TrackerOff { .. } => StopReason::TrackerOff,
-        Stop::LawStopped(_) | Stop::NonFiniteCommand => StopReason::NonFiniteCommand,
+        Stop::LawStopped(_) => StopReason::LawStopped,
+        Stop::NonFiniteCommand => StopReason::NonFiniteCommand,
         Stop::IterationLimit(_) => StopReason::IterationLimit,
         Stop::Interrupted => StopReason::Interrupted,
     };
@@ -223,5 +257,7 @@ pub fn servo(
         max_weight: facts.max_constraint_weight(),
         min_margin_px: facts.eye_in_hand_min_margin_px,
         violations: facts.eye_in_hand_violations,
+        eye_to_hand_violations: facts.eye_to_hand_violations,
+        joint_violations: facts.joint_violations,
     })
 }

@@ -14,7 +14,7 @@ use crate::tasks::{
 };
 use crate::world::scenario::CameraModel;
 use crate::world::scene::Scene;
-use nalgebra::{DMatrix, DVector, Point3, Vector3};
+use nalgebra::{DMatrix, DVector, Point3, Vector3, Vector6};
 
 /// How each constraint of §V is set: ratios and weighting per group, and how far inside the
 /// eye-to-hand image a dot must stay to be measured.
@@ -65,10 +65,12 @@ pub struct Targets {
 }
 
 impl Targets {
-    /// The targets of a run to `cd_m_o` with the features of `case` on `plant`.
+    /// The targets of a run to `cd_m_o` with the features of `case` on `plant`; the joints at the
+    /// goal are `q_goal` when known, else the plant's inverse kinematics near its current joints.
     pub fn new(
         scene: &Scene,
         cd_m_o: Pose,
+        q_goal: Option<&Vector6<f64>>,
         plant: &dyn Plant,
         case: Case,
         settings: &TaskSettings,
@@ -96,7 +98,11 @@ impl Targets {
             &settings.eye_to_hand,
         )?;
         let (q_desired, joint_limits) = if case.uses_joints() {
-            let q = plant.joints_at(&f_m_cd)?.ok_or_else(|| {
+            let q = match q_goal {
+                Some(q) => Some(*q),
+                None => plant.joints_at(&f_m_cd)?,
+            };
+            let q = q.ok_or_else(|| {
                 LoopError::setup(format!(
                     "the desired pose c*Mo = {:?} is out of the gantry's reach",
                     crate::geometry::pose_to_vector(&cd_m_o)

@@ -4,10 +4,12 @@
 //! campaign's rate. Wall-clock times on this machine, single thread except the campaign.
 
 use super::experiment::{ExperimentError, ExperimentRequest};
+use crate::campaign::pairs::Shard;
+use crate::campaign::pose_set::PoseSet;
 use crate::campaign::poses::{random_poses, PoseSampling};
-use crate::campaign::run::run_pairs;
-use crate::campaign::servoing::{CampaignCase, ServoingSetup};
-use crate::closed_loop::{Perception, PerceptionMode};
+use crate::campaign::run::{campaign_perception, Campaign};
+use crate::campaign::servoing::ServoingSetup;
+use crate::closed_loop::{Method, Perception, PerceptionMode};
 use crate::experiment::config::Experiment;
 use crate::experiment::run::{run_case, Outputs};
 use crate::tasks::Case;
@@ -15,7 +17,6 @@ use crate::world::scene::Scene;
 use nalgebra::Point3;
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 /// `cservo bench`: its command-line arguments.
@@ -90,23 +91,39 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
         run.facts.mean_law_us
     );
 
-    // The campaign: every ordered pair of 30 random poses, all cores.
+    // The campaign of §V-F: case 1, free-flying camera, ideal perception, every ordered pair of
+    // 100 random poses (9900 runs), all cores.
     let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
     let camera = scene.eye_in_hand;
     let size = (camera.width, camera.height);
-    let setup = ServoingSetup::paper(CampaignCase::Visibility);
-    let poses = random_poses(30, 1, &nodes, &camera.intrinsics, size, &PoseSampling::default())
+    let setup = ServoingSetup::paper(Method::Weighted(Case::EyeInHandVisibility), &experiment, &scenario);
+    let poses = random_poses(100, 1, &nodes, &camera.intrinsics, size, &PoseSampling::default())
         .map_err(|e| ExperimentError::Output { path: "campaign".into(), message: e.to_string() })?;
+    let poses = PoseSet { poses, joints: None };
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let campaign = Campaign {
+        world: (&scenario, &scene),
+        poses: &poses,
+        laws: std::slice::from_ref(&setup),
+        mode: PerceptionMode::Ideal,
+        perception: campaign_perception(experiment.perception_settings().landmark),
+        pairs: Campaign::shard_pairs(100, Shard::WHOLE),
+        threads,
+    };
+    let dir = request.out.join("campaign");
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| ExperimentError::Output { path: dir.display().to_string(), message: e.to_string() })?;
+    let csv = dir.join("runs.csv");
     let start = Instant::now();
-    let rows = run_pairs((&scenario, &scene), &poses, &setup, PerceptionMode::Ideal, &AtomicBool::new(false), &|| {});
+    let (rows, _) = campaign
+        .run(&csv, &|| false, &mut |_| {})
+        .map_err(|e| ExperimentError::Output { path: csv.display().to_string(), message: e.to_string() })?;
     let wall = start.elapsed().as_secs_f64();
     let _ = writeln!(
         table,
-        "| campaign, free-flying camera, ideal perception ({} runs, {} threads) | {:.0} runs/s (9900 runs in {:.1} s) |",
+        "| campaign, case 1, free-flying camera, ideal perception ({} runs, {threads} threads) | {wall:.2} s ({:.0} runs/s) |",
         rows.len(),
-        rayon::current_num_threads(),
-        rows.len() as f64 / wall,
-        9900.0 * wall / rows.len().max(1) as f64
+        rows.len() as f64 / wall
     );
     Ok(table)
 }

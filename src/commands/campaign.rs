@@ -1,206 +1,480 @@
-//! `cservo campaign`: the Monte-Carlo campaign of §V-F, every ordered pair of N camera poses.
+//! `cservo campaign`: the Monte-Carlo campaign of §V-F as a benchmark of constrained laws: every
+//! law asked for, on every ordered pair of N poses, in parallel, or a shard of them
+//! (`campaign merge` puts shards together).
+//!
+//! | what | where |
+//! |---|---|
+//! | the pairs, lazily, and shards | [`crate::campaign::pairs`] |
+//! | the laws and their plants | [`crate::campaign::laws`] |
+//! | the poses and `poses.csv` | [`crate::campaign::poses`], [`crate::campaign::pose_set`] |
+//! | one servoing through the loop | [`crate::campaign::servoing::servo`] |
+//! | the runs, written as they end | [`crate::campaign::run::Campaign::run`] |
+//! | the figures per law, the paper's metric | [`crate::campaign::summary`] |
 
-use super::run_control;
-use crate::campaign::poses::{random_poses, read_poses_file, PoseSampling, PosesError};
-use crate::campaign::run::{run_pairs, summarize, write_runs_csv, CampaignSummary, RunRow};
-use crate::campaign::servoing::{CampaignCase, ServoingSetup};
-use crate::closed_loop::PerceptionMode;
-use crate::plot::{line_chart, Chart, PlotError, Series};
-use crate::world::scenario::ScenarioError;
+use super::run_control::{self, RunEnd};
+use crate::campaign::laws::{gain_text, parse_gain, parse_laws, plant_of, PlantKind};
+use crate::campaign::pairs::{Pairs, Shard};
+use crate::campaign::pose_set::{read_pose_set, sample_on_gantry, write_poses_csv, PoseSet};
+use crate::campaign::poses::{random_poses, PoseSampling};
+use crate::campaign::run::{campaign_perception, read_rows, Campaign, RunRow, RUNS_HEADER};
+use crate::campaign::servoing::ServoingSetup;
+use crate::campaign::summary::{parse_row, summarize, table, LawSummary};
+use crate::closed_loop::observers::Records;
+use crate::closed_loop::{Method, Perception, PerceptionMode};
+use crate::control::Gain;
+use crate::experiment::config::Experiment;
+use crate::plot::{line_chart, Chart, Series};
 use crate::world::scene::Scene;
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Point3;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+
+/// The largest number of poses: N(N − 1) runs per law, each kept as a row in memory.
+pub const MAX_POSES: usize = 1000;
 
 /// `cservo campaign`: its command-line arguments.
 #[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct Args {
-    /// Number of random poses around the object (N(N−1) runs).
-    #[arg(long, default_value_t = 100)]
-    pub poses: usize,
-    /// A file of cMo poses (`tx,ty,tz,tux,tuy,tuz` per line) instead of random ones.
+    #[command(subcommand)]
+    pub merge: Option<CampaignCommand>,
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum CampaignCommand {
+    /// Put the shards of one campaign together: the same runs.csv and summary.json as one run.
+    Merge {
+        /// The shards' output folders.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Output folder of the merged campaign.
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace an earlier output of cservo in --out.
+        #[arg(long)]
+        force: bool,
+    },
+}
+
+/// The arguments of a campaign run.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The laws, all on the same pairs: `all`, or names separated by commas: case0, case1,
+    /// case2, case3 (the weighted law of §V's cases), visp_pbvs, visp_pbvs_joint_limits,
+    /// visp_pbvs_points, damped_qp (the references of `cservo compare`). Cases 0, 1, visp_pbvs
+    /// and visp_pbvs_points move a free-flying camera (§V-F); the others the gantry.
+    #[arg(long, default_value = "case1", value_parser = parse_laws)]
+    pub law: std::vec::Vec<Method>,
+    /// The gain of every law: a constant λ, or eq 50's λ0,λ∞,λ'0 (default 1,0.1,0.5, the paper's).
+    #[arg(long, value_parser = parse_gain)]
+    pub gain: Option<Gain>,
+    /// Number of random poses (N(N−1) runs per law), at most 1000.
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(2..=MAX_POSES as u64))]
+    pub poses: u64,
+    /// A file of cMo poses instead of random ones: a campaign's own poses.csv, or one
+    /// `tx,ty,tz,tux,tuy,tuz` (metres, radians) per line.
     #[arg(long)]
     pub poses_file: Option<PathBuf>,
     /// Seed of the random poses.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// 1: PBVS + visibility constraint; 0: PBVS alone (the baseline).
-    #[arg(long, default_value_t = 1)]
-    pub case: u8,
-    /// World scenario giving the object model and the camera.
-    #[arg(long, default_value = "data/scenarios/world_default.toml")]
-    pub scenario: PathBuf,
-    /// This project's addition, not the paper's: scale each command so that no node moves
-    /// toward its bound by more than this fraction of its margin band in one period, to first
-    /// order (`control::step_guard`). Off by default: the paper's law, eq 17, as is.
-    #[arg(long, value_name = "FRACTION")]
-    pub step_guard: Option<f64>,
-    /// `images`: render the eye-in-hand view and measure cMo with ViSP's edge tracker
-    /// (about a thousand times slower than `ideal`: use a few poses).
+    /// Where random poses are drawn: `object`, around the object as §V-F does; `gantry`, where
+    /// the gantry reaches them with the object and the landmark in view. Default: gantry when
+    /// a law runs on the gantry, else object.
+    #[arg(long, value_enum)]
+    pub poses_from: Option<PosesFrom>,
+    /// `images`: render the eye-in-hand (and eye-to-hand) views and measure with ViSP's
+    /// trackers (about a thousand times slower than `ideal`: use a few poses).
     #[arg(long, value_enum, default_value = "ideal")]
     pub perception: PerceptionMode,
-    /// Put the camera on the gantry (vpAfma6); pairs out of its reach are counted apart.
+    /// This project's addition, not the paper's: scale each command so that no constrained
+    /// feature moves toward its bound by more than this fraction of its margin band in one
+    /// period, to first order (`control::step_guard`). Off by default: the paper's law, eq 17.
+    #[arg(long, value_name = "FRACTION")]
+    pub step_guard: Option<f64>,
+    /// Iteration limit of each servoing.
+    #[arg(long, default_value_t = 3000, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub max_iterations: u64,
+    /// Run only shard K of N (0 ≤ K < N) of the pairs; read from SLURM_ARRAY_TASK_ID and
+    /// SLURM_ARRAY_TASK_COUNT (minus SLURM_ARRAY_TASK_MIN) when not given in an array job.
+    #[arg(long, value_name = "K/N", value_parser = Shard::parse)]
+    pub shard: Option<Shard>,
+    /// Run only the pair from pose I to pose J, with its log.jsonl (e.g. with --poses-file of
+    /// an earlier campaign's poses.csv).
+    #[arg(long, value_name = "I,J", value_parser = parse_pair)]
+    pub pair: Option<(usize, usize)>,
+    /// Worker threads (default: the machine's cores).
     #[arg(long)]
-    pub robot: bool,
-    /// Output folder: DIR/runs.csv, DIR/summary.json, histograms.
+    pub threads: Option<usize>,
+    /// Experiment file whose world (object, cameras, gantry) and constraint settings are used.
+    #[arg(long, default_value_os_t = super::experiment::default_scenario())]
+    pub scenario: PathBuf,
+    /// Output folder: DIR/runs.csv, DIR/poses.csv, DIR/summary.json, DIR/campaign.md,
+    /// DIR/timing.json, histograms.
     #[arg(long, default_value = "out/campaign")]
     pub out: PathBuf,
+    /// Replace an earlier output of cservo in --out (a folder cservo did not write is never
+    /// emptied).
+    #[arg(long)]
+    pub force: bool,
 }
 
-/// Runs `cservo campaign` and prints its summary line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum PosesFrom {
+    Object,
+    Gantry,
+}
+
+fn parse_pair(text: &str) -> Result<(usize, usize), String> {
+    let (i, j) = text.split_once(',').ok_or_else(|| format!("`{text}`: expected I,J"))?;
+    let index = |s: &str| s.trim().parse::<usize>().map_err(|_| format!("`{text}`: `{s}` is not a pose index"));
+    let (i, j) = (index(i)?, index(j)?);
+    if i == j {
+        return Err(format!("`{text}`: a pair needs two different poses"));
+    }
+    Ok((i, j))
+}
+
+/// What the campaign ran, as `summary.json` states it: two shards of one campaign share it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CampaignSpec {
+    pub scenario: String,
+    pub laws: Vec<String>,
+    pub gain: String,
+    pub poses: usize,
+    pub poses_from: String,
+    pub seed: u64,
+    pub perception: PerceptionMode,
+    pub step_guard: Option<f64>,
+    pub max_iterations: usize,
+    /// Every pair of the campaign.
+    pub pairs: usize,
+}
+
+/// `summary.json`: reproducible (no times; they are in `timing.json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CampaignSummary {
+    #[serde(flatten)]
+    pub status: RunEnd,
+    pub campaign: CampaignSpec,
+    pub shard: Shard,
+    /// The pairs this run covered (all of them, merged).
+    pub pairs_run: (usize, usize),
+    pub laws: Vec<LawSummary>,
+}
+
+/// Runs `cservo campaign` (or `campaign merge`) and prints its table.
 pub fn main(args: Args) -> Result<(), String> {
-    let case = match args.case {
-        0 => CampaignCase::Pbvs,
-        1 => CampaignCase::Visibility,
-        other => return Err(format!("--case {other}: expected 0 (PBVS) or 1 (visibility)")),
-    };
-    let poses = match args.poses_file {
-        Some(path) => PoseSource::File(path),
-        None => PoseSource::Random { count: args.poses, seed: args.seed },
-    };
-    let request = CampaignRequest {
-        poses,
-        case,
-        scenario: args.scenario,
-        out: args.out.clone(),
-        step_guard: args.step_guard,
-        images: args.perception == PerceptionMode::Images,
-        robot: args.robot,
-    };
-    let (s, _) = run(&request).map_err(|e| e.to_string())?;
-    println!(
-        "{} of {} runs converged ({:.1} %), {} with a visibility violation, {} pairs out of the gantry's reach; max weight p50 {:.2}, p95 {:.2}, p99 {:.2}, max {:.2}; below 20 in {:.1} % of runs; {:.1} s on {} threads{}; {}",
-        s.converged,
-        s.runs,
-        100.0 * s.converged_ratio,
-        s.violations,
-        s.outside_workspace,
-        s.max_weight.p50,
-        s.max_weight.p95,
-        s.max_weight.p99,
-        s.max_weight.max,
-        100.0 * s.max_weight_below_20_ratio,
-        s.wall_seconds,
-        s.threads,
-        if s.interrupted { " (interrupted)" } else { "" },
-        args.out.join("summary.json").display()
-    );
+    if let Some(CampaignCommand::Merge { shards, out, force }) = args.merge {
+        let text = merge(&shards, &out, force)?;
+        super::print_report(&text);
+        return Ok(());
+    }
+    run_control::catch_signals();
+    let (summary, text) = run(&args.run)?;
+    super::print_report(&format!("{text}{}\n", args.run.out.join("summary.json").display()));
+    if let RunEnd::Failed(message) = summary.status {
+        return Err(message);
+    }
     Ok(())
 }
 
-#[derive(Debug, thiserror::Error)]
-pub enum CampaignError {
-    #[error(transparent)]
-    World(#[from] ScenarioError),
-    #[error(transparent)]
-    Poses(#[from] PosesError),
-    #[error("{0}")]
-    Argument(String),
-    #[error(transparent)]
-    Plot(#[from] PlotError),
-    #[error("output {path}: {message}")]
-    Output { path: String, message: String },
-}
+/// Runs the campaign into `args.out`; a signal stops it early, keeping the runs that ended.
+pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
+    let experiment = Experiment::read(&args.scenario).map_err(|e| e.to_string())?;
+    let (scenario, scene) = Scene::load(&experiment.world_path).map_err(|e| e.to_string())?;
+    if let Some(f) = args.step_guard {
+        if !(f > 0.0 && f <= 1.0) {
+            return Err(format!("--step-guard {f}: expected a fraction in (0, 1]"));
+        }
+    }
+    let shard = match args.shard {
+        Some(shard) => shard,
+        None => Shard::from_slurm(|name| std::env::var(name).ok())?.unwrap_or(Shard::WHOLE),
+    };
+    let threads = match args.threads {
+        Some(0) => return Err("--threads 0: at least one thread".to_owned()),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let gantry = args.law.iter().any(|&m| plant_of(m) == PlantKind::Gantry);
+    let poses_from = args.poses_from.unwrap_or(if gantry { PosesFrom::Gantry } else { PosesFrom::Object });
+    run_control::prepare_out(&args.out, args.force)?;
 
-pub struct CampaignRequest {
-    /// Random poses (count, seed), or a file of cMo.
-    pub poses: PoseSource,
-    pub case: CampaignCase,
-    /// The world whose object model and eye-in-hand camera the campaign uses.
-    pub scenario: PathBuf,
-    pub out: PathBuf,
-    /// This project's step guard (fraction of a margin band per period); `None`: the paper's law.
-    pub step_guard: Option<f64>,
-    /// Measure cMo on rendered images with the edge tracker instead of taking the truth.
-    pub images: bool,
-    /// Put the camera on the gantry (the scenario's object pose fMo) instead of free-flying.
-    pub robot: bool,
-}
-
-pub enum PoseSource {
-    Random { count: usize, seed: u64 },
-    File(PathBuf),
-}
-
-fn output(path: &Path, e: impl std::fmt::Display) -> CampaignError {
-    CampaignError::Output { path: path.display().to_string(), message: e.to_string() }
-}
-
-/// Runs the campaign; Ctrl-C stops it early and keeps the runs already finished.
-pub fn run(request: &CampaignRequest) -> Result<(CampaignSummary, Vec<RunRow>), CampaignError> {
-    let (scenario, scene) = Scene::load(&request.scenario)?;
     let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
     let camera = scene.eye_in_hand;
-    let size = (camera.width, camera.height);
-    let mut setup = ServoingSetup::paper(request.case);
-    if let Some(fraction) = request.step_guard {
-        if !(fraction > 0.0 && fraction <= 1.0) {
-            return Err(CampaignError::Argument(format!("--step-guard {fraction}: expected a fraction in (0, 1]")));
-        }
-        setup.settings.step_guard = Some(fraction);
-    }
-    if request.robot {
-        setup.gantry = Some(scene.f_m_o);
-    }
-    let poses = match &request.poses {
-        PoseSource::Random { count, seed } => {
-            // On the gantry, the camera is above the table: the object frame's z points down.
-            let sampling = if request.robot {
-                PoseSampling { side: -1.0, max_tilt: 0.5, ..PoseSampling::default() }
-            } else {
-                PoseSampling::default()
-            };
-            random_poses(*count, *seed, &nodes, &camera.intrinsics, size, &sampling)?
-        }
-        PoseSource::File(path) => read_poses_file(path, &nodes)?,
+    let count = args.poses as usize;
+    let poses = match (&args.poses_file, poses_from) {
+        (Some(path), _) => read_pose_set(path, &nodes).map_err(|e| e.to_string())?,
+        (None, PosesFrom::Object) => PoseSet {
+            poses: random_poses(
+                count,
+                args.seed,
+                &nodes,
+                &camera.intrinsics,
+                (camera.width, camera.height),
+                &PoseSampling::default(),
+            )
+            .map_err(|e| e.to_string())?,
+            joints: None,
+        },
+        (None, PosesFrom::Gantry) => sample_on_gantry(
+            count,
+            args.seed,
+            &scene,
+            &scenario.robot_settings().experiment_limits,
+            &experiment.task_settings(),
+        )?,
     };
-    std::fs::create_dir_all(&request.out).map_err(|e| output(&request.out, e))?;
-    let pairs = poses.len() * (poses.len() - 1);
+    let poses_csv = args.out.join("poses.csv");
+    write_poses_csv(&poses_csv, &poses).map_err(|e| format!("{}: {e}", poses_csv.display()))?;
 
-    run_control::catch_signals();
-    let interrupted = AtomicBool::new(false);
-    let bar = ProgressBar::new(pairs as u64);
+    let setups: Vec<ServoingSetup> = args
+        .law
+        .iter()
+        .map(|&method| {
+            let mut setup = ServoingSetup::paper(method, &experiment, &scenario);
+            if let Some(gain) = args.gain {
+                setup.controller.gain = gain;
+            }
+            setup.settings.step_guard = args.step_guard;
+            setup.settings.max_iterations = args.max_iterations as usize;
+            setup
+        })
+        .collect();
+    let all_pairs = Pairs { poses: poses.poses.len() };
+    let pairs = match args.pair {
+        Some((i, j)) => {
+            let p = all_pairs.index(i, j).ok_or_else(|| {
+                format!("--pair {i},{j}: the campaign has poses 0 to {}", poses.poses.len().saturating_sub(1))
+            })?;
+            p..p + 1
+        }
+        None => Campaign::shard_pairs(poses.poses.len(), shard),
+    };
+    let gain = setups.first().map(|s| gain_text(&s.controller.gain)).unwrap_or_default();
+    let spec = CampaignSpec {
+        scenario: args.scenario.display().to_string(),
+        laws: args.law.iter().map(Method::slug).collect(),
+        gain,
+        poses: poses.poses.len(),
+        poses_from: match (&args.poses_file, poses_from) {
+            (Some(path), _) => format!("file {}", path.display()),
+            (None, PosesFrom::Object) => "object".to_owned(),
+            (None, PosesFrom::Gantry) => "gantry".to_owned(),
+        },
+        seed: args.seed,
+        perception: args.perception,
+        step_guard: args.step_guard,
+        max_iterations: args.max_iterations as usize,
+        pairs: all_pairs.count(),
+    };
+    let campaign = Campaign {
+        world: (&scenario, &scene),
+        poses: &poses,
+        laws: &setups,
+        mode: args.perception,
+        perception: campaign_perception(experiment.perception_settings().landmark),
+        pairs: pairs.clone(),
+        threads,
+    };
+
+    let bar = ProgressBar::new((pairs.len() * setups.len()) as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {per_sec}, ETA {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let start = Instant::now();
-    let mode = if request.images { PerceptionMode::Images } else { PerceptionMode::Ideal };
-    let rows = run_pairs((&scenario, &scene), &poses, &setup, mode, &interrupted, &|| {
-        bar.inc(1);
-        if run_control::interrupted().is_some() {
-            interrupted.store(true, Ordering::Relaxed);
-        }
-    });
+    let csv = args.out.join("runs.csv");
+    let interrupted = || run_control::interrupted().is_some();
+    let result = campaign.run(&csv, &interrupted, &mut |_: &RunRow| bar.inc(1));
     bar.finish_and_clear();
-    let summary = summarize(&rows, pairs, start.elapsed().as_secs_f64(), interrupted.load(Ordering::Relaxed));
-
-    let csv = request.out.join("runs.csv");
-    write_runs_csv(&csv, &rows).map_err(|e| output(&csv, e))?;
-    let json = request.out.join("summary.json");
-    let text = serde_json::to_string_pretty(&summary).map_err(|e| output(&json, e))?;
-    std::fs::write(&json, text + "\n").map_err(|e| output(&json, e))?;
-    histogram(
-        &request.out.join("iterations.png"),
-        "iterations to the end of each run",
-        "iterations",
-        &rows.iter().map(|r| r.outcome.iterations as f64).collect::<Vec<_>>(),
-    )?;
-    if request.case == CampaignCase::Visibility {
-        histogram(
-            &request.out.join("max_weight.png"),
-            "largest visibility weight of each run",
-            "max weight",
-            &rows.iter().map(|r| r.outcome.max_weight).collect::<Vec<_>>(),
-        )?;
+    let seconds: BTreeMap<String, f64> = match &result {
+        Ok((_, seconds)) => setups.iter().map(|s| s.method.slug()).zip(seconds.iter().copied()).collect(),
+        Err(_) => BTreeMap::new(),
+    };
+    let status = match (&result, run_control::interrupted()) {
+        (Err(e), _) => RunEnd::Failed(format!("{}: {e}", csv.display())),
+        (Ok(_), Some(signal)) => RunEnd::Interrupted(signal.name().to_owned()),
+        (Ok(_), None) => RunEnd::Completed,
+    };
+    if let (Some(pair), Ok(_)) = (args.pair, &result) {
+        record_pair(&campaign, pair, &all_pairs, &args.out)?;
     }
-    Ok((summary, rows))
+    let lines = read_rows(&csv)?;
+    let summary = CampaignSummary {
+        status,
+        campaign: spec,
+        shard: if args.pair.is_some() { Shard::WHOLE } else { shard },
+        pairs_run: (pairs.start, pairs.end),
+        laws: summarize_lines(&args.law.iter().map(Method::slug).collect::<Vec<_>>(), &lines)?,
+    };
+    let timing = serde_json::json!({
+        "wall_seconds": start.elapsed().as_secs_f64(),
+        "threads": threads,
+        "seconds_per_law": seconds,
+    });
+    write_json(&args.out.join("timing.json"), &timing)?;
+    let text = finish(&args.out, &summary, &seconds)?;
+    Ok((summary, text))
+}
+
+/// The pair's run again with its record (`DIR/<law>/log.jsonl`, `summary.json`), per law.
+fn record_pair(campaign: &Campaign, (i, j): (usize, usize), pairs: &Pairs, out: &Path) -> Result<(), String> {
+    let (scenario, scene) = campaign.world;
+    let joints = |k: usize| campaign.poses.joints.as_ref().map(|q| &q[k]);
+    for setup in campaign.laws {
+        let dir = out.join(setup.method.slug());
+        let mut records = Records::create(&dir).map_err(|e| e.to_string())?;
+        let mut perception =
+            Perception::new(campaign.mode, scenario, scene, &campaign.perception).map_err(|e| e.to_string())?;
+        let outcome = crate::campaign::servoing::servo(
+            scene,
+            (&campaign.poses.poses[i], joints(i)),
+            (&campaign.poses.poses[j], joints(j)),
+            setup,
+            &mut perception,
+            &mut [&mut records],
+            &|| run_control::interrupted().is_some(),
+        )
+        .map_err(|e| e.to_string())?;
+        let mut extra = serde_json::Map::new();
+        extra.insert("pair".into(), serde_json::json!([i, j, pairs.index(i, j)]));
+        extra.insert("law".into(), serde_json::json!(setup.method.slug()));
+        records.finish(outcome.converged(), outcome.stop_reason.as_str(), extra).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+fn summarize_lines(laws: &[String], lines: &[String]) -> Result<Vec<LawSummary>, String> {
+    let rows = lines.iter().map(|l| parse_row(l)).collect::<Result<Vec<_>, _>>()?;
+    Ok(summarize(laws, &rows))
+}
+
+fn write_json(path: &Path, value: &impl Serialize) -> Result<(), String> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| format!("{}: {e}", path.display()))?;
+    std::fs::write(path, text + "\n").map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Writes `summary.json`, `campaign.md` and the histograms; returns the table.
+fn finish(out: &Path, summary: &CampaignSummary, seconds: &BTreeMap<String, f64>) -> Result<String, String> {
+    write_json(&out.join("summary.json"), summary)?;
+    let names: BTreeMap<String, String> = crate::campaign::laws::ALL.iter().map(|m| (m.slug(), m.name())).collect();
+    let mut text = table(&summary.laws, &names, seconds);
+    if let RunEnd::Interrupted(signal) = &summary.status {
+        text.push_str(&format!("\nInterrupted by {signal}: the runs that ended are kept.\n"));
+    }
+    let path = out.join("campaign.md");
+    std::fs::write(&path, &text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let rows = read_rows(&out.join("runs.csv"))?.iter().map(|l| parse_row(l)).collect::<Result<Vec<_>, _>>()?;
+    for law in &summary.laws {
+        let of_law: Vec<_> = rows.iter().filter(|r| r.law == law.law && r.stop_reason != "outside_workspace").collect();
+        let plots = [
+            (
+                "iterations",
+                "iterations to the end of each run",
+                of_law.iter().map(|r| r.iterations as f64).collect::<Vec<_>>(),
+            ),
+            ("max_weight", "largest constraint weight of each run", of_law.iter().map(|r| r.max_weight).collect()),
+        ];
+        for (name, title, values) in plots {
+            if name == "max_weight" && values.iter().all(|&w| w == 0.0) {
+                continue;
+            }
+            let path = out.join(format!("{name}_{}.png", law.law));
+            histogram(&path, &format!("{}: {title}", law.law), name, &values).map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(text)
+}
+
+/// The shards of one campaign, put together in `out`.
+pub fn merge(shards: &[PathBuf], out: &Path, force: bool) -> Result<String, String> {
+    let mut spec: Option<CampaignSpec> = None;
+    let mut covered = Vec::new();
+    let mut lines = Vec::new();
+    let mut interrupted = None;
+    for dir in shards {
+        let path = dir.join("summary.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let value: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| format!("{}: not JSON: {e}", path.display()))?;
+        let this: CampaignSpec = serde_json::from_value(value["campaign"].clone())
+            .map_err(|e| format!("{}: not a campaign summary: {e}", path.display()))?;
+        match &spec {
+            None => spec = Some(this),
+            Some(first) if *first != this => {
+                return Err(format!(
+                    "{}: another campaign than {} (laws, poses, seed or settings differ)",
+                    dir.display(),
+                    shards[0].display()
+                ))
+            }
+            Some(_) => {}
+        }
+        if value["status"] != "completed" {
+            interrupted.get_or_insert(format!("{} did not complete ({})", dir.display(), value["status"]));
+        }
+        let range = (value["pairs_run"][0].as_u64(), value["pairs_run"][1].as_u64());
+        let (Some(a), Some(b)) = range else { return Err(format!("{}: no pairs_run", path.display())) };
+        covered.push((a as usize, b as usize, dir.display().to_string()));
+        lines.extend(read_rows(&dir.join("runs.csv"))?);
+    }
+    let spec = spec.ok_or("no shard given")?;
+    covered.sort();
+    let mut next = 0;
+    for (a, b, dir) in &covered {
+        if *a != next {
+            return Err(format!(
+                "a shard is missing or repeated: {dir} starts at pair {a}, {next} was expected (the shards must cover every pair once)"
+            ));
+        }
+        next = *b;
+    }
+    if next != spec.pairs {
+        return Err(format!("the shards cover pairs 0 to {next} of {}: a shard is missing", spec.pairs));
+    }
+    let order: BTreeMap<&str, usize> = spec.laws.iter().enumerate().map(|(k, l)| (l.as_str(), k)).collect();
+    let mut keyed = lines
+        .into_iter()
+        .map(|l| {
+            let r = parse_row(&l)?;
+            let law =
+                *order.get(r.law.as_str()).ok_or_else(|| format!("`{l}`: law {} is not the campaign's", r.law))?;
+            Ok(((law, r.from, r.to), l))
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    keyed.sort_by_key(|(key, _)| *key);
+    run_control::prepare_out(out, force)?;
+    let csv = out.join("runs.csv");
+    let mut text = String::from(RUNS_HEADER);
+    text.push('\n');
+    for (_, line) in &keyed {
+        text.push_str(line);
+        text.push('\n');
+    }
+    std::fs::write(&csv, text).map_err(|e| format!("{}: {e}", csv.display()))?;
+    let first_poses = shards[0].join("poses.csv");
+    std::fs::copy(&first_poses, out.join("poses.csv")).map_err(|e| format!("{}: {e}", first_poses.display()))?;
+    let lines: Vec<String> = keyed.into_iter().map(|(_, l)| l).collect();
+    let summary = CampaignSummary {
+        status: interrupted.map_or(RunEnd::Completed, RunEnd::Interrupted),
+        laws: summarize_lines(&spec.laws, &lines)?,
+        pairs_run: (0, spec.pairs),
+        shard: Shard::WHOLE,
+        campaign: spec,
+    };
+    finish(out, &summary, &BTreeMap::new())
 }
 
 /// A histogram drawn as the outline of its bars (30 bins).
-fn histogram(path: &Path, title: &str, x_label: &str, values: &[f64]) -> Result<(), PlotError> {
+fn histogram(path: &Path, title: &str, x_label: &str, values: &[f64]) -> Result<(), crate::plot::PlotError> {
     let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
     if !lo.is_finite() {
         return Ok(());

@@ -134,7 +134,7 @@ pub fn run_method(
     let case = method.features();
     let mut plant = Gantry::new(Robot::new(scenario.q_start(), scenario.robot_settings())?)?;
     let tasks = experiment.task_settings();
-    let targets = Targets::new(scene, experiment.desired_c_m_o, &plant, case, &tasks)?;
+    let targets = Targets::new(scene, experiment.desired_c_m_o, None, &plant, case, &tasks)?;
     let mut controller = experiment.controller;
     if !case.uses_joints() {
         controller.progress = None;
