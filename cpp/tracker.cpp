@@ -151,16 +151,6 @@ int vs_tracker_load_model(vs_tracker *t, const char *path, vs_error *err) {
   VS_CATCH(err)
 }
 
-int vs_tracker_load_config(vs_tracker *t, const char *path, vs_error *err) {
-  VS_REQUIRE(t != nullptr && path != nullptr, err, "null tracker or path");
-  VS_TRY {
-    if (int status = load_quietly([&] { t->tracker.loadConfigFile(path, false); }, err)) return status;
-    t->tracker.setProjectionErrorComputation(true);
-    return vs::ok(err);
-  }
-  VS_CATCH(err)
-}
-
 int vs_tracker_set_camera(vs_tracker *t, double px, double py, double u0, double v0, vs_error *err) {
   VS_REQUIRE(t != nullptr, err, "null tracker");
   VS_REQUIRE(px > 0 && py > 0, err, "focal lengths px and py must be positive");
@@ -306,6 +296,56 @@ int vs_tracker_model_segments(const vs_tracker *t, unsigned int width, unsigned 
       ++n;
     }
     *count = n;
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_set_face_angles(vs_tracker *t, double appear, double disappear, vs_error *err) {
+  VS_REQUIRE(t != nullptr, err, "null tracker");
+  VS_REQUIRE(appear >= 0 && appear <= M_PI_2 && disappear >= 0 && disappear <= M_PI_2, err,
+             "face angles must be in [0, pi/2] radians");
+  VS_TRY {
+    t->tracker.setAngleAppear(appear);
+    t->tracker.setAngleDisappear(disappear);
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_set_clipping(vs_tracker *t, int has_near, double near_distance, int has_far, double far_distance,
+                            int field_of_view, vs_error *err) {
+  VS_REQUIRE(t != nullptr, err, "null tracker");
+  VS_REQUIRE(!has_near || (std::isfinite(near_distance) && near_distance > 0), err,
+             "near clipping distance must be positive");
+  VS_REQUIRE(!has_far || (std::isfinite(far_distance) && far_distance > 0), err,
+             "far clipping distance must be positive");
+  VS_REQUIRE(!(has_near && has_far) || near_distance < far_distance, err,
+             "near clipping distance must be below the far one");
+  VS_TRY {
+    if (has_near) t->tracker.setNearClippingDistance(near_distance);
+    if (has_far) t->tracker.setFarClippingDistance(far_distance);
+    unsigned int flags = t->tracker.getClipping();
+    if (field_of_view)
+      flags |= vpPolygon3D::FOV_CLIPPING;
+    else
+      flags &= ~static_cast<unsigned int>(vpPolygon3D::FOV_CLIPPING);
+    t->tracker.setClipping(flags);
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_set_lod(vs_tracker *t, int use_lod, double min_line_length, double min_polygon_area,
+                       vs_error *err) {
+  VS_REQUIRE(t != nullptr, err, "null tracker");
+  VS_REQUIRE(std::isfinite(min_line_length) && min_line_length >= 0 && std::isfinite(min_polygon_area) &&
+                 min_polygon_area >= 0,
+             err, "level-of-detail thresholds must be finite and non-negative");
+  VS_TRY {
+    t->tracker.setLod(use_lod != 0);
+    t->tracker.setMinLineLengthThresh(min_line_length);
+    t->tracker.setMinPolygonAreaThresh(min_polygon_area);
     return vs::ok(err);
   }
   VS_CATCH(err)

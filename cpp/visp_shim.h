@@ -62,8 +62,6 @@ typedef struct vs_moving_edge {
 int vs_tracker_new(vs_tracker **out, vs_error *err);
 void vs_tracker_free(vs_tracker *t);
 int vs_tracker_load_model(vs_tracker *t, const char *path, vs_error *err);
-/* Loads a ViSP tracker XML (moving edges, camera, clipping). */
-int vs_tracker_load_config(vs_tracker *t, const char *path, vs_error *err);
 int vs_tracker_set_camera(vs_tracker *t, double px, double py, double u0, double v0, vs_error *err);
 /* out: px, py, u0, v0 */
 int vs_tracker_camera(const vs_tracker *t, double out[4], vs_error *err);
@@ -82,6 +80,15 @@ int vs_tracker_edge_features(const vs_tracker *t, unsigned int *out, vs_error *e
 int vs_tracker_model_segments(const vs_tracker *t, unsigned int width, unsigned int height,
                               const double c_m_o[16], double *segments, size_t capacity, size_t *count,
                               vs_error *err);
+/* Faces appear below `appear` and disappear past `disappear` (radians, angle to the normal). */
+int vs_tracker_set_face_angles(vs_tracker *t, double appear, double disappear, vs_error *err);
+/* Near and far clipping distances (metres), each set only when its has_ flag is non-zero;
+ * field_of_view non-zero adds FOV clipping, zero removes it. */
+int vs_tracker_set_clipping(vs_tracker *t, int has_near, double near_distance, int has_far, double far_distance,
+                            int field_of_view, vs_error *err);
+/* Level of detail of the faces loaded: min line length (pixels) and min polygon area (pixels^2). */
+int vs_tracker_set_lod(vs_tracker *t, int use_lod, double min_line_length, double min_polygon_area,
+                       vs_error *err);
 
 /* ---------------------------------------------------------------- pose
  * vpPose from n 2D-3D pairs: points (n*3, object frame, metres), image (n*2, normalized

@@ -1,8 +1,19 @@
 //! Pinhole camera intrinsics (ViSP's `vpCameraParameters` without distortion) and the ViSP
 //! XML files that hold them.
 
+use crate::input::{in_range, parse_xml, read_text, readable};
 use nalgebra::{Vector2, Vector3};
+use std::ops::RangeInclusive;
 use std::path::Path;
+
+/// Focal lengths px, py accepted, pixels: no real lens and sensor lie outside.
+pub const FOCAL_RANGE_PX: RangeInclusive<f64> = 1.0..=1e6;
+
+/// Principal point u0, v0 accepted, pixels (it may lie off a cropped image, not 100 images away).
+pub const PRINCIPAL_POINT_RANGE_PX: RangeInclusive<f64> = -1e5..=1e5;
+
+/// Image width and height accepted, pixels.
+pub const IMAGE_SIDE_RANGE: RangeInclusive<u32> = 16..=8192;
 
 /// Perspective projection without distortion: u = u0 + px·x, v = v0 + py·y, with
 /// (x, y) = (X/Z, Y/Z) the normalized coordinates.
@@ -15,6 +26,16 @@ pub struct Intrinsics {
 }
 
 impl Intrinsics {
+    /// Checks the four values against [`FOCAL_RANGE_PX`] and [`PRINCIPAL_POINT_RANGE_PX`]; the
+    /// message names the field (`px`, ...).
+    pub fn check(&self) -> Result<(), String> {
+        in_range("px", self.px, FOCAL_RANGE_PX)?;
+        in_range("py", self.py, FOCAL_RANGE_PX)?;
+        in_range("u0", self.u0, PRINCIPAL_POINT_RANGE_PX)?;
+        in_range("v0", self.v0, PRINCIPAL_POINT_RANGE_PX)?;
+        Ok(())
+    }
+
     /// Pixel of normalized coordinates (x, y).
     pub fn to_pixel(&self, normalized: &Vector2<f64>) -> Vector2<f64> {
         Vector2::new(self.u0 + self.px * normalized.x, self.v0 + self.py * normalized.y)
@@ -70,21 +91,30 @@ pub enum CameraFileError {
 /// The first `<camera>` is used. A missing or non-numeric field is an error naming it.
 pub fn read_camera_xml(path: &Path) -> Result<CameraFile, CameraFileError> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| CameraFileError::Read { path: shown.clone(), source })?;
+    let text = read_text(path).map_err(|source| CameraFileError::Read { path: shown.clone(), source })?;
     parse_camera_xml(&text).map_err(|e| match e {
         ParseError::Xml(message) => CameraFileError::Xml { path: shown, message },
         ParseError::Field(message) => CameraFileError::Field { path: shown, message },
     })
 }
 
+/// Why the text of a camera XML was refused.
 #[derive(Debug)]
-enum ParseError {
+pub enum ParseError {
+    /// Not XML, or beyond the size and depth bounds.
     Xml(String),
+    /// A field missing, not a number or out of its range.
     Field(String),
 }
 
-fn parse_camera_xml(text: &str) -> Result<CameraFile, ParseError> {
-    let doc = roxmltree::Document::parse(text).map_err(|e| ParseError::Xml(e.to_string()))?;
+/// Parses the text of a camera XML (see [`read_camera_xml`]).
+pub fn parse_camera_xml(text: &str) -> Result<CameraFile, ParseError> {
+    let doc = parse_xml(text).map_err(ParseError::Xml)?;
+    camera_of_document(&doc)
+}
+
+/// The camera of a parsed ViSP XML (tracker configuration or `vpXmlParserCamera` file).
+pub fn camera_of_document(doc: &roxmltree::Document) -> Result<CameraFile, ParseError> {
     let root = doc.root_element();
     let camera = root
         .children()
@@ -94,10 +124,9 @@ fn parse_camera_xml(text: &str) -> Result<CameraFile, ParseError> {
     let number = |parent: roxmltree::Node, name: &str, at: &str| -> Result<f64, ParseError> {
         let node = child(parent, name).ok_or_else(|| ParseError::Field(format!("missing field <{name}> in {at}")))?;
         let text = node.text().unwrap_or("").trim();
-        text.parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| ParseError::Field(format!("field <{name}> in {at} is `{text}`, not a number")))
+        text.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+            ParseError::Field(format!("field <{name}> in {at} is `{}`, not a number", crate::input::shorten(text)))
+        })
     };
     if is_tracker_config || child(camera, "px").is_some() {
         let at = "<camera>";
@@ -125,12 +154,19 @@ fn parse_camera_xml(text: &str) -> Result<CameraFile, ParseError> {
         v0: number(model, "v0", at)?,
     };
     check_focal(&intrinsics)?;
-    let width = number(camera, "image_width", "<camera>")?;
-    let height = number(camera, "image_height", "<camera>")?;
-    if width < 1.0 || height < 1.0 || width.fract() != 0.0 || height.fract() != 0.0 {
-        return Err(ParseError::Field(format!("image size {width}x{height} is not a positive whole number of pixels")));
-    }
-    Ok(CameraFile { intrinsics, image_size: Some((width as u32, height as u32)), is_tracker_config: false })
+    let side = |name: &str| -> Result<u32, ParseError> {
+        let value = number(camera, name, "<camera>")?;
+        let (lo, hi) = (*IMAGE_SIDE_RANGE.start(), *IMAGE_SIDE_RANGE.end());
+        if value.fract() != 0.0 || value < lo as f64 || value > hi as f64 {
+            return Err(ParseError::Field(format!(
+                "field <{name}> in <camera> is {}, not a whole number of pixels in {lo}..={hi}",
+                readable(value)
+            )));
+        }
+        Ok(value as u32)
+    };
+    let size = (side("image_width")?, side("image_height")?);
+    Ok(CameraFile { intrinsics, image_size: Some(size), is_tracker_config: false })
 }
 
 fn child<'a, 'input>(parent: roxmltree::Node<'a, 'input>, name: &str) -> Option<roxmltree::Node<'a, 'input>> {
@@ -138,13 +174,7 @@ fn child<'a, 'input>(parent: roxmltree::Node<'a, 'input>, name: &str) -> Option<
 }
 
 fn check_focal(intrinsics: &Intrinsics) -> Result<(), ParseError> {
-    if intrinsics.px <= 0.0 || intrinsics.py <= 0.0 {
-        return Err(ParseError::Field(format!(
-            "focal lengths must be positive: px = {}, py = {}",
-            intrinsics.px, intrinsics.py
-        )));
-    }
-    Ok(())
+    intrinsics.check().map_err(|m| ParseError::Field(format!("<camera>: {m}")))
 }
 
 #[cfg(test)]

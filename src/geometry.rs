@@ -101,6 +101,37 @@ pub fn twist(v: &[f64; 6]) -> Vector6<f64> {
     Vector6::from_row_slice(v)
 }
 
+/// Largest rotation angle |θu| a pose vector may carry: beyond a turn it is not an angle but a
+/// typo (1e9 rad wraps to some rotation the user never meant).
+pub const MAX_ROTATION_ANGLE: f64 = 2.0 * std::f64::consts::PI;
+
+/// Largest translation component a pose vector may carry, metres.
+pub const MAX_TRANSLATION_M: f64 = 1e3;
+
+/// Checks a pose vector (tx, ty, tz, θux, θuy, θuz) read from a file: finite, translation
+/// within [`MAX_TRANSLATION_M`], rotation angle |θu| at most [`MAX_ROTATION_ANGLE`].
+pub fn check_pose_vector(p: &[f64; 6]) -> Result<(), String> {
+    let names = ["tx", "ty", "tz", "θux", "θuy", "θuz"];
+    if let Some(i) = p.iter().position(|v| !v.is_finite()) {
+        return Err(format!("{} = {} is not finite", names[i], p[i]));
+    }
+    if let Some(i) = (0..3).find(|&i| p[i].abs() > MAX_TRANSLATION_M) {
+        return Err(format!(
+            "{} = {} m is outside the allowed range [-{MAX_TRANSLATION_M}, {MAX_TRANSLATION_M}]",
+            names[i],
+            crate::input::readable(p[i])
+        ));
+    }
+    let angle = Vector3::new(p[3], p[4], p[5]).norm();
+    if angle > MAX_ROTATION_ANGLE {
+        return Err(format!(
+            "rotation angle |θu| = {} rad is more than 2π: not a rotation angle",
+            crate::input::readable(angle)
+        ));
+    }
+    Ok(())
+}
+
 /// Errors reading a ViSP `.pos` pose file.
 #[derive(Debug, thiserror::Error)]
 pub enum PoseFileError {
@@ -114,19 +145,24 @@ pub enum PoseFileError {
 /// writes one per line). Text after `#` on a line is a comment.
 pub fn read_pose_file(path: &Path) -> Result<Pose, PoseFileError> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| PoseFileError::Read { path: shown.clone(), source })?;
+    let text = crate::input::read_text(path).map_err(|source| PoseFileError::Read { path: shown.clone(), source })?;
     parse_pose_text(&text).map_err(|message| PoseFileError::Format { path: shown, message })
 }
 
-/// Parses the content of a `.pos` file (see [`read_pose_file`]).
+/// Parses the content of a `.pos` file (see [`read_pose_file`]); the pose vector is checked
+/// with [`check_pose_vector`].
 pub fn parse_pose_text(text: &str) -> Result<Pose, String> {
     let mut values = Vec::with_capacity(6);
     for (number, line) in text.lines().enumerate() {
         let content = line.split('#').next().unwrap_or("");
         for token in content.split_whitespace() {
-            let value: f64 = token.parse().map_err(|_| format!("line {}: `{token}` is not a number", number + 1))?;
+            let shown = crate::input::shorten(token);
+            let value: f64 = token.parse().map_err(|_| format!("line {}: `{shown}` is not a number", number + 1))?;
             if !value.is_finite() {
-                return Err(format!("line {}: `{token}` is not finite", number + 1));
+                return Err(format!("line {}: `{shown}` is not finite", number + 1));
+            }
+            if values.len() == 6 {
+                return Err(format!("more than 6 numbers (tx ty tz θux θuy θuz): line {} has more", number + 1));
             }
             values.push(value);
         }
@@ -136,6 +172,7 @@ pub fn parse_pose_text(text: &str) -> Result<Pose, String> {
     }
     let mut p = [0.0; 6];
     p.copy_from_slice(&values);
+    check_pose_vector(&p)?;
     Ok(pose_from_vector(&p))
 }
 
@@ -189,6 +226,8 @@ mod tests {
     fn pose_text_errors_name_the_line() {
         assert!(parse_pose_text("1 2 3\n4 x 6").unwrap_err().contains("line 2"));
         assert!(parse_pose_text("1 2 3").unwrap_err().contains("found 3"));
+        assert!(parse_pose_text("1 2 3 4 5 6 7").unwrap_err().contains("more than 6"));
+        assert!(parse_pose_text("0 0 0.5 1e9 0 0").unwrap_err().contains("1e9 rad"));
         assert!(parse_pose_text("0.1\n0.2\n0.3\n0 # c\n0\n0\n").is_ok());
     }
 }

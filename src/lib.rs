@@ -14,6 +14,7 @@ pub mod control;
 pub mod experiment;
 pub mod geometry;
 pub mod image;
+pub mod input;
 pub mod perception;
 pub mod plot;
 pub mod record;

@@ -31,7 +31,8 @@ fn motion(q_start: &Vector6<f64>, frame: usize, frames: usize) -> Vector6<f64> {
 
 fn tracker(scenario: &Scenario, scene: &Scene) -> EdgeTracker {
     let mut tracker = EdgeTracker::new().expect("tracker");
-    tracker.load_config(&scenario.object.model.with_extension("xml")).expect("settings");
+    let config = scenario.tracker_config().expect("settings").expect("model.xml");
+    config.apply(&mut tracker).expect("applied");
     tracker.set_camera(&scene.eye_in_hand.intrinsics).expect("camera");
     tracker.load_model(&scenario.object.model).expect("model");
     tracker

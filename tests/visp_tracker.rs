@@ -4,6 +4,7 @@ use constrained_servo::commands::track::{run, TrackRequest};
 use constrained_servo::geometry::{pose_from_vector, read_pose_file};
 use constrained_servo::image::GrayImage;
 use constrained_servo::perception::model_tracking::{tracker_from_files, FrameStatus, TrackingHealth};
+use constrained_servo::perception::stream::FrameRange;
 use constrained_servo::visp::{EdgeTracker, ErrorKind};
 use std::path::{Path, PathBuf};
 
@@ -22,6 +23,7 @@ fn scratch(name: &str) -> PathBuf {
 fn cube_request(out: PathBuf) -> TrackRequest {
     TrackRequest {
         images: mbt("cube/image%04d.pgm").to_string_lossy().into_owned(),
+        frames: FrameRange::default(),
         model: mbt("cube.cao"),
         camera: mbt("cube.xml"),
         init: mbt("cube.0.pos"),

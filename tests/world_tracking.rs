@@ -3,6 +3,7 @@
 
 use constrained_servo::geometry::Pose;
 use constrained_servo::perception::model_tracking::{FrameStatus, ObjectTracker, TrackingHealth};
+use constrained_servo::perception::tracker_config::TrackerConfig;
 use constrained_servo::render::scene::SceneRenderer;
 use constrained_servo::visp::EdgeTracker;
 use constrained_servo::world::robot::Robot;
@@ -33,7 +34,10 @@ fn edge_tracker_follows_a_rendered_orbit() {
     let mut renderer = SceneRenderer::new(&scene, scenario.render).expect("renderer");
 
     let mut tracker = EdgeTracker::new().expect("tracker");
-    tracker.load_config(Path::new("data/models/hex_prism.xml")).expect("tracker settings");
+    TrackerConfig::read(Path::new("data/models/hex_prism.xml"))
+        .expect("tracker settings")
+        .apply(&mut tracker)
+        .expect("applied");
     tracker.set_camera(&scene.eye_in_hand.intrinsics).expect("camera");
     tracker.load_model(&scenario.object.model).expect("model");
 

@@ -91,9 +91,8 @@ impl Perception {
         }
         let renderer = SceneRenderer::new(scene, scenario.render).map_err(setup)?;
         let mut tracker = EdgeTracker::new()?;
-        let tracker_settings = scenario.object.model.with_extension("xml");
-        if tracker_settings.is_file() {
-            tracker.load_config(&tracker_settings)?;
+        if let Some(config) = scenario.tracker_config().map_err(setup)? {
+            config.apply(&mut tracker)?;
         }
         tracker.set_camera(&scene.eye_in_hand.intrinsics)?;
         tracker.load_model(&scenario.object.model)?;

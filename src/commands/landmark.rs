@@ -5,12 +5,12 @@
 //! (`frame,dot,u,v`: every dot found, pixels). The landmark geometry comes from a scenario file.
 
 use crate::camera::{read_camera_xml, CameraFileError};
+use crate::commands::track::{FrameArgs, IMAGES_HELP};
 use crate::geometry::pose_to_vector;
-use crate::image::{GrayImage, ImageError};
 use crate::perception::landmark::{
     LandmarkError, LandmarkFrame, LandmarkModel, LandmarkQuality, LandmarkStatus, LandmarkTracker,
 };
-use crate::perception::stream::{open_stream, StreamError};
+use crate::perception::stream::{open_stream, FrameRange, StreamError};
 use crate::world::scenario::{CameraModel, Scenario, ScenarioError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -18,9 +18,10 @@ use std::path::{Path, PathBuf};
 /// `cservo landmark`: its command-line arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// printf pattern (e.g. `dir/image%04d.png`) or a folder of images.
-    #[arg(long)]
+    #[arg(long, help = IMAGES_HELP)]
     pub images: String,
+    #[command(flatten)]
+    pub frames: FrameArgs,
     /// ViSP camera XML with the eye-to-hand intrinsics.
     #[arg(long)]
     pub camera: PathBuf,
@@ -36,6 +37,7 @@ pub struct Args {
 pub fn main(args: Args) -> Result<(), String> {
     let request = LandmarkRequest {
         images: args.images,
+        frames: args.frames.range(),
         camera: args.camera,
         scenario: args.scenario,
         out: args.out,
@@ -56,6 +58,8 @@ pub fn main(args: Args) -> Result<(), String> {
 #[derive(Debug, Clone)]
 pub struct LandmarkRequest {
     pub images: String,
+    /// Which frames of the stream.
+    pub frames: FrameRange,
     /// ViSP camera XML (intrinsics; the image size is taken from the images).
     pub camera: PathBuf,
     /// Scenario holding the landmark layout.
@@ -69,15 +73,13 @@ pub enum LandmarkCommandError {
     #[error(transparent)]
     Stream(#[from] StreamError),
     #[error(transparent)]
-    Image(#[from] ImageError),
-    #[error(transparent)]
     Camera(#[from] CameraFileError),
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
     #[error("frame {frame} ({path}): {source}")]
     Frame { frame: usize, path: String, source: LandmarkError },
-    #[error("frame {frame} ({path}) is {actual:?}, the first frame was {expected:?}")]
-    Size { frame: usize, path: String, expected: (u32, u32), actual: (u32, u32) },
+    #[error("stream {stream}: no frame in the range asked")]
+    NoFrame { stream: String },
     #[error("output {path}: {message}")]
     Output { path: String, message: String },
 }
@@ -97,38 +99,28 @@ impl LandmarkReport {
 }
 
 pub fn run(request: &LandmarkRequest) -> Result<LandmarkReport, LandmarkCommandError> {
-    let stream = open_stream(&request.images)?;
+    let mut stream = open_stream(&request.images, request.frames)?;
     let camera = read_camera_xml(&request.camera)?;
     let scenario = Scenario::read(&request.scenario)?;
     let output =
         |path: &Path, message: String| LandmarkCommandError::Output { path: path.display().to_string(), message };
     std::fs::create_dir_all(&request.out).map_err(|e| output(&request.out, e.to_string()))?;
 
-    let (_, first_path) = &stream.frames[0];
-    let first = GrayImage::read(first_path)?;
-    let size = (first.width(), first.height());
-    let model = CameraModel { intrinsics: camera.intrinsics, width: size.0, height: size.1 };
+    let first = stream.next().ok_or_else(|| LandmarkCommandError::NoFrame { stream: request.images.clone() })??;
+    let model = CameraModel { intrinsics: camera.intrinsics, width: first.image.width(), height: first.image.height() };
     let landmark = LandmarkModel::from_layout(&scenario.landmark.layout);
-    let frame_error = |frame: usize, path: &Path, source: LandmarkError| LandmarkCommandError::Frame {
+    let frame_error = |frame: usize, name: &str, source: LandmarkError| LandmarkCommandError::Frame {
         frame,
-        path: path.display().to_string(),
+        path: name.to_owned(),
         source,
     };
-    let mut tracker = LandmarkTracker::new(landmark, model, request.quality)
-        .map_err(|e| frame_error(stream.frames[0].0, first_path, e))?;
-    let mut frames = Vec::with_capacity(stream.frames.len());
-    for (k, (index, path)) in stream.frames.iter().enumerate() {
-        let image = if k == 0 { first.clone() } else { GrayImage::read(path)? };
-        if (image.width(), image.height()) != size {
-            return Err(LandmarkCommandError::Size {
-                frame: *index,
-                path: path.display().to_string(),
-                expected: size,
-                actual: (image.width(), image.height()),
-            });
-        }
-        let measured = tracker.process(&image).map_err(|e| frame_error(*index, path, e))?;
-        frames.push((*index, measured));
+    let mut tracker =
+        LandmarkTracker::new(landmark, model, request.quality).map_err(|e| frame_error(first.index, &first.name, e))?;
+    let mut frames = Vec::new();
+    for frame in std::iter::once(Ok(first)).chain(&mut stream) {
+        let frame = frame?;
+        let measured = tracker.process(&frame.image).map_err(|e| frame_error(frame.index, &frame.name, e))?;
+        frames.push((frame.index, measured));
     }
     let poses_csv = request.out.join("landmark.csv");
     write_poses(&poses_csv, &frames).map_err(|e| output(&poses_csv, e.to_string()))?;

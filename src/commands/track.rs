@@ -1,34 +1,65 @@
-//! `cservo track`: a recorded grayscale stream tracked from an initial pose.
+//! `cservo track`: a recorded (or live) grayscale stream tracked from an initial pose.
 //!
 //! Writes `DIR/poses.csv` (`frame,tx,ty,tz,tux,tuy,tuz,projection_error_deg,status`: cMo of each
 //! frame, θu in radians; pose fields empty when the frame is lost) and, with overlays, one PNG
 //! per frame with the model projected at the tracked pose.
 
-use crate::geometry::{pose_to_vector, read_pose_file, Pose, PoseFileError};
-use crate::image::{GrayImage, ImageError};
+use crate::geometry::{pose_to_vector, Pose, PoseFileError};
+use crate::image::GrayImage;
+use crate::perception::init_pose::{read_init_pose, InitFormat};
 use crate::perception::model_tracking::{
     tracker_from_files, FrameStatus, ObjectTracker, TrackedFrame, TrackerSetupError, TrackingHealth,
 };
-use crate::perception::stream::{open_stream, StreamError};
+use crate::perception::stream::{open_stream, FrameRange, StreamError};
 use crate::render::annotate::{colour, Canvas};
 use crate::visp::VispError;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// Help of `--images`, shared by the commands that read a stream.
+pub const IMAGES_HELP: &str = "The image stream: a folder of images (pgm, ppm, png, jpg, jpeg, bmp, tif, tiff; \
+    indexed 0, 1, ... in name order), a printf pattern with %d or %0Nd in the file name (e.g. dir/image%04d.pgm; \
+    indexed by the number; a missing index is an error), a video file (avi, mp4, mkv, mov, webm, mpg, mpeg, m4v, \
+    ogv; converted to grayscale, indexed by frame from 0) or a camera (/dev/video0 or camera:0)";
+
+/// `--first`, `--last` and `--step`, shared by the commands that read a stream.
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct FrameArgs {
+    /// First frame index of the stream to use (default: the stream's first).
+    #[arg(long)]
+    pub first: Option<usize>,
+    /// Last frame index of the stream to use (default: the stream's last).
+    #[arg(long)]
+    pub last: Option<usize>,
+    /// Use every STEP-th frame from --first.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub step: u32,
+}
+
+impl FrameArgs {
+    pub fn range(&self) -> FrameRange {
+        FrameRange { first: self.first, last: self.last, step: self.step as usize }
+    }
+}
+
 /// `cservo track`: its command-line arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// printf pattern (e.g. `dir/image%04d.pgm`) or a folder of images.
-    #[arg(long)]
+    #[arg(long, help = IMAGES_HELP)]
     pub images: String,
+    #[command(flatten)]
+    pub frames: FrameArgs,
     /// CAD model (.cao).
     #[arg(long)]
     pub model: PathBuf,
     /// ViSP camera XML or tracker XML (with <camera> px, py, u0, v0).
     #[arg(long)]
     pub camera: PathBuf,
-    /// Initial pose cMo, ViSP .pos (tx ty tz θux θuy θuz).
+    /// Initial pose cMo on the first frame used: a ViSP .pos (tx ty tz θux θuy θuz), a
+    /// vpHomogeneousMatrix (or vpPoseVector) saved with saveYAML (.yml, .yaml), or an
+    /// initFromPoints .init file: N, N lines `X Y Z` (metres, object frame), N, N lines `v u`
+    /// (pixel row, column). The format follows the extension, else the content.
     #[arg(long)]
     pub init: PathBuf,
     /// Output folder.
@@ -37,9 +68,19 @@ pub struct Args {
     /// Write one PNG per frame with the projected model.
     #[arg(long)]
     pub overlay: bool,
-    /// Frames whose projection error exceeds this (degrees) are marked lost.
-    #[arg(long, default_value_t = TrackingHealth::default().max_projection_error_deg)]
+    /// Frames whose projection error exceeds this (degrees, in (0, 90]) are marked lost.
+    #[arg(long, default_value_t = TrackingHealth::default().max_projection_error_deg, value_parser = parse_projection_error)]
     pub max_projection_error: f64,
+}
+
+/// A projection-error bound in (0, 90] degrees: NaN or ∞ would turn the check off.
+fn parse_projection_error(text: &str) -> Result<f64, String> {
+    let value: f64 = text.trim().parse().map_err(|_| format!("`{text}` is not a number of degrees"))?;
+    if value.is_finite() && value > 0.0 && value <= 90.0 {
+        Ok(value)
+    } else {
+        Err(format!("{text} is outside (0, 90] degrees"))
+    }
 }
 
 /// Runs `cservo track` and prints its one-line report.
@@ -47,6 +88,7 @@ pub fn main(args: Args) -> Result<(), String> {
     let health = TrackingHealth { max_projection_error_deg: args.max_projection_error, ..TrackingHealth::default() };
     let request = TrackRequest {
         images: args.images,
+        frames: args.frames.range(),
         model: args.model,
         camera: args.camera,
         init: args.init,
@@ -56,10 +98,13 @@ pub fn main(args: Args) -> Result<(), String> {
     };
     let report = run(&request).map_err(|e| e.to_string())?;
     println!(
-        "tracked {} frames ({} lost), {:.2} ms per frame; poses in {}",
+        "tracked {} frames of a {} ({} lost), {:.2} ms per frame; initial pose from {} as a {}; poses in {}",
         report.rows.len(),
+        report.stream_kind,
         report.lost_frames(),
         report.mean_track_ms,
+        request.init.display(),
+        report.init_format,
         report.csv.display()
     );
     Ok(())
@@ -69,6 +114,8 @@ pub fn main(args: Args) -> Result<(), String> {
 #[derive(Debug, Clone)]
 pub struct TrackRequest {
     pub images: String,
+    /// Which frames of the stream.
+    pub frames: FrameRange,
     pub model: PathBuf,
     pub camera: PathBuf,
     pub init: PathBuf,
@@ -82,11 +129,11 @@ pub enum TrackError {
     #[error(transparent)]
     Stream(#[from] StreamError),
     #[error(transparent)]
-    Image(#[from] ImageError),
-    #[error(transparent)]
     Pose(#[from] PoseFileError),
     #[error(transparent)]
     Setup(#[from] TrackerSetupError),
+    #[error("stream {stream}: no frame in the range asked")]
+    NoFrame { stream: String },
     #[error("frame {frame} ({path}): {source}")]
     Frame { frame: usize, path: String, source: VispError },
     #[error("output {path}: {message}")]
@@ -107,6 +154,10 @@ pub struct TrackReport {
     /// Mean wall time of `track` per frame, milliseconds (image reading excluded).
     pub mean_track_ms: f64,
     pub csv: PathBuf,
+    /// How the initial pose was read.
+    pub init_format: InitFormat,
+    /// `folder`, `pattern`, `video` or `camera`.
+    pub stream_kind: &'static str,
 }
 
 impl TrackReport {
@@ -116,9 +167,9 @@ impl TrackReport {
 }
 
 pub fn run(request: &TrackRequest) -> Result<TrackReport, TrackError> {
-    let stream = open_stream(&request.images)?;
-    let init = read_pose_file(&request.init)?;
-    let (tracker, _) = tracker_from_files(&request.model, &request.camera, None)?;
+    let mut stream = open_stream(&request.images, request.frames)?;
+    let (tracker, camera) = tracker_from_files(&request.model, &request.camera, None)?;
+    let (init, init_format) = read_init_pose(&request.init, &camera)?;
     let output = |path: &Path, message: String| TrackError::Output { path: path.display().to_string(), message };
     std::fs::create_dir_all(&request.out).map_err(|e| output(&request.out, e.to_string()))?;
     let overlay_dir = request.out.join("overlay");
@@ -126,32 +177,34 @@ pub fn run(request: &TrackRequest) -> Result<TrackReport, TrackError> {
         std::fs::create_dir_all(&overlay_dir).map_err(|e| output(&overlay_dir, e.to_string()))?;
     }
 
-    let (first_index, first_path) = &stream.frames[0];
-    let first = GrayImage::read(first_path)?;
-    let frame_error = |frame: usize, path: &Path, source: VispError| TrackError::Frame {
-        frame,
-        path: path.display().to_string(),
-        source,
-    };
-    let mut tracker = ObjectTracker::start(tracker, &first, &init, request.health)
-        .map_err(|e| frame_error(*first_index, first_path, e))?;
+    let first = stream.next().ok_or_else(|| TrackError::NoFrame { stream: request.images.clone() })??;
+    let frame_error =
+        |frame: usize, name: &str, source: VispError| TrackError::Frame { frame, path: name.to_owned(), source };
+    let mut tracker = ObjectTracker::start(tracker, &first.image, &init, request.health)
+        .map_err(|e| frame_error(first.index, &first.name, e))?;
 
-    let mut rows = Vec::with_capacity(stream.frames.len());
+    let mut rows = Vec::new();
     let mut tracking_time = 0.0;
-    for (index, path) in &stream.frames {
-        let image = if index == first_index { first.clone() } else { GrayImage::read(path)? };
+    for frame in std::iter::once(Ok(first)).chain(&mut stream) {
+        let frame = frame?;
         let start = Instant::now();
-        let tracked = tracker.track(&image).map_err(|e| frame_error(*index, path, e))?;
+        let tracked = tracker.track(&frame.image).map_err(|e| frame_error(frame.index, &frame.name, e))?;
         tracking_time += start.elapsed().as_secs_f64();
         if request.overlay {
-            let file = overlay_dir.join(format!("frame_{index:04}.png"));
-            draw_overlay(&tracker, &image, &tracked, &file).map_err(|m| output(&file, m))?;
+            let file = overlay_dir.join(format!("frame_{:04}.png", frame.index));
+            draw_overlay(&tracker, &frame.image, &tracked, &file).map_err(|m| output(&file, m))?;
         }
-        rows.push(TrackRow { frame: *index, tracked });
+        rows.push(TrackRow { frame: frame.index, tracked });
     }
     let csv = request.out.join("poses.csv");
     write_csv(&csv, &rows).map_err(|e| output(&csv, e.to_string()))?;
-    Ok(TrackReport { mean_track_ms: 1e3 * tracking_time / rows.len() as f64, rows, csv })
+    Ok(TrackReport {
+        mean_track_ms: 1e3 * tracking_time / rows.len() as f64,
+        rows,
+        csv,
+        init_format,
+        stream_kind: stream.kind(),
+    })
 }
 
 fn draw_overlay(tracker: &ObjectTracker, image: &GrayImage, tracked: &TrackedFrame, file: &Path) -> Result<(), String> {

@@ -1,10 +1,14 @@
 //! Perception: from images to the poses and points the controller needs.
 //!
-//! - [`stream`]: recorded image streams (a printf pattern or a folder);
+//! - [`stream`]: image streams (a folder, a printf pattern, a video or a camera);
+//! - [`init_pose`]: the initial pose of a stream (ViSP's .pos, YAML matrix or initFromPoints file);
 //! - [`model_tracking`]: the eye-in-hand object, tracked with ViSP's edge tracker;
+//! - [`tracker_config`]: ViSP's tracker XML, checked in Rust;
 //! - [`landmark`]: the landmark in the eye-to-hand image (tag, dots, pose).
 
+pub mod init_pose;
 pub mod landmark;
 pub mod measurement;
 pub mod model_tracking;
 pub mod stream;
+pub mod tracker_config;

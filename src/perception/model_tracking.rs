@@ -4,6 +4,7 @@
 use crate::camera::{read_camera_xml, CameraFileError, Intrinsics};
 use crate::geometry::Pose;
 use crate::image::GrayImage;
+use crate::perception::tracker_config::{TrackerConfig, TrackerConfigError};
 use crate::visp::{EdgeTracker, ErrorKind, MovingEdgeSettings, VispError};
 use std::path::Path;
 
@@ -12,12 +13,15 @@ pub enum TrackerSetupError {
     #[error(transparent)]
     Camera(#[from] CameraFileError),
     #[error(transparent)]
+    Config(#[from] TrackerConfigError),
+    #[error(transparent)]
     Visp(#[from] VispError),
 }
 
 /// Builds an edge tracker from a model file and a ViSP XML. A tracker configuration
-/// (`<conf>`, as `mbt/cube.xml`) is loaded by ViSP whole (moving edges, camera, clipping); a
-/// camera file sets the intrinsics and `moving_edge` (or the defaults) the edges.
+/// (`<conf>`, as `mbt/cube.xml`) is checked in Rust and applied whole (moving edges, camera,
+/// faces, clipping, level of detail); a camera file sets the intrinsics and `moving_edge` (or
+/// the defaults) the edges.
 pub fn tracker_from_files(
     model: &Path,
     camera: &Path,
@@ -26,7 +30,7 @@ pub fn tracker_from_files(
     let file = read_camera_xml(camera)?;
     let mut tracker = EdgeTracker::new()?;
     if file.is_tracker_config {
-        tracker.load_config(camera)?;
+        TrackerConfig::read(camera)?.apply(&mut tracker)?;
     } else {
         tracker.set_moving_edge(moving_edge.unwrap_or(&MovingEdgeSettings::default()))?;
     }

@@ -5,6 +5,7 @@ use crate::camera::Intrinsics;
 use crate::geometry::{from_row_major, to_row_major, Pose};
 use crate::image::GrayImage;
 use std::ffi::CString;
+use std::ops::RangeInclusive;
 use std::path::Path;
 use std::ptr::NonNull;
 use visp_sys as sys;
@@ -39,8 +40,54 @@ impl Default for MovingEdgeSettings {
     }
 }
 
+impl MovingEdgeSettings {
+    /// Moving-edge mask size accepted (`vpMe::initMask` writes out of bounds on 65536).
+    pub const MASK_SIZE_RANGE: RangeInclusive<u32> = 3..=31;
+    /// Number of mask orientations accepted (one per degree at most).
+    pub const MASK_NUMBER_RANGE: RangeInclusive<u32> = 1..=360;
+    /// Search range along the normal accepted, pixels.
+    pub const SEARCH_RANGE_PX: RangeInclusive<u32> = 1..=100;
+    /// Likelihood threshold accepted.
+    pub const EDGE_THRESHOLD_RANGE: RangeInclusive<f64> = 0.0..=1e8;
+    /// `mu1`, `mu2` are contrast ratios.
+    pub const MU_RANGE: RangeInclusive<f64> = 0.0..=1.0;
+    /// Distance between sample points accepted, pixels.
+    pub const SAMPLE_STEP_RANGE_PX: RangeInclusive<f64> = 0.5..=1000.0;
+
+    /// Checks every value against its named range; the message names the field.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        let whole = |name: &str, value: u32, range: RangeInclusive<u32>| {
+            if range.contains(&value) {
+                Ok(())
+            } else {
+                Err(format!("{name} = {value} is outside the allowed range {}..={}", range.start(), range.end()))
+            }
+        };
+        whole("mask size", self.mask_size, Self::MASK_SIZE_RANGE)?;
+        whole("mask number", self.mask_number, Self::MASK_NUMBER_RANGE)?;
+        whole("range", self.range, Self::SEARCH_RANGE_PX)?;
+        crate::input::in_range("edge threshold", self.threshold, Self::EDGE_THRESHOLD_RANGE)?;
+        crate::input::in_range("mu1", self.mu1, Self::MU_RANGE)?;
+        crate::input::in_range("mu2", self.mu2, Self::MU_RANGE)?;
+        crate::input::in_range("sample step", self.sample_step, Self::SAMPLE_STEP_RANGE_PX)?;
+        Ok(())
+    }
+}
+
+/// Level of detail (`vpMbTracker::setLod`): lines and faces too small in the image are not tracked.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LevelOfDetail {
+    pub enabled: bool,
+    /// Shortest line tracked, pixels.
+    pub min_line_length_px: f64,
+    /// Smallest face tracked, square pixels.
+    pub min_polygon_area_px2: f64,
+}
+
 pub struct EdgeTracker {
     raw: NonNull<sys::vs_tracker>,
+    /// ViSP applies the level of detail to the faces loaded: kept to apply again after `load_model`.
+    level_of_detail: Option<LevelOfDetail>,
 }
 
 unsafe impl Send for EdgeTracker {}
@@ -57,7 +104,7 @@ impl EdgeTracker {
         let mut raw = std::ptr::null_mut();
         call("vpMbGenericTracker::vpMbGenericTracker", |e| unsafe { sys::vs_tracker_new(&mut raw, e) })?;
         NonNull::new(raw)
-            .map(|raw| EdgeTracker { raw })
+            .map(|raw| EdgeTracker { raw, level_of_detail: None })
             .ok_or_else(|| VispError::invalid("vpMbGenericTracker::vpMbGenericTracker", "null handle"))
     }
 
@@ -78,17 +125,16 @@ impl EdgeTracker {
                 err.message = format!("{}: {}", path.display(), err.message.trim());
                 err
             },
-        )
+        )?;
+        match self.level_of_detail {
+            Some(lod) => self.set_level_of_detail(&lod),
+            None => Ok(()),
+        }
     }
 
-    /// Loads a ViSP tracker XML (moving edges, camera, clipping).
-    pub fn load_config(&mut self, path: &Path) -> Result<()> {
-        const CALL: &str = "vpMbGenericTracker::loadConfigFile";
-        let c_path = path_string(CALL, path)?;
-        call(CALL, |e| unsafe { sys::vs_tracker_load_config(self.raw.as_ptr(), c_path.as_ptr(), e) })
-    }
-
+    /// Sets the intrinsics after checking them ([`Intrinsics::check`]).
     pub fn set_camera(&mut self, camera: &Intrinsics) -> Result<()> {
+        camera.check().map_err(|m| VispError::invalid("vpMbGenericTracker::setCameraParameters", m))?;
         call("vpMbGenericTracker::setCameraParameters", |e| unsafe {
             sys::vs_tracker_set_camera(self.raw.as_ptr(), camera.px, camera.py, camera.u0, camera.v0, e)
         })
@@ -103,7 +149,9 @@ impl EdgeTracker {
         Ok(out)
     }
 
+    /// Sets the moving edges after checking them ([`MovingEdgeSettings::check`]).
     pub fn set_moving_edge(&mut self, me: &MovingEdgeSettings) -> Result<()> {
+        me.check().map_err(|m| VispError::invalid("vpMbGenericTracker::setMovingEdge", m))?;
         let raw = sys::vs_moving_edge {
             mask_size: me.mask_size,
             mask_number: me.mask_number,
@@ -213,6 +261,61 @@ impl EdgeTracker {
             )
         })?;
         Ok(flat.chunks_exact(4).take(written.min(count)).map(|c| [c[0], c[1], c[2], c[3]]).collect())
+    }
+
+    /// Faces are tracked once seen at less than `appear` from their normal and dropped past
+    /// `disappear` (radians, in [0, π/2]).
+    pub fn set_face_angles(&mut self, appear: f64, disappear: f64) -> Result<()> {
+        const CALL: &str = "vpMbGenericTracker::setAngleAppear";
+        let right = std::f64::consts::FRAC_PI_2;
+        for (name, value) in [("angle appear", appear), ("angle disappear", disappear)] {
+            crate::input::in_range(name, value, 0.0..=right).map_err(|m| VispError::invalid(CALL, m))?;
+        }
+        call(CALL, |e| unsafe { sys::vs_tracker_set_face_angles(self.raw.as_ptr(), appear, disappear, e) })
+    }
+
+    /// Near and far clipping distances, metres (`None`: unchanged), and clipping at the field of view.
+    pub fn set_clipping(&mut self, near: Option<f64>, far: Option<f64>, field_of_view: bool) -> Result<()> {
+        const CALL: &str = "vpMbGenericTracker::setClipping";
+        for (name, value) in [("near clipping", near), ("far clipping", far)] {
+            if let Some(v) = value {
+                crate::input::in_range(name, v, 1e-6..=1e6).map_err(|m| VispError::invalid(CALL, m))?;
+            }
+        }
+        if let (Some(n), Some(f)) = (near, far) {
+            if n >= f {
+                return Err(VispError::invalid(CALL, format!("near clipping {n} m is not below far clipping {f} m")));
+            }
+        }
+        call(CALL, |e| unsafe {
+            sys::vs_tracker_set_clipping(
+                self.raw.as_ptr(),
+                near.is_some() as i32,
+                near.unwrap_or(0.0),
+                far.is_some() as i32,
+                far.unwrap_or(0.0),
+                field_of_view as i32,
+                e,
+            )
+        })
+    }
+
+    /// Level of detail; kept and applied again to every model loaded later.
+    pub fn set_level_of_detail(&mut self, lod: &LevelOfDetail) -> Result<()> {
+        const CALL: &str = "vpMbGenericTracker::setLod";
+        crate::input::in_range("min line length", lod.min_line_length_px, 0.0..=1e5)
+            .and_then(|_| crate::input::in_range("min polygon area", lod.min_polygon_area_px2, 0.0..=1e10))
+            .map_err(|m| VispError::invalid(CALL, m))?;
+        self.level_of_detail = Some(*lod);
+        call(CALL, |e| unsafe {
+            sys::vs_tracker_set_lod(
+                self.raw.as_ptr(),
+                lod.enabled as i32,
+                lod.min_line_length_px,
+                lod.min_polygon_area_px2,
+                e,
+            )
+        })
     }
 }
 

@@ -2,8 +2,16 @@
 //! points. The same file feeds the tracker, the renderer and the ideal perception, so they
 //! cannot disagree on the object.
 
+use crate::input::{read_text, readable};
 use nalgebra::Vector3;
 use std::path::Path;
+
+/// Most points a model may declare (ViSP's own init files stop at 100000 too).
+pub const MAX_POINTS: usize = 100_000;
+/// Most faces a model may declare.
+pub const MAX_FACES: usize = 100_000;
+/// Most points one face may have.
+pub const MAX_FACE_POINTS: usize = 1_000;
 
 /// A polyhedron: nodes in the object frame (metres) and convex faces as node indices, listed
 /// counter-clockwise seen from outside (ViSP's order: the normal of (p1 − p0) × (p2 − p0)
@@ -26,7 +34,7 @@ impl CadModel {
     /// Reads a `.cao`; lines, faces from lines, cylinders and circles must be absent (count 0).
     pub fn read(path: &Path) -> Result<Self, CadError> {
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| CadError::Read { path: shown.clone(), source })?;
+        let text = read_text(path).map_err(|source| CadError::Read { path: shown.clone(), source })?;
         parse_cao(&text).map_err(|message| CadError::Format { path: shown, message })
     }
 
@@ -45,7 +53,10 @@ fn tokens(text: &str) -> impl Iterator<Item = (usize, &str)> {
         .flat_map(|(n, line)| line.split('#').next().unwrap_or("").split_whitespace().map(move |t| (n + 1, t)))
 }
 
-fn parse_cao(text: &str) -> Result<CadModel, String> {
+/// Parses the text of a `.cao` (see [`CadModel::read`]). Counts are bounded ([`MAX_POINTS`],
+/// [`MAX_FACES`], [`MAX_FACE_POINTS`]) and nothing is reserved from a count before its items
+/// are read.
+pub fn parse_cao(text: &str) -> Result<CadModel, String> {
     let mut it = tokens(text).peekable();
     if let Some(&(_, "V1")) = it.peek() {
         it.next();
@@ -56,35 +67,38 @@ fn parse_cao(text: &str) -> Result<CadModel, String> {
             .parse::<f64>()
             .ok()
             .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("line {line}: {what} `{token}` is not a number"))
+            .ok_or_else(|| format!("line {line}: {what} `{}` is not a number", crate::input::shorten(token)))
     };
-    let count = |value: f64, what: &str| -> Result<usize, String> {
+    let count = |value: f64, what: &str, max: usize| -> Result<usize, String> {
         if value < 0.0 || value.fract() != 0.0 {
-            return Err(format!("{what} `{value}` is not a count"));
+            return Err(format!("{what} `{}` is not a count", readable(value)));
+        }
+        if value > max as f64 {
+            return Err(format!("{what} {} is outside the allowed range 0..={max}", readable(value)));
         }
         Ok(value as usize)
     };
-    let point_count = count(number("the number of points")?, "number of points")?;
-    let mut nodes = Vec::with_capacity(point_count);
+    let point_count = count(number("the number of points")?, "number of points", MAX_POINTS)?;
+    let mut nodes = Vec::new();
     for _ in 0..point_count {
         nodes.push(Vector3::new(number("a coordinate")?, number("a coordinate")?, number("a coordinate")?));
     }
-    if count(number("the number of lines")?, "number of lines")? != 0 {
+    if count(number("the number of lines")?, "number of lines", usize::MAX)? != 0 {
         return Err("3D lines are not supported (faces from points only)".into());
     }
-    if count(number("the number of faces from lines")?, "number of faces from lines")? != 0 {
+    if count(number("the number of faces from lines")?, "number of faces from lines", usize::MAX)? != 0 {
         return Err("faces from lines are not supported (faces from points only)".into());
     }
-    let face_count = count(number("the number of faces")?, "number of faces")?;
-    let mut faces = Vec::with_capacity(face_count);
+    let face_count = count(number("the number of faces")?, "number of faces", MAX_FACES)?;
+    let mut faces = Vec::new();
     for f in 0..face_count {
-        let n = count(number("a face size")?, "face size")?;
+        let n = count(number("a face size")?, "face size", MAX_FACE_POINTS)?;
         if n < 3 {
             return Err(format!("face {f} has {n} points, fewer than 3"));
         }
-        let mut face = Vec::with_capacity(n);
+        let mut face = Vec::new();
         for _ in 0..n {
-            let index = count(number("a point index")?, "point index")?;
+            let index = count(number("a point index")?, "point index", usize::MAX)?;
             if index >= nodes.len() {
                 return Err(format!("face {f} uses point {index}, but there are {} points", nodes.len()));
             }
@@ -113,5 +127,11 @@ mod tests {
         assert!(error.contains("line 4"), "{error}");
         let error = parse_cao("V1\n1\n0 0 0\n0\n0\n1\n3 0 0 5\n").err().unwrap_or_default();
         assert!(error.contains("point 5"), "{error}");
+        let error = parse_cao("V1\n1e15\n0 0 0\n").err().unwrap_or_default();
+        assert!(error.contains("1e15") && error.contains("0..=100000"), "{error}");
+        let error = parse_cao("V1\n1e18\n").err().unwrap_or_default();
+        assert!(error.contains("1e18"), "{error}");
+        let error = parse_cao("V1\n100000\n0 0 0\n").err().unwrap_or_default();
+        assert!(error.contains("file ends"), "{error}");
     }
 }

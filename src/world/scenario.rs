@@ -7,6 +7,7 @@
 
 use crate::camera::Intrinsics;
 use crate::geometry::{pose_from_vector, Pose};
+use crate::perception::tracker_config::{TrackerConfig, TrackerConfigError};
 use crate::world::cad::{CadError, CadModel};
 use crate::world::landmark::LandmarkLayout;
 use crate::world::robot::{JointLimits, RobotSettings};
@@ -119,6 +120,8 @@ pub enum ScenarioError {
     Field { path: String, field: String, message: String },
     #[error("scenario {path}: object model: {source}")]
     Model { path: String, source: CadError },
+    #[error(transparent)]
+    TrackerConfig(#[from] TrackerConfigError),
 }
 
 /// A camera: intrinsics and image size.
@@ -149,6 +152,8 @@ impl Scenario {
             scenario.object.model = base.join(&scenario.object.model);
         }
         scenario.validate().map_err(|(field, message)| ScenarioError::Field { path: shown, field, message })?;
+        // A bad tracker XML beside the model is refused now, not in every run that renders images.
+        scenario.tracker_config()?;
         Ok(scenario)
     }
 
@@ -240,6 +245,15 @@ impl Scenario {
     /// `fMc2`, true and calibrated.
     pub fn f_m_c2(&self) -> Calibrated {
         calibrated(&self.eye_to_hand.f_m_c2, &self.eye_to_hand.calibration_error)
+    }
+
+    /// The edge-tracker settings beside the model (`model.xml`), checked, when there is such a file.
+    pub fn tracker_config(&self) -> Result<Option<TrackerConfig>, ScenarioError> {
+        let path = self.object.model.with_extension("xml");
+        if !path.is_file() {
+            return Ok(None);
+        }
+        Ok(Some(TrackerConfig::read(&path)?))
     }
 
     /// Reads the object model named by the scenario.

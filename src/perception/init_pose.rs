@@ -1,0 +1,302 @@
+//! The initial pose cMo of a tracked stream, from any of ViSP's three init files:
+//!
+//! - `.pos`: the pose vector tx ty tz θux θuy θuz (`vpPoseVector`, as `mbt/cube.0.pos`);
+//! - `.yml`/`.yaml`: what `vpHomogeneousMatrix::saveYAML` (or `vpPoseVector::saveYAML`) writes —
+//!   optional header lines, `rows: 4`, `cols: 4`, `data:`, then one `- [a, b, c, d]` per row
+//!   (or `rows: 6`, `cols: 1` and six `- [v]`);
+//! - `.init`: the file of `vpMbTracker::initFromPoints(I, file)`: a count N (at least 4), N lines
+//!   of 3D points `X Y Z` (metres, object frame), then a count N again and N lines of their pixels
+//!   `v u` (row first, then column, as ViSP reads them). This is the non-interactive form of
+//!   `initClick`: an `initClick` file (the 3D points only, as `mbt/cube.init`) becomes one by
+//!   appending the pixels where those points are seen in the first image. cMo is computed from
+//!   the pairs with ViSP's `vpPose` through the camera's intrinsics.
+//!
+//! The extension decides; a file with another extension is recognized by its content.
+
+use crate::camera::Intrinsics;
+use crate::geometry::{check_pose_vector, from_row_major, parse_pose_text, pose_from_vector, Pose, PoseFileError};
+use crate::input::{read_text, readable, shorten};
+use nalgebra::{Matrix3, Vector2, Vector3};
+use std::path::Path;
+
+/// Most points an `.init` file may hold (ViSP's own limit).
+pub const MAX_INIT_POINTS: usize = 100_000;
+
+/// How far from orthonormal a YAML rotation may be (ViSP writes 6 significant digits).
+pub const ROTATION_TOLERANCE: f64 = 1e-4;
+
+/// Which init format a file was read as.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum InitFormat {
+    /// ViSP `.pos` pose vector.
+    PoseVector,
+    /// `vpHomogeneousMatrix::saveYAML` (4×4) or `vpPoseVector::saveYAML` (6×1).
+    Yaml,
+    /// `initFromPoints` 3D–2D pairs, with the RMS reprojection error of the computed pose (pixels).
+    Points { count: usize, rms_px: f64 },
+}
+
+impl std::fmt::Display for InitFormat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            InitFormat::PoseVector => write!(f, "ViSP pose vector (.pos)"),
+            InitFormat::Yaml => write!(f, "ViSP YAML matrix (saveYAML)"),
+            InitFormat::Points { count, rms_px } => {
+                write!(f, "ViSP initFromPoints file ({count} 3D-2D points, reprojection RMS {rms_px:.2} px)")
+            }
+        }
+    }
+}
+
+/// Reads an initial pose in any of the three formats (see the module doc); `camera` turns the
+/// pixels of an `.init` file into normalized coordinates.
+pub fn read_init_pose(path: &Path, camera: &Intrinsics) -> Result<(Pose, InitFormat), PoseFileError> {
+    let shown = path.display().to_string();
+    let text = read_text(path).map_err(|source| PoseFileError::Read { path: shown.clone(), source })?;
+    let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    parse_init_pose(&text, extension.as_deref(), camera)
+        .map_err(|message| PoseFileError::Format { path: shown, message })
+}
+
+/// Parses an init file's text; `extension` (lower case, without the dot) decides the format
+/// when it is `pos`, `yml`, `yaml` or `init`, the content otherwise.
+pub fn parse_init_pose(text: &str, extension: Option<&str>, camera: &Intrinsics) -> Result<(Pose, InitFormat), String> {
+    let format = match extension {
+        Some("pos") => "pos",
+        Some("yml" | "yaml") => "yaml",
+        Some("init") => "init",
+        _ if text.lines().any(|l| l.trim_start().starts_with("rows:")) => "yaml",
+        _ if numbers(text).is_some_and(|n| n == 6) => "pos",
+        _ => "init",
+    };
+    match format {
+        "pos" => parse_pose_text(text).map(|p| (p, InitFormat::PoseVector)),
+        "yaml" => parse_yaml_pose(text).map(|p| (p, InitFormat::Yaml)),
+        _ => parse_init_points(text, camera),
+    }
+}
+
+/// How many whitespace-separated numbers the text holds outside `#` comments, when it holds
+/// nothing else.
+fn numbers(text: &str) -> Option<usize> {
+    let mut count = 0;
+    for line in text.lines() {
+        for token in line.split('#').next().unwrap_or("").split_whitespace() {
+            token.parse::<f64>().ok()?;
+            count += 1;
+        }
+    }
+    Some(count)
+}
+
+/// A `vpHomogeneousMatrix` (4×4) or `vpPoseVector` (6×1) as `saveYAML` writes it.
+pub fn parse_yaml_pose(text: &str) -> Result<Pose, String> {
+    let (mut rows, mut cols, mut data) = (None, None, None);
+    let mut values: Vec<Vec<f64>> = Vec::new();
+    for (number, line) in text.lines().enumerate() {
+        let line_no = number + 1;
+        let trimmed = line.trim();
+        if data.is_some() {
+            if trimmed.is_empty() {
+                continue;
+            }
+            let inner = trimmed
+                .strip_prefix('-')
+                .map(str::trim)
+                .and_then(|t| t.strip_prefix('['))
+                .and_then(|t| t.strip_suffix(']'))
+                .ok_or_else(|| format!("line {line_no}: `{}` is not a row `- [a, b, ...]`", shorten(trimmed)))?;
+            if values.len() == 6 {
+                return Err(format!("line {line_no}: more rows than a pose has"));
+            }
+            let row = inner
+                .split(',')
+                .map(|v| {
+                    let v = v.trim();
+                    v.parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| format!("line {line_no}: `{}` is not a number", shorten(v)))
+                })
+                .take(5)
+                .collect::<Result<Vec<f64>, String>>()?;
+            values.push(row);
+        } else if let Some(v) = trimmed.strip_prefix("rows:") {
+            rows = Some(v.trim().to_owned());
+        } else if let Some(v) = trimmed.strip_prefix("cols:") {
+            cols = Some(v.trim().to_owned());
+        } else if trimmed.starts_with("data:") {
+            if !trimmed["data:".len()..].trim().is_empty() {
+                return Err(format!(
+                    "line {line_no}: rows must follow `data:` on their own lines, as saveYAML writes them"
+                ));
+            }
+            data = Some(line_no);
+        }
+    }
+    let shape = (rows.as_deref(), cols.as_deref());
+    if data.is_none() {
+        return Err("no `data:` line (expected rows: 4, cols: 4, data: as vpHomogeneousMatrix::saveYAML writes)".into());
+    }
+    let widths: Vec<usize> = values.iter().map(Vec::len).collect();
+    match shape {
+        (Some("4"), Some("4")) => {
+            if widths != [4, 4, 4, 4] {
+                return Err(format!("rows: 4, cols: 4, but the data rows have {widths:?} values"));
+            }
+            let m: Vec<f64> = values.concat();
+            let mut flat = [0.0; 16];
+            flat.copy_from_slice(&m);
+            homogeneous_pose(&flat)
+        }
+        (Some("6"), Some("1")) => {
+            if widths != [1, 1, 1, 1, 1, 1] {
+                return Err(format!("rows: 6, cols: 1, but the data rows have {widths:?} values"));
+            }
+            let mut p = [0.0; 6];
+            for (k, row) in values.iter().enumerate() {
+                p[k] = row[0];
+            }
+            check_pose_vector(&p)?;
+            Ok(pose_from_vector(&p))
+        }
+        (r, c) => Err(format!(
+            "rows: {}, cols: {}: expected a 4x4 vpHomogeneousMatrix or a 6x1 vpPoseVector",
+            shorten(r.unwrap_or("missing")),
+            shorten(c.unwrap_or("missing"))
+        )),
+    }
+}
+
+/// A pose from a row-major homogeneous matrix, after checking that it is one.
+fn homogeneous_pose(m: &[f64; 16]) -> Result<Pose, String> {
+    if (m[12].abs() + m[13].abs() + m[14].abs() + (m[15] - 1.0).abs()) > ROTATION_TOLERANCE {
+        return Err(format!("last row is [{}, {}, {}, {}], not [0, 0, 0, 1]", m[12], m[13], m[14], m[15]));
+    }
+    let r = Matrix3::new(m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]);
+    let off = (r.transpose() * r - Matrix3::identity()).abs().max();
+    if off > ROTATION_TOLERANCE || r.determinant() < 0.0 {
+        return Err(format!(
+            "the 3x3 block is not a rotation (|RᵀR − I| = {}, det = {})",
+            readable(off),
+            readable(r.determinant())
+        ));
+    }
+    if let Some(i) = [3, 7, 11].into_iter().find(|&i| m[i].abs() > crate::geometry::MAX_TRANSLATION_M) {
+        return Err(format!("translation {} m is outside ±{} m", readable(m[i]), crate::geometry::MAX_TRANSLATION_M));
+    }
+    Ok(from_row_major(m))
+}
+
+/// The 3D–2D pairs of an `initFromPoints` file: 3D points (object frame) and pixels (u, v).
+pub type InitPoints = (Vec<Vector3<f64>>, Vec<Vector2<f64>>);
+
+/// Reads the pairs of an `initFromPoints` file (see the module doc); lines and counts are checked.
+pub fn parse_init_points_text(text: &str) -> Result<InitPoints, String> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(n, l)| (n + 1, l.split('#').next().unwrap_or("").trim()))
+        .filter(|(_, l)| !l.is_empty());
+    let mut row = |what: &str, width: usize| -> Result<Option<(usize, Vec<f64>)>, String> {
+        let Some((line, content)) = lines.next() else { return Ok(None) };
+        let values = content
+            .split_whitespace()
+            .map(|t| {
+                t.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| format!("line {line}: `{}` in {what} is not a number", shorten(t)))
+            })
+            .collect::<Result<Vec<f64>, String>>()?;
+        if values.len() != width {
+            return Err(format!("line {line}: {what} has {} values, expected {width}", values.len()));
+        }
+        Ok(Some((line, values)))
+    };
+    let count = |line: usize, value: f64, what: &str| -> Result<usize, String> {
+        if value.fract() != 0.0 || !(4.0..=MAX_INIT_POINTS as f64).contains(&value) {
+            return Err(format!(
+                "line {line}: {what} {} is outside the allowed range 4..={MAX_INIT_POINTS}",
+                readable(value)
+            ));
+        }
+        Ok(value as usize)
+    };
+    let (line, n) = row("the number of 3D points", 1)?.ok_or("empty file: expected the number of 3D points")?;
+    let n3d = count(line, n[0], "number of 3D points")?;
+    let mut points = Vec::new();
+    for k in 0..n3d {
+        let (_, p) =
+            row("a 3D point X Y Z", 3)?.ok_or_else(|| format!("file ends after {k} of the {n3d} 3D points"))?;
+        points.push(Vector3::new(p[0], p[1], p[2]));
+    }
+    let Some((line, n)) = row("the number of 2D points", 1)? else {
+        return Err(format!(
+            "{n3d} 3D points but no pixels: this is an initClick file; append the number of points and one \
+             `v u` line (row, column in pixels) per point, as initFromPoints reads them"
+        ));
+    };
+    let n2d = count(line, n[0], "number of 2D points")?;
+    if n2d != n3d {
+        return Err(format!("line {line}: {n2d} 2D points for {n3d} 3D points"));
+    }
+    let mut pixels = Vec::new();
+    for k in 0..n2d {
+        let (_, p) = row("a pixel v u", 2)?.ok_or_else(|| format!("file ends after {k} of the {n2d} pixels"))?;
+        pixels.push(Vector2::new(p[1], p[0]));
+    }
+    if let Some((line, _)) = lines.next() {
+        return Err(format!("line {line}: text after the {n2d} pixels"));
+    }
+    Ok((points, pixels))
+}
+
+/// cMo from an `initFromPoints` file through the camera's intrinsics (ViSP's `vpPose`).
+pub fn parse_init_points(text: &str, camera: &Intrinsics) -> Result<(Pose, InitFormat), String> {
+    let (points, pixels) = parse_init_points_text(text)?;
+    camera.check().map_err(|m| format!("camera: {m}"))?;
+    let normalized: Vec<Vector2<f64>> = pixels.iter().map(|p| camera.to_normalized(p)).collect();
+    let estimate =
+        crate::visp::pose_from_points(&points, &normalized).map_err(|e| format!("pose from the points: {e}"))?;
+    let c_m_o = estimate.c_m_o;
+    let mut squared = 0.0;
+    for (k, (point, pixel)) in points.iter().zip(&pixels).enumerate() {
+        let seen = camera
+            .project(&(c_m_o * nalgebra::Point3::from(*point)).coords)
+            .filter(|p| p.iter().all(|v| v.is_finite()))
+            .ok_or_else(|| format!("point {} is behind the camera at the computed pose", k + 1))?;
+        squared += (seen - pixel).norm_squared();
+    }
+    let rms_px = (squared / points.len() as f64).sqrt();
+    let vector = crate::geometry::pose_to_vector(&c_m_o);
+    check_pose_vector(&vector).map_err(|m| format!("computed pose: {m}"))?;
+    Ok((c_m_o, InitFormat::Points { count: points.len(), rms_px }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn yaml_matrix_as_visp_writes_it() {
+        let text = "rows: 4\ncols: 4\ndata: \n  - [1, 0, 0, 0.1]\n  - [0, -1, 0, 0.2]\n  - [0, 0, -1, 0.5]\n  - [0, 0, 0, 1]\n";
+        let pose = parse_yaml_pose(text).expect("valid");
+        assert!((pose.translation.vector - Vector3::new(0.1, 0.2, 0.5)).norm() < 1e-12);
+        let skewed = text.replace("[1, 0, 0, 0.1]", "[2, 0, 0, 0.1]");
+        assert!(parse_yaml_pose(&skewed).is_err_and(|m| m.contains("not a rotation")));
+        let vector = "rows: 6\ncols: 1\ndata:\n  - [0.1]\n  - [0]\n  - [0.5]\n  - [0]\n  - [0]\n  - [1e9]\n";
+        assert!(parse_yaml_pose(vector).is_err_and(|m| m.contains("2π")));
+    }
+
+    #[test]
+    fn init_points_need_pixels() {
+        let click = "4\n0 0 0\n0 0 0.084\n-0.084 0 0.084\n-0.084 0.084 0.084\n";
+        assert!(parse_init_points_text(click).is_err_and(|m| m.contains("initClick")));
+        let both = format!("{click}4\n10 20\n30 40\n50 60\n70 80\n");
+        let (points, pixels) = parse_init_points_text(&both).expect("pairs");
+        assert_eq!(points.len(), 4);
+        assert_eq!(pixels[0], Vector2::new(20.0, 10.0));
+        assert!(parse_init_points_text("1e18\n").is_err_and(|m| m.contains("4..=100000")));
+    }
+}

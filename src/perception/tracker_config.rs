@@ -1,0 +1,254 @@
+//! ViSP's edge-tracker XML (`<conf>`, as `mbt/cube.xml`) read and checked in Rust, then applied
+//! through the tracker's setters.
+//!
+//! ViSP's own `loadConfigFile` accepts any number: a mask size of 65536 makes `vpMe::initMask`
+//! write out of bounds (a segfault), `<step>0` or `<mu1>abc` pass, and a bad value comes back
+//! as "Can't open XML file". Here every value is checked against a named range and the error
+//! names the file, the element and the range. As in ViSP, an element that is absent keeps the
+//! tracker's current value, and blocks of other trackers (`<klt>`, `<depth_normal>`, ...) are
+//! ignored.
+
+use crate::camera::{camera_of_document, Intrinsics, ParseError};
+use crate::input::{in_range, parse_xml, read_text, shorten, whole_in_range};
+use crate::visp::{EdgeTracker, LevelOfDetail, MovingEdgeSettings, VispError};
+use std::ops::RangeInclusive;
+use std::path::Path;
+
+/// Face angles accepted, degrees from the face normal.
+pub const FACE_ANGLE_RANGE_DEG: RangeInclusive<f64> = 0.0..=90.0;
+/// Clipping distances accepted, metres.
+pub const CLIPPING_RANGE_M: RangeInclusive<f64> = 1e-4..=1e4;
+/// Level-of-detail line length accepted, pixels.
+pub const LOD_LINE_LENGTH_RANGE_PX: RangeInclusive<f64> = 0.0..=1e4;
+/// Level-of-detail polygon area accepted, square pixels.
+pub const LOD_POLYGON_AREA_RANGE_PX2: RangeInclusive<f64> = 0.0..=1e8;
+
+/// The moving-edge values a file sets (`<ecm>`); `None` keeps the tracker's.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MovingEdgeValues {
+    pub mask_size: Option<u32>,
+    pub mask_number: Option<u32>,
+    pub range: Option<u32>,
+    pub threshold: Option<f64>,
+    pub mu1: Option<f64>,
+    pub mu2: Option<f64>,
+    pub sample_step: Option<f64>,
+}
+
+impl MovingEdgeValues {
+    /// `base` with the values this file sets.
+    pub fn over(&self, base: &MovingEdgeSettings) -> MovingEdgeSettings {
+        MovingEdgeSettings {
+            mask_size: self.mask_size.unwrap_or(base.mask_size),
+            mask_number: self.mask_number.unwrap_or(base.mask_number),
+            range: self.range.unwrap_or(base.range),
+            threshold: self.threshold.unwrap_or(base.threshold),
+            mu1: self.mu1.unwrap_or(base.mu1),
+            mu2: self.mu2.unwrap_or(base.mu2),
+            sample_step: self.sample_step.unwrap_or(base.sample_step),
+        }
+    }
+}
+
+/// Which faces are tracked (`<face>`); angles in degrees as in the file.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FaceValues {
+    pub angle_appear_deg: Option<f64>,
+    pub angle_disappear_deg: Option<f64>,
+    pub near_clipping_m: Option<f64>,
+    pub far_clipping_m: Option<f64>,
+    pub fov_clipping: Option<bool>,
+}
+
+/// A checked tracker XML.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TrackerConfig {
+    pub moving_edge: MovingEdgeValues,
+    /// `<camera>` px, py, u0, v0, when the file has the block.
+    pub camera: Option<Intrinsics>,
+    pub face: FaceValues,
+    /// `<lod>`, when the file has the block.
+    pub level_of_detail: Option<LevelOfDetail>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum TrackerConfigError {
+    #[error("cannot read tracker settings {path}: {source}")]
+    Read { path: String, source: std::io::Error },
+    #[error("tracker settings {path}: {message}")]
+    Content { path: String, message: String },
+}
+
+impl TrackerConfig {
+    /// Reads and checks a tracker XML.
+    pub fn read(path: &Path) -> Result<Self, TrackerConfigError> {
+        let shown = path.display().to_string();
+        let text = read_text(path).map_err(|source| TrackerConfigError::Read { path: shown.clone(), source })?;
+        parse_tracker_config(&text).map_err(|message| TrackerConfigError::Content { path: shown, message })
+    }
+
+    /// Sets the tracker from the file, in ViSP's order (camera, faces, level of detail, edges).
+    /// The level of detail also applies to a model loaded afterwards.
+    pub fn apply(&self, tracker: &mut EdgeTracker) -> Result<(), VispError> {
+        if let Some(camera) = &self.camera {
+            tracker.set_camera(camera)?;
+        }
+        let face = &self.face;
+        if face.angle_appear_deg.is_some() || face.angle_disappear_deg.is_some() {
+            // ViSP's defaults (70°, 80°) for the one the file leaves out.
+            let appear = face.angle_appear_deg.unwrap_or(70.0).to_radians();
+            let disappear = face.angle_disappear_deg.unwrap_or(80.0).to_radians();
+            tracker.set_face_angles(appear, disappear)?;
+        }
+        if face.near_clipping_m.is_some() || face.far_clipping_m.is_some() || face.fov_clipping.is_some() {
+            tracker.set_clipping(face.near_clipping_m, face.far_clipping_m, face.fov_clipping.unwrap_or(false))?;
+        }
+        if let Some(lod) = &self.level_of_detail {
+            tracker.set_level_of_detail(lod)?;
+        }
+        let moving_edge = self.moving_edge.over(&tracker.moving_edge()?);
+        tracker.set_moving_edge(&moving_edge)
+    }
+}
+
+/// Parses and checks the text of a tracker XML; the message names the element and its range.
+pub fn parse_tracker_config(text: &str) -> Result<TrackerConfig, String> {
+    let doc = parse_xml(text).map_err(|m| format!("not valid XML: {m}"))?;
+    let root = doc.root_element();
+    if !root.has_tag_name("conf") {
+        return Err(format!("the root element is <{}>, not <conf>", shorten(root.tag_name().name())));
+    }
+    let mut config = TrackerConfig::default();
+    if let Some(ecm) = last_child(root, "ecm") {
+        let me = &mut config.moving_edge;
+        let at = |path: &[&str]| element(ecm, path);
+        me.mask_size = whole(at(&["mask", "size"]), "<ecm><mask><size>", MovingEdgeSettings::MASK_SIZE_RANGE)?;
+        me.mask_number =
+            whole(at(&["mask", "nb_mask"]), "<ecm><mask><nb_mask>", MovingEdgeSettings::MASK_NUMBER_RANGE)?;
+        me.range = whole(at(&["range", "tracking"]), "<ecm><range><tracking>", MovingEdgeSettings::SEARCH_RANGE_PX)?;
+        me.threshold = real(
+            at(&["contrast", "edge_threshold"]),
+            "<ecm><contrast><edge_threshold>",
+            MovingEdgeSettings::EDGE_THRESHOLD_RANGE,
+        )?;
+        me.mu1 = real(at(&["contrast", "mu1"]), "<ecm><contrast><mu1>", MovingEdgeSettings::MU_RANGE)?;
+        me.mu2 = real(at(&["contrast", "mu2"]), "<ecm><contrast><mu2>", MovingEdgeSettings::MU_RANGE)?;
+        me.sample_step =
+            real(at(&["sample", "step"]), "<ecm><sample><step>", MovingEdgeSettings::SAMPLE_STEP_RANGE_PX)?;
+    }
+    if last_child(root, "camera").is_some() {
+        let camera = camera_of_document(&doc).map_err(|e| match e {
+            ParseError::Xml(m) | ParseError::Field(m) => m,
+        })?;
+        config.camera = Some(camera.intrinsics);
+    }
+    if let Some(face) = last_child(root, "face") {
+        let f = &mut config.face;
+        let at = |name: &str| element(face, &[name]);
+        f.angle_appear_deg = real(at("angle_appear"), "<face><angle_appear>", FACE_ANGLE_RANGE_DEG)?;
+        f.angle_disappear_deg = real(at("angle_disappear"), "<face><angle_disappear>", FACE_ANGLE_RANGE_DEG)?;
+        f.near_clipping_m = real(at("near_clipping"), "<face><near_clipping>", CLIPPING_RANGE_M)?;
+        f.far_clipping_m = real(at("far_clipping"), "<face><far_clipping>", CLIPPING_RANGE_M)?;
+        f.fov_clipping = flag(at("fov_clipping"), "<face><fov_clipping>")?;
+        if let (Some(near), Some(far)) = (f.near_clipping_m, f.far_clipping_m) {
+            if near >= far {
+                return Err(format!("<face><near_clipping> {near} m is not below <far_clipping> {far} m"));
+            }
+        }
+    }
+    if let Some(lod) = last_child(root, "lod") {
+        let at = |name: &str| element(lod, &[name]);
+        let line = real(at("min_line_length_threshold"), "<lod><min_line_length_threshold>", LOD_LINE_LENGTH_RANGE_PX)?;
+        let area =
+            real(at("min_polygon_area_threshold"), "<lod><min_polygon_area_threshold>", LOD_POLYGON_AREA_RANGE_PX2)?;
+        config.level_of_detail = Some(LevelOfDetail {
+            enabled: flag(at("use_lod"), "<lod><use_lod>")?.unwrap_or(false),
+            // ViSP's defaults for the thresholds the file leaves out.
+            min_line_length_px: line.unwrap_or(50.0),
+            min_polygon_area_px2: area.unwrap_or(2500.0),
+        });
+    }
+    Ok(config)
+}
+
+/// The last child element named `name` (ViSP keeps the last value of a repeated element).
+fn last_child<'a, 'input>(parent: roxmltree::Node<'a, 'input>, name: &str) -> Option<roxmltree::Node<'a, 'input>> {
+    parent.children().filter(|n| n.has_tag_name(name)).last()
+}
+
+/// The text of the element at `path` under `parent`, when there is one.
+fn element<'a>(parent: roxmltree::Node<'a, '_>, path: &[&str]) -> Option<&'a str> {
+    let mut node = parent;
+    for name in path {
+        node = last_child(node, name)?;
+    }
+    Some(node.text().unwrap_or(""))
+}
+
+fn real(text: Option<&str>, name: &str, range: RangeInclusive<f64>) -> Result<Option<f64>, String> {
+    let Some(text) = text else { return Ok(None) };
+    let trimmed = text.trim();
+    let value = trimmed.parse::<f64>().map_err(|_| {
+        format!(
+            "{name} = `{}` is not a number (allowed range [{}, {}])",
+            shorten(trimmed),
+            crate::input::readable(*range.start()),
+            crate::input::readable(*range.end())
+        )
+    })?;
+    in_range(name, value, range).map(Some)
+}
+
+fn whole(text: Option<&str>, name: &str, range: RangeInclusive<u32>) -> Result<Option<u32>, String> {
+    let Some(text) = text else { return Ok(None) };
+    let wide = u64::from(*range.start())..=u64::from(*range.end());
+    whole_in_range(name, text, wide).map(|v| Some(v as u32))
+}
+
+fn flag(text: Option<&str>, name: &str) -> Result<Option<bool>, String> {
+    let Some(text) = text else { return Ok(None) };
+    match text.trim() {
+        "0" => Ok(Some(false)),
+        "1" => Ok(Some(true)),
+        other => Err(format!("{name} = `{}` is not 0 or 1", shorten(other))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CUBE: &str = "<?xml version=\"1.0\"?><conf><ecm><mask><size>5</size><nb_mask>180</nb_mask></mask>\
+        <range><tracking>7</tracking></range><contrast><edge_threshold>5000</edge_threshold><mu1>0.5</mu1>\
+        <mu2>0.5</mu2></contrast><sample><step>4</step></sample></ecm><klt><max_features>300</max_features></klt>\
+        <camera><u0>338.7</u0><v0>234.5</v0><px>547.7</px><py>542.0</py></camera><face><angle_appear>65</angle_appear>\
+        <angle_disappear>75</angle_disappear><near_clipping>0.1</near_clipping><far_clipping>0.90</far_clipping>\
+        <fov_clipping>1</fov_clipping></face></conf>";
+
+    #[test]
+    fn reads_the_cube_settings() {
+        let config = parse_tracker_config(CUBE).expect("valid");
+        assert_eq!(config.moving_edge.over(&MovingEdgeSettings::default()), MovingEdgeSettings::default());
+        assert_eq!(config.camera.map(|c| c.px), Some(547.7));
+        assert_eq!(config.face.angle_appear_deg, Some(65.0));
+        assert_eq!(config.face.fov_clipping, Some(true));
+        assert_eq!(config.level_of_detail, None);
+    }
+
+    #[test]
+    fn errors_name_the_element_and_the_range() {
+        let cases = [
+            ("<size>5</size>", "<size>65536</size>", "<ecm><mask><size> = 65536", "3..=31"),
+            ("<nb_mask>180</nb_mask>", "<nb_mask>0</nb_mask>", "<ecm><mask><nb_mask> = 0", "1..=360"),
+            ("<step>4</step>", "<step>0</step>", "<ecm><sample><step> = 0", "[0.5, 1000]"),
+            ("<mu1>0.5</mu1>", "<mu1>abc</mu1>", "<ecm><contrast><mu1> = `abc`", "[0, 1]"),
+            ("<px>547.7</px>", "<px>1e-300</px>", "px = 1e-300", "[1, 1e6]"),
+            ("<far_clipping>0.90</far_clipping>", "<far_clipping>0.01</far_clipping>", "near_clipping", "not below"),
+            ("<fov_clipping>1</fov_clipping>", "<fov_clipping>yes</fov_clipping>", "fov_clipping", "0 or 1"),
+        ];
+        for (good, bad, names, range) in cases {
+            let message = parse_tracker_config(&CUBE.replace(good, bad)).expect_err(bad);
+            assert!(message.contains(names) && message.contains(range), "{bad}: {message}");
+        }
+    }
+}
