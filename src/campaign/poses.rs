@@ -2,7 +2,7 @@
 //! in view, or a user's file of cMo vectors.
 
 use crate::camera::Intrinsics;
-use crate::geometry::{pose_from_vector, Pose};
+use crate::geometry::{check_pose_vector, pose_from_vector, Pose};
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -31,6 +31,12 @@ impl Default for PoseSampling {
     }
 }
 
+/// Most poses a campaign takes (N(N−1) runs: 10000 poses are 10⁸ runs).
+pub const MAX_POSES: usize = 10_000;
+
+/// Column names a poses file's header may give, in order.
+pub const POSE_COLUMNS: [&str; 6] = ["tx", "ty", "tz", "tux", "tuy", "tuz"];
+
 #[derive(Debug, thiserror::Error)]
 pub enum PosesError {
     #[error("cannot read poses file {path}: {source}")]
@@ -41,6 +47,8 @@ pub enum PosesError {
     Content { path: String, message: String },
     #[error("could not draw {wanted} poses with the object in view after {tries} tries: widen the sampling")]
     Sampling { wanted: usize, tries: usize },
+    #[error("{count} poses asked, outside the allowed range 2..={MAX_POSES}")]
+    Count { count: usize },
 }
 
 /// True when every node is in front of the camera and projects inside the image, `margin`
@@ -69,6 +77,9 @@ pub fn random_poses(
     size: (u32, u32),
     sampling: &PoseSampling,
 ) -> Result<Vec<Pose>, PosesError> {
+    if !(2..=MAX_POSES).contains(&count) {
+        return Err(PosesError::Count { count });
+    }
     let centre = nodes.iter().fold(Vector3::zeros(), |sum, p| sum + p.coords) / nodes.len().max(1) as f64;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut poses = Vec::with_capacity(count);
@@ -112,13 +123,21 @@ fn look_at(eye: &Vector3<f64>, target: &Vector3<f64>, roll: f64) -> Pose {
     Isometry3::from_parts(Translation3::from(*eye), UnitQuaternion::from_rotation_matrix(&rotation))
 }
 
-/// Reads cMo poses, one `tx,ty,tz,tux,tuy,tuz` per line (θu in radians); a first line that is
-/// not numeric is a header; blank lines and `#` comments are skipped. A pose that puts any
-/// object node behind the camera is rejected with its line.
+/// Reads cMo poses, one `tx ty tz tux tuy tuz` per line (θu in radians), comma- or
+/// whitespace-separated; blank lines and `#` comments are skipped. A first line naming the
+/// columns ([`POSE_COLUMNS`]) is a header; any other line that is not six numbers is an error
+/// naming it. A pose that puts any object node behind the camera is rejected with its line.
 pub fn read_poses_file(path: &Path, nodes: &[Point3<f64>]) -> Result<Vec<Pose>, PosesError> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| PosesError::Read { path: shown.clone(), source })?;
-    let line_error = |line: usize, message: String| PosesError::Line { path: shown.clone(), line, message };
+    let text = crate::input::read_text(path).map_err(|source| PosesError::Read { path: shown.clone(), source })?;
+    parse_poses(&text, nodes).map_err(|(line, message)| match line {
+        Some(line) => PosesError::Line { path: shown, line, message },
+        None => PosesError::Content { path: shown, message },
+    })
+}
+
+/// Parses the text of a poses file (see [`read_poses_file`]); the error carries the line.
+pub fn parse_poses(text: &str, nodes: &[Point3<f64>]) -> Result<Vec<Pose>, (Option<usize>, String)> {
     let mut poses = Vec::new();
     let mut first_content = true;
     for (index, raw) in text.lines().enumerate() {
@@ -127,33 +146,38 @@ pub fn read_poses_file(path: &Path, nodes: &[Point3<f64>]) -> Result<Vec<Pose>, 
         if content.is_empty() {
             continue;
         }
-        let fields: Vec<&str> = content.split(',').map(str::trim).collect();
-        let numbers: Vec<Option<f64>> =
-            fields.iter().map(|f| f.parse::<f64>().ok().filter(|v| v.is_finite())).collect();
-        let is_header = first_content && numbers.iter().all(Option::is_none);
+        let fields: Vec<&str> = content.split(|c: char| c == ',' || c.is_whitespace()).filter(|f| !f.is_empty()).collect();
+        let is_header = first_content
+            && fields.len() == POSE_COLUMNS.len()
+            && fields.iter().zip(POSE_COLUMNS).all(|(f, name)| f.eq_ignore_ascii_case(name));
         first_content = false;
         if is_header {
             continue;
         }
         if fields.len() != 6 {
-            return Err(line_error(line, format!("expected 6 columns tx,ty,tz,tux,tuy,tuz, found {}", fields.len())));
+            return Err((
+                Some(line),
+                format!("expected 6 columns tx ty tz tux tuy tuz (or that header), found {}", fields.len()),
+            ));
         }
         let mut vector = [0.0; 6];
-        for (k, (field, number)) in fields.iter().zip(&numbers).enumerate() {
-            vector[k] =
-                number.ok_or_else(|| line_error(line, format!("column {} is `{field}`, not a number", k + 1)))?;
+        for (k, field) in fields.iter().enumerate() {
+            vector[k] = field.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                (Some(line), format!("column {} is `{}`, not a number", k + 1, crate::input::shorten(field)))
+            })?;
         }
+        check_pose_vector(&vector).map_err(|m| (Some(line), m))?;
         let c_m_o = pose_from_vector(&vector);
         if let Some(node) = nodes.iter().position(|p| (c_m_o * p).z <= 0.0) {
-            return Err(line_error(line, format!("node {node} of the object is behind the camera")));
+            return Err((Some(line), format!("node {node} of the object is behind the camera")));
+        }
+        if poses.len() == MAX_POSES {
+            return Err((Some(line), format!("more than {MAX_POSES} poses")));
         }
         poses.push(c_m_o);
     }
     if poses.len() < 2 {
-        return Err(PosesError::Content {
-            path: shown,
-            message: format!("needs at least 2 poses, found {}", poses.len()),
-        });
+        return Err((None, format!("needs at least 2 poses, found {}", poses.len())));
     }
     Ok(poses)
 }
@@ -212,6 +236,14 @@ mod tests {
         let text = write("text.csv", "0,0,0.5,3.14,0,0\n0,0,abc,3.14,0,0\n");
         let message = read_poses_file(&text, &nodes).expect_err("text").to_string();
         assert!(message.contains("line 2") && message.contains("abc"), "{message}");
+        let spaces = write("spaces.txt", "0 0 0.5 3.14159 0 0\n0.01\t0 0.6 3.1 0.1 0\n");
+        assert_eq!(read_poses_file(&spaces, &nodes).expect("whitespace-separated").len(), 2);
+        let header = write("header.csv", "x,y,z,a,b,c\n0,0,0.5,3.14,0,0\n0,0,0.6,3.14,0,0\n");
+        let message = read_poses_file(&header, &nodes).expect_err("unnamed header").to_string();
+        assert!(message.contains("line 1") && message.contains("`x`"), "{message}");
+        let turns = write("turns.csv", "0,0,0.5,3.14,0,0\n0,0,0.5,1e9,0,0\n");
+        let message = read_poses_file(&turns, &nodes).expect_err("turns").to_string();
+        assert!(message.contains("line 2") && message.contains("2π"), "{message}");
         let behind = write("behind.csv", "0,0,0.5,3.14,0,0\n0,0,-0.5,3.14,0,0\n");
         let message = read_poses_file(&behind, &nodes).expect_err("behind").to_string();
         assert!(message.contains("line 2") && message.contains("behind the camera"), "{message}");

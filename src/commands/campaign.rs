@@ -1,7 +1,7 @@
 //! `cservo campaign`: the Monte-Carlo campaign of §V-F, every ordered pair of N camera poses.
 
 use super::run_control;
-use crate::campaign::poses::{random_poses, read_poses_file, PoseSampling, PosesError};
+use crate::campaign::poses::{random_poses, read_poses_file, PoseSampling, PosesError, MAX_POSES};
 use crate::campaign::run::{run_pairs, summarize, write_runs_csv, CampaignSummary, RunRow};
 use crate::campaign::servoing::{CampaignCase, ServoingSetup};
 use crate::closed_loop::PerceptionMode;
@@ -17,10 +17,11 @@ use std::time::Instant;
 /// `cservo campaign`: its command-line arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Number of random poses around the object (N(N−1) runs).
-    #[arg(long, default_value_t = 100)]
+    /// Number of random poses around the object (N(N−1) runs), in 2..=10000.
+    #[arg(long, default_value_t = 100, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(2..=MAX_POSES as u64))]
     pub poses: usize,
-    /// A file of cMo poses (`tx,ty,tz,tux,tuy,tuz` per line) instead of random ones.
+    /// A file of cMo poses (`tx ty tz tux tuy tuz` per line, comma- or whitespace-separated; an
+    /// optional header naming those columns) instead of random ones.
     #[arg(long)]
     pub poses_file: Option<PathBuf>,
     /// Seed of the random poses.

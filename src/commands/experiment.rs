@@ -8,7 +8,7 @@ use crate::experiment::run::{run_case, CaseRun, Outputs};
 use crate::plot::PlotError;
 use crate::render::frames::FrameWriter;
 use crate::tasks::Case;
-use crate::world::conditions::{CalibrationErrorSize, Conditions};
+use crate::world::conditions::{parse_noise_sigma, CalibrationErrorSize, Conditions};
 use crate::world::scenario::{Scenario, ScenarioError};
 use crate::world::scene::Scene;
 use std::fmt::Write as _;
@@ -34,11 +34,11 @@ pub struct Args {
     #[arg(long, default_value_t = 20)]
     pub frame_every: usize,
     /// Rough calibration MM,DEG: the world file's calibration errors of cMo2 and fMc2,
-    /// rescaled to this size (the paper's is 10,2).
+    /// rescaled to this size (the paper's is 10,2; at most 1000 mm and 180°).
     #[arg(long, value_name = "MM,DEG")]
     pub calibration_error: Option<CalibrationErrorSize>,
-    /// Image noise, standard deviation in gray levels (both cameras; the paper's σ = 2).
-    #[arg(long, value_name = "SIGMA")]
+    /// Image noise, standard deviation in gray levels, in [0, 255] (both cameras; the paper's σ = 2).
+    #[arg(long, value_name = "SIGMA", value_parser = parse_noise_sigma)]
     pub noise: Option<f64>,
     /// Seed of the image noise.
     #[arg(long)]

@@ -6,7 +6,7 @@
 //! through the seam (which alpha blending would do). Pixel centres are at integer coordinates,
 //! as in ViSP (u = column, v = row).
 
-use crate::camera::Intrinsics;
+use crate::camera::{Intrinsics, IMAGE_SIDE_RANGE};
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 /// Points closer than this to the camera plane are clipped (metres).
@@ -31,15 +31,26 @@ struct Edge {
 }
 
 impl Raster {
-    pub fn new(width: u32, height: u32) -> Self {
+    /// Buffers for a `width`×`height` image, each side in [`IMAGE_SIDE_RANGE`] (a side of 4e9
+    /// would ask for exabytes).
+    pub fn new(width: u32, height: u32) -> Result<Self, String> {
+        for (name, side) in [("width", width), ("height", height)] {
+            if !IMAGE_SIDE_RANGE.contains(&side) {
+                return Err(format!(
+                    "image {name} {side} is outside the allowed range {}..={} pixels",
+                    IMAGE_SIDE_RANGE.start(),
+                    IMAGE_SIDE_RANGE.end()
+                ));
+            }
+        }
         let n = width as usize * height as usize;
-        Raster {
+        Ok(Raster {
             width: width as usize,
             height: height as usize,
             colour: vec![0.0; n],
             coverage: vec![0.0; n],
             dirty: None,
-        }
+        })
     }
 
     pub fn width(&self) -> usize {
@@ -260,7 +271,7 @@ mod tests {
 
     #[test]
     fn a_square_covers_its_area() {
-        let mut raster = Raster::new(40, 30);
+        let mut raster = Raster::new(40, 30).expect("raster");
         let square =
             [Vector2::new(10.3, 5.2), Vector2::new(20.3, 5.2), Vector2::new(20.3, 15.2), Vector2::new(10.3, 15.2)];
         raster.polygon_2d(&square, 200.0);
@@ -272,7 +283,7 @@ mod tests {
 
     #[test]
     fn two_faces_sharing_an_edge_leave_no_seam() {
-        let mut raster = Raster::new(40, 30);
+        let mut raster = Raster::new(40, 30).expect("raster");
         let left = [Vector2::new(5.0, 5.0), Vector2::new(17.4, 5.0), Vector2::new(17.4, 20.0), Vector2::new(5.0, 20.0)];
         let right =
             [Vector2::new(17.4, 5.0), Vector2::new(30.0, 5.0), Vector2::new(30.0, 20.0), Vector2::new(17.4, 20.0)];
@@ -280,6 +291,12 @@ mod tests {
         raster.polygon_2d(&right, 200.0);
         let seam = raster.coverage[10 * 40 + 17];
         assert!((seam - 1.0).abs() < 1e-6, "coverage on the shared edge {seam}");
+    }
+
+    #[test]
+    fn absurd_sizes_are_refused() {
+        assert!(Raster::new(4_000_000_000, 480).is_err_and(|m| m.contains("width 4000000000")));
+        assert!(Raster::new(640, 100_000).is_err_and(|m| m.contains("height")));
     }
 
     #[test]

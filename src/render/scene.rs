@@ -50,12 +50,12 @@ struct View {
 }
 
 impl View {
-    fn new(camera: CameraModel, phase: f64) -> Self {
-        View {
+    fn new(camera: CameraModel, phase: f64) -> Result<Self, RenderError> {
+        Ok(View {
             camera,
-            raster: Raster::new(camera.width, camera.height),
+            raster: Raster::new(camera.width, camera.height).map_err(RenderError::Invalid)?,
             background: backdrop(camera.width, camera.height, phase),
-        }
+        })
     }
 }
 
@@ -83,8 +83,8 @@ impl SceneRenderer {
         Ok(SceneRenderer {
             scene: scene.clone(),
             settings,
-            eye_in_hand: View::new(scene.eye_in_hand, 0.0),
-            eye_to_hand: View::new(scene.eye_to_hand, 1.7),
+            eye_in_hand: View::new(scene.eye_in_hand, 0.0)?,
+            eye_to_hand: View::new(scene.eye_to_hand, 1.7)?,
             tag,
             light: Vector3::new(0.3, -0.2, -1.0).normalize(),
             rng: ChaCha8Rng::seed_from_u64(settings.seed),

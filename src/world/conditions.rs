@@ -2,7 +2,8 @@
 //! calibration (§V: "1 cm and 2° error on cMo2 and fMc2") and image noise, without a second
 //! copy of the world file.
 
-use crate::world::scenario::{Scenario, ScenarioError};
+use crate::input::readable;
+use crate::world::scenario::{in_calibration_range, Scenario, ScenarioError, NOISE_SIGMA_RANGE};
 
 /// Size of a calibration error: translation in millimetres, rotation in degrees.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -14,7 +15,7 @@ pub struct CalibrationErrorSize {
 impl std::str::FromStr for CalibrationErrorSize {
     type Err = String;
 
-    /// `MM,DEG`, e.g. `10,2`.
+    /// `MM,DEG`, e.g. `10,2`, at most 1000 mm and 180°.
     fn from_str(text: &str) -> Result<Self, String> {
         let parts: Vec<&str> = text.split(',').map(str::trim).collect();
         let [mm, deg] = parts.as_slice() else {
@@ -24,9 +25,28 @@ impl std::str::FromStr for CalibrationErrorSize {
             s.parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite() && *v >= 0.0)
-                .ok_or_else(|| format!("`{text}`: {what} `{s}` is not a non-negative number"))
+                .ok_or_else(|| {
+                format!("`{}`: {what} `{}` is not a non-negative number", crate::input::shorten(text), crate::input::shorten(s))
+            })
         };
-        Ok(CalibrationErrorSize { translation_mm: number(mm, "millimetres")?, rotation_deg: number(deg, "degrees")? })
+        let size = CalibrationErrorSize { translation_mm: number(mm, "millimetres")?, rotation_deg: number(deg, "degrees")? };
+        in_calibration_range(size.translation_mm, size.rotation_deg)?;
+        Ok(size)
+    }
+}
+
+/// `--noise SIGMA`: a standard deviation in gray levels, in [`NOISE_SIGMA_RANGE`].
+pub fn parse_noise_sigma(text: &str) -> Result<f64, String> {
+    let value: f64 = text.trim().parse().map_err(|_| format!("`{}` is not a number of gray levels", crate::input::shorten(text)))?;
+    if value.is_finite() && NOISE_SIGMA_RANGE.contains(&value) {
+        Ok(value)
+    } else {
+        Err(format!(
+            "{} is outside the allowed range [{}, {}] gray levels",
+            readable(value),
+            NOISE_SIGMA_RANGE.start(),
+            NOISE_SIGMA_RANGE.end()
+        ))
     }
 }
 
@@ -105,7 +125,7 @@ mod tests {
     fn parses_millimetres_and_degrees() {
         let size: CalibrationErrorSize = "10, 2".parse().expect("parsed");
         assert_eq!(size, CalibrationErrorSize { translation_mm: 10.0, rotation_deg: 2.0 });
-        for bad in ["10", "10,2,3", "a,2", "-1,2", "10,inf"] {
+        for bad in ["10", "10,2,3", "a,2", "-1,2", "10,inf", "1e308,1e308", "1001,2", "10,181"] {
             assert!(bad.parse::<CalibrationErrorSize>().is_err(), "{bad}");
         }
     }

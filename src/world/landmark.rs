@@ -5,7 +5,16 @@
 //! eye-to-hand camera sees the plate; z into the plate (ViSP's target convention), so a camera
 //! facing the plate has its optical axis along +z.
 
+use crate::input::{in_range, readable};
 use nalgebra::{Vector2, Vector3};
+use std::ops::RangeInclusive;
+
+/// Dots per row or per column accepted.
+pub const DOT_GRID_SIDE_RANGE: RangeInclusive<usize> = 1..=100;
+/// Lengths on the plate accepted (spacing, radius, tag size, plate corners), metres.
+pub const PLATE_LENGTH_RANGE_M: RangeInclusive<f64> = 1e-4..=10.0;
+/// Highest tag id of the tag36h11 family (587 codes).
+pub const MAX_TAG36H11_ID: u32 = 586;
 
 /// Plate, dots and tag in the landmark frame o2 (metres).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -61,43 +70,60 @@ impl LandmarkLayout {
         [Vector3::new(x0, y0, 0.0), Vector3::new(x0, y1, 0.0), Vector3::new(x1, y1, 0.0), Vector3::new(x1, y0, 0.0)]
     }
 
-    /// Checks sizes and that dots and tag lie on the plate; the message names the field.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks sizes and that dots and tag lie on the plate; the error names the field (`dot_columns`, ...).
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let field = |name: &str, message: String| (name.to_owned(), message);
         let positive =
             [("dot_spacing", self.dot_spacing), ("dot_radius", self.dot_radius), ("tag_size", self.tag_size)];
         for (name, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(format!("{name} = {value} must be positive"));
+            in_range(name, value, PLATE_LENGTH_RANGE_M).map_err(|m| field(name, format!("{m} m")))?;
+        }
+        for (name, value) in [("dot_columns", self.dot_columns), ("dot_rows", self.dot_rows)] {
+            if !DOT_GRID_SIDE_RANGE.contains(&value) {
+                return Err(field(
+                    name,
+                    format!(
+                        "{value} is outside the allowed range {}..={}",
+                        DOT_GRID_SIDE_RANGE.start(),
+                        DOT_GRID_SIDE_RANGE.end()
+                    ),
+                ));
             }
         }
-        if self.dot_columns == 0 || self.dot_rows == 0 {
-            return Err(format!("dot grid {}x{} is empty", self.dot_columns, self.dot_rows));
+        if self.tag_id > MAX_TAG36H11_ID {
+            return Err(field("tag_id", format!("{} is outside the tag36h11 ids 0..={MAX_TAG36H11_ID}", self.tag_id)));
+        }
+        let limit = *PLATE_LENGTH_RANGE_M.end();
+        for (name, values) in [("plate", &self.plate[..]), ("tag_centre", &self.tag_centre[..])] {
+            if let Some(v) = values.iter().find(|v| !(v.is_finite() && v.abs() <= limit)) {
+                return Err(field(name, format!("{} m is outside [-{limit}, {limit}]", readable(*v))));
+            }
         }
         if 2.0 * self.dot_radius >= self.dot_spacing {
-            return Err(format!(
-                "dot_radius {} makes neighbouring dots touch (spacing {})",
-                self.dot_radius, self.dot_spacing
+            return Err(field(
+                "dot_radius",
+                format!("{} makes neighbouring dots touch (spacing {})", self.dot_radius, self.dot_spacing),
             ));
         }
         let [x0, y0, x1, y1] = self.plate;
         if !(x0 < x1 && y0 < y1) {
-            return Err(format!("plate {:?} is not (x_min, y_min, x_max, y_max)", self.plate));
+            return Err(field("plate", format!("{:?} is not (x_min, y_min, x_max, y_max)", self.plate)));
         }
         let on_plate = |x: f64, y: f64| x >= x0 && x <= x1 && y >= y0 && y <= y1;
         for d in self.dots() {
             if !on_plate(d.x - self.dot_radius, d.y - self.dot_radius)
                 || !on_plate(d.x + self.dot_radius, d.y + self.dot_radius)
             {
-                return Err(format!("plate {:?} does not hold the dot at ({}, {})", self.plate, d.x, d.y));
+                return Err(field("plate", format!("{:?} does not hold the dot at ({}, {})", self.plate, d.x, d.y)));
             }
         }
         // The tag with its one-cell white margin (tag36h11: 10 cells for an 8-cell black square).
         let margin = 0.5 * self.tag_size * 10.0 / 8.0;
         let [cx, cy] = self.tag_centre;
         if !on_plate(cx - margin, cy - margin) || !on_plate(cx + margin, cy + margin) {
-            return Err(format!(
-                "plate {:?} does not hold the tag at {:?} with its white margin",
-                self.plate, self.tag_centre
+            return Err(field(
+                "plate",
+                format!("{:?} does not hold the tag at {:?} with its white margin", self.plate, self.tag_centre),
             ));
         }
         let overlaps = self
@@ -105,7 +131,7 @@ impl LandmarkLayout {
             .iter()
             .any(|d| (d.x - cx).abs() < margin + self.dot_radius && (d.y - cy).abs() < margin + self.dot_radius);
         if overlaps {
-            return Err(format!("tag_centre {:?} puts the tag over dots", self.tag_centre));
+            return Err(field("tag_centre", format!("{:?} puts the tag over dots", self.tag_centre)));
         }
         Ok(())
     }

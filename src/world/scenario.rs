@@ -5,8 +5,9 @@
 //! the calibrated pose the controller believes is `true ∘ offset` (the offset expressed in the
 //! true pose's own frame). Relative paths are relative to the scenario file.
 
-use crate::camera::Intrinsics;
-use crate::geometry::{pose_from_vector, Pose};
+use crate::camera::{Intrinsics, IMAGE_SIDE_RANGE};
+use crate::geometry::{check_pose_vector, pose_from_vector, Pose};
+use crate::input::{read_text, readable};
 use crate::perception::tracker_config::{TrackerConfig, TrackerConfigError};
 use crate::world::cad::{CadError, CadModel};
 use crate::world::landmark::LandmarkLayout;
@@ -143,8 +144,7 @@ impl Scenario {
     /// Reads and validates a scenario file.
     pub fn read(path: &Path) -> Result<Self, ScenarioError> {
         let shown = path.display().to_string();
-        let text =
-            std::fs::read_to_string(path).map_err(|source| ScenarioError::Read { path: shown.clone(), source })?;
+        let text = read_text(path).map_err(|source| ScenarioError::Read { path: shown.clone(), source })?;
         let mut scenario: Scenario =
             toml::from_str(&text).map_err(|e| ScenarioError::Parse { path: shown.clone(), message: e.to_string() })?;
         if scenario.object.model.is_relative() {
@@ -157,6 +157,14 @@ impl Scenario {
         Ok(scenario)
     }
 
+    /// Parses and checks the text of a scenario (relative paths are kept as they are, the
+    /// model is not read).
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let scenario: Scenario = toml::from_str(text).map_err(|e| e.to_string())?;
+        scenario.validate().map_err(|(field, message)| format!("field `{field}`: {message}"))?;
+        Ok(scenario)
+    }
+
     /// Range checks; the error names the field (`section.key`).
     pub fn validate(&self) -> Result<(), (String, String)> {
         let field = |name: &str, message: String| Err((name.to_owned(), message));
@@ -165,6 +173,11 @@ impl Scenario {
                 Some(i) => field(name, format!("component {i} is {}", v[i])),
                 None => Ok(()),
             }
+        };
+        let pose = |name: &str, v: &[f64; 6]| check_pose_vector(v).map_err(|m| (name.to_owned(), m));
+        let calibration = |name: &str, v: &[f64; 6]| -> Result<(), (String, String)> {
+            let norm = |part: &[f64]| part.iter().map(|x| x * x).sum::<f64>().sqrt();
+            in_calibration_range(norm(&v[..3]), norm(&v[3..])).map_err(|m| (name.to_owned(), m))
         };
         let r = &self.robot;
         finite("robot.q_start", &r.q_start)?;
@@ -192,19 +205,19 @@ impl Scenario {
         }
         check_camera("eye_in_hand", &self.eye_in_hand)?;
         check_camera("eye_to_hand", &self.eye_to_hand.camera)?;
-        finite("object.f_m_o", &self.object.f_m_o)?;
-        finite("landmark.c_m_o2", &self.landmark.c_m_o2)?;
+        pose("object.f_m_o", &self.object.f_m_o)?;
+        pose("landmark.c_m_o2", &self.landmark.c_m_o2)?;
         finite("landmark.calibration_error", &self.landmark.calibration_error)?;
-        finite("eye_to_hand.f_m_c2", &self.eye_to_hand.f_m_c2)?;
+        calibration("landmark.calibration_error", &self.landmark.calibration_error)?;
+        pose("eye_to_hand.f_m_c2", &self.eye_to_hand.f_m_c2)?;
         finite("eye_to_hand.calibration_error", &self.eye_to_hand.calibration_error)?;
-        self.landmark.layout.validate().map_err(|m| ("landmark".to_owned(), m))?;
+        calibration("eye_to_hand.calibration_error", &self.eye_to_hand.calibration_error)?;
+        self.landmark.layout.validate().map_err(|(name, m)| (format!("landmark.layout.{name}"), m))?;
         let render = &self.render;
-        if !(render.noise_sigma.is_finite() && render.noise_sigma >= 0.0) {
-            return field("render.noise_sigma", format!("{} is not a standard deviation", render.noise_sigma));
-        }
-        if !(render.blur_sigma.is_finite() && render.blur_sigma >= 0.0) {
-            return field("render.blur_sigma", format!("{} is not a standard deviation", render.blur_sigma));
-        }
+        crate::input::in_range("noise_sigma", render.noise_sigma, NOISE_SIGMA_RANGE)
+            .map_err(|m| ("render.noise_sigma".to_owned(), format!("{m} gray levels")))?;
+        crate::input::in_range("blur_sigma", render.blur_sigma, BLUR_SIGMA_RANGE_PX)
+            .map_err(|m| ("render.blur_sigma".to_owned(), format!("{m} pixels")))?;
         Ok(())
     }
 
@@ -273,19 +286,45 @@ impl CameraSection {
     }
 }
 
+/// Image noise accepted, gray levels (standard deviation).
+pub const NOISE_SIGMA_RANGE: std::ops::RangeInclusive<f64> = 0.0..=255.0;
+/// Image blur accepted, pixels (standard deviation).
+pub const BLUR_SIGMA_RANGE_PX: std::ops::RangeInclusive<f64> = 0.0..=100.0;
+/// Largest calibration error, translation part: a metre is no longer a calibration.
+pub const MAX_CALIBRATION_ERROR_MM: f64 = 1000.0;
+/// Largest calibration error, rotation part.
+pub const MAX_CALIBRATION_ERROR_DEG: f64 = 180.0;
+
+/// Checks the size of a calibration error (translation mm, rotation degrees).
+pub fn in_calibration_range(translation_mm: f64, rotation_deg: f64) -> Result<(), String> {
+    if !(translation_mm.is_finite() && (0.0..=MAX_CALIBRATION_ERROR_MM).contains(&translation_mm)) {
+        return Err(format!(
+            "translation error {} mm is outside the allowed range [0, {MAX_CALIBRATION_ERROR_MM}]",
+            readable(translation_mm)
+        ));
+    }
+    if !(rotation_deg.is_finite() && (0.0..=MAX_CALIBRATION_ERROR_DEG).contains(&rotation_deg)) {
+        return Err(format!(
+            "rotation error {}° is outside the allowed range [0, {MAX_CALIBRATION_ERROR_DEG}]",
+            readable(rotation_deg)
+        ));
+    }
+    Ok(())
+}
+
 fn check_camera(section: &str, c: &CameraSection) -> Result<(), (String, String)> {
-    for (name, value) in [("px", c.px), ("py", c.py)] {
-        if !(value.is_finite() && value > 0.0) {
-            return Err((format!("{section}.{name}"), format!("focal length {value} is not positive")));
+    let intrinsics = Intrinsics { px: c.px, py: c.py, u0: c.u0, v0: c.v0 };
+    intrinsics.check().map_err(|m| {
+        let name = m.split(' ').next().unwrap_or("px").to_owned();
+        (format!("{section}.{name}"), m)
+    })?;
+    for (name, side) in [("width", c.width), ("height", c.height)] {
+        if !IMAGE_SIDE_RANGE.contains(&side) {
+            return Err((
+                format!("{section}.{name}"),
+                format!("{side} pixels is outside the allowed range {}..={}", IMAGE_SIDE_RANGE.start(), IMAGE_SIDE_RANGE.end()),
+            ));
         }
-    }
-    for (name, value) in [("u0", c.u0), ("v0", c.v0)] {
-        if !value.is_finite() {
-            return Err((format!("{section}.{name}"), format!("{value} is not finite")));
-        }
-    }
-    if c.width == 0 || c.height == 0 {
-        return Err((format!("{section}.width"), format!("image size {}x{} is empty", c.width, c.height)));
     }
     Ok(())
 }
