@@ -146,7 +146,8 @@ pub fn parse_poses(text: &str, nodes: &[Point3<f64>]) -> Result<Vec<Pose>, (Opti
         if content.is_empty() {
             continue;
         }
-        let fields: Vec<&str> = content.split(|c: char| c == ',' || c.is_whitespace()).filter(|f| !f.is_empty()).collect();
+        let fields: Vec<&str> =
+            content.split(|c: char| c == ',' || c.is_whitespace()).filter(|f| !f.is_empty()).collect();
         let is_header = first_content
             && fields.len() == POSE_COLUMNS.len()
             && fields.iter().zip(POSE_COLUMNS).all(|(f, name)| f.eq_ignore_ascii_case(name));

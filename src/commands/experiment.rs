@@ -35,10 +35,10 @@ pub struct Args {
     pub frame_every: usize,
     /// Rough calibration MM,DEG: the world file's calibration errors of cMo2 and fMc2,
     /// rescaled to this size (the paper's is 10,2; at most 1000 mm and 180°).
-    #[arg(long, value_name = "MM,DEG")]
+    #[arg(long, value_name = "MM,DEG", allow_hyphen_values = true)]
     pub calibration_error: Option<CalibrationErrorSize>,
     /// Image noise, standard deviation in gray levels, in [0, 255] (both cameras; the paper's σ = 2).
-    #[arg(long, value_name = "SIGMA", value_parser = parse_noise_sigma)]
+    #[arg(long, value_name = "SIGMA", allow_hyphen_values = true, value_parser = parse_noise_sigma)]
     pub noise: Option<f64>,
     /// Seed of the image noise.
     #[arg(long)]

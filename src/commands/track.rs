@@ -69,7 +69,7 @@ pub struct Args {
     #[arg(long)]
     pub overlay: bool,
     /// Frames whose projection error exceeds this (degrees, in (0, 90]) are marked lost.
-    #[arg(long, default_value_t = TrackingHealth::default().max_projection_error_deg, value_parser = parse_projection_error)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = TrackingHealth::default().max_projection_error_deg, value_parser = parse_projection_error)]
     pub max_projection_error: f64,
 }
 

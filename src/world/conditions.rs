@@ -22,14 +22,16 @@ impl std::str::FromStr for CalibrationErrorSize {
             return Err(format!("`{text}`: expected MM,DEG (e.g. 10,2)"));
         };
         let number = |s: &str, what: &str| -> Result<f64, String> {
-            s.parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite() && *v >= 0.0)
-                .ok_or_else(|| {
-                format!("`{}`: {what} `{}` is not a non-negative number", crate::input::shorten(text), crate::input::shorten(s))
+            s.parse::<f64>().ok().filter(|v| v.is_finite() && *v >= 0.0).ok_or_else(|| {
+                format!(
+                    "`{}`: {what} `{}` is not a non-negative number",
+                    crate::input::shorten(text),
+                    crate::input::shorten(s)
+                )
             })
         };
-        let size = CalibrationErrorSize { translation_mm: number(mm, "millimetres")?, rotation_deg: number(deg, "degrees")? };
+        let size =
+            CalibrationErrorSize { translation_mm: number(mm, "millimetres")?, rotation_deg: number(deg, "degrees")? };
         in_calibration_range(size.translation_mm, size.rotation_deg)?;
         Ok(size)
     }
@@ -37,7 +39,8 @@ impl std::str::FromStr for CalibrationErrorSize {
 
 /// `--noise SIGMA`: a standard deviation in gray levels, in [`NOISE_SIGMA_RANGE`].
 pub fn parse_noise_sigma(text: &str) -> Result<f64, String> {
-    let value: f64 = text.trim().parse().map_err(|_| format!("`{}` is not a number of gray levels", crate::input::shorten(text)))?;
+    let value: f64 =
+        text.trim().parse().map_err(|_| format!("`{}` is not a number of gray levels", crate::input::shorten(text)))?;
     if value.is_finite() && NOISE_SIGMA_RANGE.contains(&value) {
         Ok(value)
     } else {

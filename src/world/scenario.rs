@@ -322,7 +322,11 @@ fn check_camera(section: &str, c: &CameraSection) -> Result<(), (String, String)
         if !IMAGE_SIDE_RANGE.contains(&side) {
             return Err((
                 format!("{section}.{name}"),
-                format!("{side} pixels is outside the allowed range {}..={}", IMAGE_SIDE_RANGE.start(), IMAGE_SIDE_RANGE.end()),
+                format!(
+                    "{side} pixels is outside the allowed range {}..={}",
+                    IMAGE_SIDE_RANGE.start(),
+                    IMAGE_SIDE_RANGE.end()
+                ),
             ));
         }
     }

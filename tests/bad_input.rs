@@ -1,0 +1,303 @@
+//! Every bad input of the reliability issue, through the binary: the exit status is non-zero
+//! (not a signal, not a panic) and the message names the input and the allowed range.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const MBT: &str = "/usr/share/visp-images-data/ViSP-images/mbt";
+
+fn mbt(file: &str) -> String {
+    format!("{MBT}/{file}")
+}
+
+fn repo(file: &str) -> String {
+    format!("{}/{file}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("cservo-bad-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent).expect("dir");
+    }
+    std::fs::write(&path, text).expect("write");
+    path.to_string_lossy().into_owned()
+}
+
+/// Runs `cservo ARGS` and checks that it fails cleanly with a message holding every `needle`.
+fn fails_naming(args: &[&str], needles: &[&str]) {
+    let output = Command::new(env!("CARGO_BIN_EXE_cservo")).args(args).output().expect("run cservo");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let code = output.status.code();
+    assert!(code.is_some(), "{args:?} ended on a signal: {:?}\n{stderr}", output.status);
+    assert!(code != Some(0) && code != Some(101), "{args:?} exited {code:?} (0 or a panic)\n{stderr}");
+    for needle in needles {
+        assert!(stderr.contains(needle), "{args:?}: the message lacks `{needle}`:\n{stderr}");
+    }
+    assert!(stderr.len() < 2000, "{args:?}: message of {} bytes:\n{stderr}", stderr.len());
+}
+
+/// The first 20 cube frames, as links in a folder of their own.
+fn cube_frames(dir: &Path) -> String {
+    let frames = dir.join("frames");
+    std::fs::create_dir_all(&frames).expect("frames dir");
+    for i in 0..20 {
+        let name = format!("image{i:04}.pgm");
+        std::fs::copy(Path::new(MBT).join("cube").join(&name), frames.join(&name)).expect("copy frame");
+    }
+    frames.join("image%04d.pgm").to_string_lossy().into_owned()
+}
+
+fn track(images: &str, camera: &str, init: &str, out: &Path, extra: &[&str]) -> Vec<String> {
+    let mut args: Vec<String> =
+        ["track", "--model", &mbt("cube.cao"), "--camera", camera, "--init", init, "--images", images]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+    args.extend(["--out".to_owned(), out.to_string_lossy().into_owned()]);
+    args.extend(extra.iter().map(|s| s.to_string()));
+    args
+}
+
+fn strs(args: &[String]) -> Vec<&str> {
+    args.iter().map(String::as_str).collect()
+}
+
+#[test]
+fn tracker_xml_values_are_checked_before_visp() {
+    let dir = scratch("tracker-xml");
+    let images = cube_frames(&dir);
+    let cube = std::fs::read_to_string(mbt("cube.xml")).expect("cube.xml");
+    let cases = [
+        ("<size>5</size>", "<size>65536</size>", vec!["<ecm><mask><size> = 65536", "3..=31"]),
+        ("<size>5</size>", "<size>100000</size>", vec!["<ecm><mask><size> = 100000", "3..=31"]),
+        ("<size>5</size>", "<size>-1</size>", vec!["<ecm><mask><size>", "`-1`"]),
+        ("<nb_mask>180</nb_mask>", "<nb_mask>0</nb_mask>", vec!["<nb_mask> = 0", "1..=360"]),
+        ("<tracking>7</tracking>", "<tracking>1000</tracking>", vec!["<range><tracking> = 1000", "1..=100"]),
+        ("<step>4</step>", "<step>0</step>", vec!["<sample><step> = 0", "[0.5, 1000]"]),
+        ("<step>4</step>", "<step>inf</step>", vec!["<sample><step>", "inf"]),
+        ("<mu1>0.5</mu1>", "<mu1>abc</mu1>", vec!["<contrast><mu1> = `abc`", "[0, 1]"]),
+        ("<mu2>0.5</mu2>", "<mu2>2</mu2>", vec!["<mu2> = 2", "[0, 1]"]),
+        ("<edge_threshold>5000</edge_threshold>", "<edge_threshold>NaN</edge_threshold>", vec!["edge_threshold"]),
+        ("<px>547.7367575</px>", "<px>1e-300</px>", vec!["px = 1e-300", "[1, 1e6]"]),
+        ("<u0>338.7036994</u0>", "<u0>1e308</u0>", vec!["u0 = 1e308", "[-100000, 100000]"]),
+        (
+            "<angle_appear>65</angle_appear>",
+            "<angle_appear>400</angle_appear>",
+            vec!["<face><angle_appear> = 400", "[0, 90]"],
+        ),
+        ("<far_clipping>0.90</far_clipping>", "<far_clipping>0.05</far_clipping>", vec!["near_clipping", "not below"]),
+        ("<fov_clipping>1</fov_clipping>", "<fov_clipping>2</fov_clipping>", vec!["fov_clipping", "0 or 1"]),
+    ];
+    for (k, (good, bad, needles)) in cases.iter().enumerate() {
+        assert!(cube.contains(good), "{good}");
+        let camera = write(&dir, &format!("bad{k}.xml"), &cube.replace(good, bad));
+        let args = track(&images, &camera, &mbt("cube.0.pos"), &dir.join("out"), &[]);
+        let mut needles = needles.clone();
+        needles.push(&camera);
+        fails_naming(&strs(&args), &needles);
+    }
+}
+
+#[test]
+fn deep_or_huge_xml_is_refused_before_parsing() {
+    let dir = scratch("deep-xml");
+    let images = cube_frames(&dir);
+    let deep = write(&dir, "deep.xml", &format!("<root>{}{}</root>", "<a>".repeat(20_000), "</a>".repeat(20_000)));
+    let args = track(&images, &deep, &mbt("cube.0.pos"), &dir.join("out"), &[]);
+    fails_naming(&strs(&args), &["deep.xml", "nested", "64"]);
+    let huge = write(&dir, "huge.xml", &format!("<conf><!-- {} --></conf>", "x".repeat(2 << 20)));
+    let args = track(&images, &huge, &mbt("cube.0.pos"), &dir.join("out"), &[]);
+    fails_naming(&strs(&args), &["huge.xml", "bytes"]);
+    let dtd = write(&dir, "dtd.xml", "<!DOCTYPE conf [<!ENTITY a \"aaaa\">]><conf><camera>&a;</camera></conf>");
+    let args = track(&images, &dtd, &mbt("cube.0.pos"), &dir.join("out"), &[]);
+    fails_naming(&strs(&args), &["dtd.xml"]);
+}
+
+#[test]
+fn image_patterns_and_streams_are_checked() {
+    let dir = scratch("streams");
+    let images = cube_frames(&dir);
+    let out = dir.join("out");
+    for (pattern, needle) in [
+        ("x%65536d.pgm", "%0Nd"),
+        ("x%065536d.pgm", "field width"),
+        ("x%99999999999999999999999d.pgm", "%0Nd"),
+        ("x%s.pgm", "conversion must be d"),
+        ("a%d%d.pgm", "only one"),
+        ("nothing.pgm", "not a folder"),
+        ("missing.avi", "no such video"),
+        ("camera:99999", "camera number"),
+    ] {
+        let args = track(pattern, &mbt("cube.xml"), &mbt("cube.0.pos"), &out, &[]);
+        fails_naming(&strs(&args), &[pattern, needle]);
+        let args =
+            ["landmark", "--images", pattern, "--camera", &mbt("cube.xml"), "--out", out.to_str().unwrap_or(".")];
+        fails_naming(&args, &[pattern, needle]);
+    }
+    // A gap in the pattern: frame 5 missing of 0..=19.
+    let frames = dir.join("frames");
+    std::fs::remove_file(frames.join("image0005.pgm")).expect("remove");
+    let args = track(&images, &mbt("cube.xml"), &mbt("cube.0.pos"), &out, &[]);
+    fails_naming(&strs(&args), &["frame 5", "image0005.pgm", "missing", "19 of the 20 frames"]);
+    let args = track(&images, &mbt("cube.xml"), &mbt("cube.0.pos"), &out, &["--last", "40"]);
+    fails_naming(&strs(&args), &["frame 5", "missing"]);
+    let args = track(&images, &mbt("cube.xml"), &mbt("cube.0.pos"), &out, &["--first", "6", "--last", "40"]);
+    fails_naming(&strs(&args), &["frame 20", "missing", "14 of the 35"]);
+    let args = track(&images, &mbt("cube.xml"), &mbt("cube.0.pos"), &out, &["--first", "9", "--last", "3"]);
+    fails_naming(&strs(&args), &["--last 3 is before --first 9"]);
+    let args = track(&images, &mbt("cube.xml"), &mbt("cube.0.pos"), &out, &["--step", "0"]);
+    fails_naming(&strs(&args), &["--step"]);
+    // A frame of another size.
+    let small = write(&dir, "frames/image0005.pgm", "P5\n20 10\n255\n");
+    std::fs::write(&small, [b"P5\n20 10\n255\n".as_slice(), &[128u8; 200]].concat()).expect("small frame");
+    let args = track(&images, &mbt("cube.xml"), &mbt("cube.0.pos"), &out, &[]);
+    fails_naming(&strs(&args), &["frame 5", "image0005.pgm", "(20, 10)", "(640, 480)"]);
+    // A folder with an image that is not one.
+    let folder = dir.join("folder");
+    std::fs::create_dir_all(&folder).expect("folder");
+    std::fs::write(folder.join("a.png"), b"not a png").expect("bad png");
+    let args = track(folder.to_str().unwrap_or("."), &mbt("cube.xml"), &mbt("cube.0.pos"), &out, &[]);
+    fails_naming(&strs(&args), &["a.png", "cannot be read"]);
+    // A file with a video extension that is not a video.
+    let fake = write(&dir, "fake.avi", "not a video");
+    let args = track(&fake, &mbt("cube.xml"), &mbt("cube.0.pos"), &out, &[]);
+    fails_naming(&strs(&args), &["fake.avi"]);
+}
+
+#[test]
+fn init_poses_are_checked() {
+    let dir = scratch("init");
+    let images = cube_frames(&dir);
+    let out = dir.join("out");
+    let cases = [
+        ("turns.pos", "0 0 0.5 1e9 0 0\n", vec!["turns.pos", "1e9 rad", "2π"]),
+        ("far.pos", "1e300 0 0.5 0 0 0\n", vec!["far.pos", "tx = 1e300"]),
+        ("short.pos", "0 0 0.5\n", vec!["short.pos", "found 3"]),
+        (
+            "shear.yml",
+            "rows: 4\ncols: 4\ndata:\n  - [1, 0.5, 0, 0]\n  - [0, 1, 0, 0]\n  - [0, 0, 1, 0.5]\n  - [0, 0, 0, 1]\n",
+            vec!["shear.yml", "not a rotation"],
+        ),
+        ("shape.yaml", "rows: 3\ncols: 3\ndata:\n  - [1, 0, 0]\n", vec!["shape.yaml", "rows: 3"]),
+        (
+            "click.init",
+            "4\n0 0 0\n0 0 0.084\n-0.084 0 0.084\n-0.084 0.084 0.084\n",
+            vec!["click.init", "initClick", "v u"],
+        ),
+        ("count.init", "1e18\n", vec!["count.init", "4..=100000"]),
+        ("unequal.init", "4\n0 0 0\n0 0 1\n1 0 1\n1 1 1\n5\n", vec!["unequal.init", "5 2D points for 4"]),
+    ];
+    for (name, text, needles) in cases {
+        let init = write(&dir, name, text);
+        let args = track(&images, &mbt("cube.xml"), &init, &out, &[]);
+        fails_naming(&strs(&args), &needles);
+    }
+    for bad in ["NaN", "inf", "0", "-3", "1000"] {
+        let args = track(&images, &mbt("cube.xml"), &mbt("cube.0.pos"), &out, &["--max-projection-error", bad]);
+        fails_naming(&strs(&args), &["--max-projection-error", "(0, 90]"]);
+    }
+}
+
+#[test]
+fn models_and_scenarios_are_bounded() {
+    let dir = scratch("scenario");
+    let world = std::fs::read_to_string(repo("data/scenarios/world_default.toml")).expect("world");
+    let model = repo("data/models/hex_prism.cao");
+    let world = world.replace("../models/hex_prism.cao", &model);
+    let out = dir.join("out");
+    let out = out.to_str().unwrap_or(".");
+    let cases = [
+        ("width = 640", "width = 100000", vec!["eye_in_hand.width", "100000", "16..=8192"]),
+        ("width = 640", "width = 4000000000", vec!["eye_in_hand.width", "4000000000"]),
+        ("height = 480", "height = 8", vec!["eye_in_hand.height", "16..=8192"]),
+        ("dot_columns = 6", "dot_columns = 4000000000", vec!["landmark.layout.dot_columns", "1..=100"]),
+        ("tag_id = 3", "tag_id = 4000", vec!["landmark.layout.tag_id", "0..=586"]),
+        ("u0 = 325.0", "u0 = 1e308", vec!["eye_in_hand.u0", "1e308"]),
+        ("px = 800.0", "px = 1e-300", vec!["eye_in_hand.px", "1e-300"]),
+        ("dot_spacing = 0.025", "dot_spacing = 1e300", vec!["dot_spacing", "1e300"]),
+        (
+            "f_m_o = [-0.016, -0.204, 0.587, 0.0, 0.0, 0.3]",
+            "f_m_o = [-0.016, -0.204, 0.587, 0.0, 0.0, 1e9]",
+            vec!["object.f_m_o", "2π"],
+        ),
+        (
+            "calibration_error = [4.0, -3.0, 2.0, 1.0, -0.5, 1.5]",
+            "calibration_error = [4e9, -3.0, 2.0, 1.0, -0.5, 1.5]",
+            vec!["landmark.calibration_error", "4e9 mm"],
+        ),
+        ("noise_sigma = 0.0", "noise_sigma = 1e9", vec!["render.noise_sigma", "[0, 255]"]),
+    ];
+    for (k, (good, bad, needles)) in cases.iter().enumerate() {
+        assert!(world.contains(good), "{good}");
+        let scenario = write(&dir, &format!("s{k}.toml"), &world.replacen(good, bad, 1));
+        let mut needles = needles.clone();
+        needles.push(&scenario);
+        fails_naming(&["campaign", "--poses", "2", "--scenario", &scenario, "--out", out], &needles);
+    }
+    for (name, cao, needle) in [
+        ("p15.cao", "V1\n1e15\n0 0 0\n", "number of points 1e15 is outside the allowed range 0..=100000"),
+        ("p18.cao", "V1\n1e18\n", "number of points 1e18"),
+        ("faces.cao", "V1\n3\n0 0 0\n1 0 0\n0 1 0\n0\n0\n1e12\n", "number of faces 1e12"),
+        ("face.cao", "V1\n3\n0 0 0\n1 0 0\n0 1 0\n0\n0\n1\n1e9 0 1 2\n", "face size 1e9"),
+    ] {
+        let cao = write(&dir, name, cao);
+        let scenario = write(&dir, &format!("{name}.toml"), &world.replace(&model, &cao));
+        fails_naming(&["campaign", "--poses", "2", "--scenario", &scenario, "--out", out], &[name, needle]);
+    }
+    // A broken tracker XML beside the model: refused before any run, with its cause.
+    let models = dir.join("models");
+    std::fs::create_dir_all(&models).expect("models");
+    std::fs::copy(&model, models.join("hex_prism.cao")).expect("model");
+    let xml = std::fs::read_to_string(repo("data/models/hex_prism.xml")).expect("xml");
+    write(&models, "hex_prism.xml", &xml.replace("<nb_mask>180</nb_mask>", "<nb_mask>0</nb_mask>"));
+    let scenario = write(&dir, "beside.toml", &world.replace(&model, &models.join("hex_prism.cao").to_string_lossy()));
+    for perception in ["images", "ideal"] {
+        fails_naming(
+            &["campaign", "--poses", "2", "--perception", perception, "--scenario", &scenario, "--out", out],
+            &["hex_prism.xml", "<nb_mask> = 0", "1..=360"],
+        );
+    }
+}
+
+#[test]
+fn command_line_values_are_blamed_on_their_option() {
+    let dir = scratch("options");
+    let out = dir.join("out");
+    let out = out.to_str().unwrap_or(".");
+    let scenario = repo("data/scenarios/world_default.toml");
+    for poses in ["18446744073709551615", "10001", "0", "1"] {
+        fails_naming(&["campaign", "--poses", poses, "--scenario", &scenario, "--out", out], &["--poses", "2..=10000"]);
+    }
+    let world = std::fs::read_to_string(&scenario).expect("world");
+    let model = repo("data/models/hex_prism.cao");
+    let world = world.replace("../models/hex_prism.cao", &model);
+    for (name, text, needles) in [
+        ("header.csv", "x,y,z,a,b,c\n0,0,0.5,3.14,0,0\n0,0,0.6,3.14,0,0\n", vec!["header.csv", "line 1", "`x`"]),
+        ("turns.csv", "0 0 0.5 3.14 0 0\n0 0 0.6 1e9 0 0\n", vec!["turns.csv", "line 2", "2π"]),
+        ("one.csv", "tx ty tz tux tuy tuz\n0 0 0.5 3.14 0 0\n", vec!["one.csv", "at least 2 poses, found 1"]),
+    ] {
+        let poses = write(&dir, name, text);
+        let scenario = write(&dir, "world.toml", &world);
+        fails_naming(&["campaign", "--poses-file", &poses, "--scenario", &scenario, "--out", out], &needles);
+    }
+    for noise in ["-1", "NaN", "1e9"] {
+        fails_naming(
+            &["experiment", "--case", "0", &format!("--noise={noise}"), "--out", out],
+            &["--noise", "[0, 255]"],
+        );
+    }
+    for (size, needle) in [("1e308,1e308", "1e308 mm"), ("10,1e9", "1e9°"), ("-1,2", "non-negative"), ("10", "MM,DEG")]
+    {
+        fails_naming(
+            &["experiment", "--case", "0", "--calibration-error", size, "--out", out],
+            &["--calibration-error", needle],
+        );
+    }
+}
