@@ -1,0 +1,204 @@
+//! Streams and init files of real use: a video recorded with OpenCV's `VideoWriter` read back
+//! frame by frame and tracked, `--first/--last/--step`, and the initial pose from a YAML matrix
+//! and from ViSP's `initFromPoints` file.
+
+use constrained_servo::camera::read_camera_xml;
+use constrained_servo::commands::track::{run, TrackRequest};
+use constrained_servo::geometry::{pose_to_vector, read_pose_file, Pose};
+use constrained_servo::image::GrayImage;
+use constrained_servo::perception::init_pose::{read_init_pose, InitFormat};
+use constrained_servo::perception::model_tracking::{FrameStatus, TrackingHealth};
+use constrained_servo::perception::stream::{open_stream, FrameRange};
+use opencv::core::{Mat, Size};
+use opencv::prelude::*;
+use opencv::videoio::VideoWriter;
+use std::path::{Path, PathBuf};
+
+const MBT: &str = "/usr/share/visp-images-data/ViSP-images/mbt";
+const FRAMES: usize = 30;
+
+fn mbt(file: &str) -> PathBuf {
+    Path::new(MBT).join(file)
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("cservo-streams-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+fn cube_frame(i: usize) -> GrayImage {
+    GrayImage::read(&mbt(&format!("cube/image{i:04}.pgm"))).expect("cube frame")
+}
+
+/// The first `FRAMES` cube frames as a Motion-JPEG AVI (OpenCV's own encoder), in colour.
+fn record_video(path: &Path) {
+    let mut writer = VideoWriter::default().expect("writer");
+    let fourcc = VideoWriter::fourcc('M', 'J', 'P', 'G').expect("fourcc");
+    let opened =
+        writer.open(&path.to_string_lossy().into_owned(), fourcc, 30.0, Size::new(640, 480), true).expect("open");
+    assert!(opened, "OpenCV cannot write {}", path.display());
+    for i in 0..FRAMES {
+        let gray = cube_frame(i).to_mat().expect("mat");
+        let mut colour = Mat::default();
+        opencv::imgproc::cvt_color(&gray, &mut colour, opencv::imgproc::COLOR_GRAY2BGR, 0).expect("to BGR");
+        writer.write(&colour).expect("write frame");
+    }
+    writer.release().expect("release");
+}
+
+fn mean_abs_difference(a: &GrayImage, b: &GrayImage) -> f64 {
+    let sum: u64 = a.pixels().iter().zip(b.pixels()).map(|(x, y)| (*x as i64 - *y as i64).unsigned_abs()).sum();
+    sum as f64 / a.pixels().len() as f64
+}
+
+fn request(images: String, frames: FrameRange, init: PathBuf, out: PathBuf) -> TrackRequest {
+    TrackRequest {
+        images,
+        frames,
+        model: mbt("cube.cao"),
+        camera: mbt("cube.xml"),
+        init,
+        out,
+        overlay: false,
+        health: TrackingHealth::default(),
+    }
+}
+
+fn translation_gap(a: &Pose, b: &Pose) -> f64 {
+    (a.translation.vector - b.translation.vector).norm()
+}
+
+#[test]
+fn a_recorded_video_is_read_frame_by_frame_and_tracked() {
+    let dir = scratch("video");
+    let video = dir.join("cube.avi");
+    record_video(&video);
+    let spec = video.to_string_lossy().into_owned();
+
+    let stream = open_stream(&spec, FrameRange::default()).expect("video stream");
+    assert_eq!(stream.kind(), "video");
+    let (mut count, mut worst) = (0, 0.0f64);
+    for (k, frame) in stream.enumerate() {
+        let frame = frame.expect("frame");
+        assert_eq!(frame.index, k);
+        assert_eq!((frame.image.width(), frame.image.height()), (640, 480));
+        let gap = mean_abs_difference(&frame.image, &cube_frame(k));
+        assert!(gap < 3.0, "frame {k}: mean difference {gap:.2} gray levels from the PGM it was made of");
+        worst = worst.max(gap);
+        count += 1;
+    }
+    assert_eq!(count, FRAMES);
+
+    let range = FrameRange { first: Some(3), last: Some(12), step: 3 };
+    let picked: Vec<usize> = open_stream(&spec, range).expect("stream").map(|f| f.expect("frame").index).collect();
+    assert_eq!(picked, [3, 6, 9, 12]);
+    let past = open_stream(&spec, FrameRange { first: Some(500), ..FrameRange::default() });
+    assert!(past.is_err_and(|e| e.to_string().contains("--first 500")));
+
+    // Tracked from the video, the cube's poses stay within 2 mm of those tracked on the PGMs.
+    let pattern = mbt("cube/image%04d.pgm").to_string_lossy().into_owned();
+    let frames = FrameRange { first: None, last: Some(FRAMES - 1), step: 1 };
+    let from_video = run(&request(spec, frames, mbt("cube.0.pos"), dir.join("video"))).expect("track video");
+    let from_files = run(&request(pattern, frames, mbt("cube.0.pos"), dir.join("files"))).expect("track files");
+    assert_eq!(from_video.stream_kind, "video");
+    assert_eq!(from_video.rows.len(), FRAMES);
+    let mut widest = 0.0f64;
+    for (v, f) in from_video.rows.iter().zip(&from_files.rows) {
+        assert_eq!(v.tracked.status, FrameStatus::Ok, "video frame {} lost", v.frame);
+        let (pv, pf) = (v.tracked.c_m_o.expect("pose"), f.tracked.c_m_o.expect("pose"));
+        let gap = translation_gap(&pv, &pf);
+        assert!(gap < 2e-3, "frame {}: {:.2} mm between video and PGM tracking", v.frame, gap * 1e3);
+        widest = widest.max(gap);
+    }
+    eprintln!("MJPG video: worst mean frame difference {worst:.2} gray levels, poses within {:.3} mm", widest * 1e3);
+}
+
+#[test]
+fn first_last_and_step_pick_indices_of_a_pattern_and_a_folder() {
+    let pattern = mbt("cube/image%04d.pgm").to_string_lossy().into_owned();
+    let range = FrameRange { first: Some(200), last: None, step: 5 };
+    let picked: Vec<usize> = open_stream(&pattern, range).expect("stream").map(|f| f.expect("frame").index).collect();
+    assert_eq!(picked, [200, 205, 210, 215]);
+
+    let dir = scratch("folder");
+    for i in [7, 8, 9, 10] {
+        cube_frame(i).write(&dir.join(format!("b{i:02}.png"))).expect("write");
+    }
+    let range = FrameRange { first: Some(1), last: Some(3), step: 2 };
+    let frames: Vec<(usize, String)> = open_stream(&dir.to_string_lossy(), range)
+        .expect("folder")
+        .map(|f| f.expect("frame"))
+        .map(|f| (f.index, f.name))
+        .collect();
+    assert_eq!(frames.len(), 2);
+    assert_eq!(frames[0].0, 1);
+    assert!(frames[0].1.ends_with("b08.png") && frames[1].1.ends_with("b10.png"), "{frames:?}");
+}
+
+#[test]
+fn init_pose_from_a_yaml_matrix_and_from_init_points() {
+    let dir = scratch("init");
+    let camera = read_camera_xml(&mbt("cube.xml")).expect("camera").intrinsics;
+    let truth = read_pose_file(&mbt("cube.0.pos")).expect("cube.0.pos");
+
+    // What vpHomogeneousMatrix::saveYAML writes: 6 significant digits, a header line.
+    let m = truth.to_homogeneous();
+    let mut yaml = String::from("# cMo of the first cube frame\nrows: 4\ncols: 4\ndata: \n");
+    for i in 0..4 {
+        let row: Vec<String> = (0..4).map(|j| format!("{:.6}", m[(i, j)])).collect();
+        yaml += &format!("  - [{}]\n", row.join(", "));
+    }
+    let yaml_path = dir.join("cMo.yml");
+    std::fs::write(&yaml_path, &yaml).expect("yaml");
+    let (from_yaml, format) = read_init_pose(&yaml_path, &camera).expect("yaml pose");
+    assert_eq!(format, InitFormat::Yaml);
+    assert!(translation_gap(&from_yaml, &truth) < 1e-5);
+    // The same text without extension is recognized by its content.
+    let bare = dir.join("cMo");
+    std::fs::write(&bare, &yaml).expect("bare");
+    assert_eq!(read_init_pose(&bare, &camera).expect("bare yaml").1, InitFormat::Yaml);
+
+    // ViSP's cube.init (initClick: 3D points only) completed with the pixels where those points
+    // are seen at the true pose, as initFromPoints reads them (row, column).
+    let click = std::fs::read_to_string(mbt("cube.init")).expect("cube.init");
+    let points: Vec<nalgebra::Point3<f64>> = click
+        .lines()
+        .map(|l| l.split('#').next().unwrap_or("").trim())
+        .filter(|l| !l.is_empty())
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|t| t.parse().expect("number")).collect();
+            nalgebra::Point3::new(v[0], v[1], v[2])
+        })
+        .collect();
+    assert_eq!(points.len(), 4);
+    let mut init = format!("{click}# pixels (row column) where the points are seen\n{}\n", points.len());
+    for p in &points {
+        let pixel = camera.project(&(truth * p).coords).expect("in front");
+        init += &format!("{:.3} {:.3}\n", pixel.y, pixel.x);
+    }
+    let init_path = dir.join("cube.init");
+    std::fs::write(&init_path, &init).expect("init");
+    let (from_points, format) = read_init_pose(&init_path, &camera).expect("init pose");
+    let InitFormat::Points { count, rms_px } = format else { panic!("expected points, got {format:?}") };
+    assert_eq!(count, 4);
+    assert!(rms_px < 0.05, "reprojection RMS {rms_px} px");
+    let gap = translation_gap(&from_points, &truth);
+    assert!(gap < 1e-3, "initFromPoints pose {:.3} mm from cube.0.pos", gap * 1e3);
+    let angle = (from_points.rotation.inverse() * truth.rotation).angle().to_degrees();
+    assert!(angle < 0.2, "initFromPoints rotation {angle:.3}° from cube.0.pos");
+    eprintln!("initFromPoints: {:.4} mm, {angle:.4}° from cube.0.pos, RMS {rms_px:.4} px", gap * 1e3);
+
+    // Tracking from either init gives the .pos run's poses.
+    let pattern = mbt("cube/image%04d.pgm").to_string_lossy().into_owned();
+    let frames = FrameRange { first: None, last: Some(9), step: 1 };
+    let reference = run(&request(pattern.clone(), frames, mbt("cube.0.pos"), dir.join("pos"))).expect("pos");
+    for init in [yaml_path, init_path] {
+        let report = run(&request(pattern.clone(), frames, init.clone(), dir.join("other"))).expect("track");
+        let (a, b) = (report.rows[9].tracked.c_m_o.expect("pose"), reference.rows[9].tracked.c_m_o.expect("pose"));
+        let (va, vb) = (pose_to_vector(&a), pose_to_vector(&b));
+        assert!(translation_gap(&a, &b) < 1e-3, "{}: frame 9 at {va:?}, the .pos run at {vb:?}", init.display());
+    }
+}
