@@ -141,6 +141,13 @@ fn image_patterns_and_streams_are_checked() {
             ["landmark", "--images", pattern, "--camera", &mbt("cube.xml"), "--out", out.to_str().unwrap_or(".")];
         fails_naming(&args, &[pattern, needle]);
     }
+    // A camera that is not there fails at once (no hang).
+    if !Path::new("/dev/video63").exists() {
+        for device in ["/dev/video63", "camera:63"] {
+            let args = track(device, &mbt("cube.xml"), &mbt("cube.0.pos"), &out, &[]);
+            fails_naming(&strs(&args), &[device, "cannot open"]);
+        }
+    }
     // A gap in the pattern: frame 5 missing of 0..=19.
     let frames = dir.join("frames");
     std::fs::remove_file(frames.join("image0005.pgm")).expect("remove");

@@ -37,7 +37,7 @@ fn record_video(path: &Path) {
     let mut writer = VideoWriter::default().expect("writer");
     let fourcc = VideoWriter::fourcc('M', 'J', 'P', 'G').expect("fourcc");
     let opened =
-        writer.open(&path.to_string_lossy().into_owned(), fourcc, 30.0, Size::new(640, 480), true).expect("open");
+        writer.open(path.to_string_lossy().into_owned(), fourcc, 30.0, Size::new(640, 480), true).expect("open");
     assert!(opened, "OpenCV cannot write {}", path.display());
     for i in 0..FRAMES {
         let gray = cube_frame(i).to_mat().expect("mat");

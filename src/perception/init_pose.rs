@@ -125,8 +125,8 @@ pub fn parse_yaml_pose(text: &str) -> Result<Pose, String> {
             rows = Some(v.trim().to_owned());
         } else if let Some(v) = trimmed.strip_prefix("cols:") {
             cols = Some(v.trim().to_owned());
-        } else if trimmed.starts_with("data:") {
-            if !trimmed["data:".len()..].trim().is_empty() {
+        } else if let Some(after) = trimmed.strip_prefix("data:") {
+            if !after.trim().is_empty() {
                 return Err(format!(
                     "line {line_no}: rows must follow `data:` on their own lines, as saveYAML writes them"
                 ));

@@ -15,7 +15,9 @@
 use crate::image::{GrayImage, ImageError};
 use crate::input::shorten;
 use opencv::core::{Mat, MatTraitConst};
-use opencv::videoio::{VideoCapture, VideoCaptureTrait, VideoCaptureTraitConst, CAP_ANY, CAP_PROP_FRAME_COUNT};
+use opencv::videoio::{
+    VideoCapture, VideoCaptureTrait, VideoCaptureTraitConst, CAP_ANY, CAP_PROP_FRAME_COUNT, CAP_V4L2,
+};
 use std::path::{Path, PathBuf};
 
 /// Image files a folder stream takes.
@@ -263,9 +265,10 @@ pub fn open_stream(spec: &str, range: FrameRange) -> Result<ImageStream, StreamE
             if !path.is_file() {
                 return Err(StreamError::Video { stream: spec.to_owned(), message: "no such video file".into() });
             }
-            open_capture(spec, &CameraDevice::Path(path), &range)?
+            open_capture(spec, &CameraDevice::Path(path), CAP_ANY, &range)?
         }
-        StreamSpec::Camera(device) => open_capture(spec, &device, &range)?,
+        // Cameras through Video4Linux directly: the other backends only add warnings.
+        StreamSpec::Camera(device) => open_capture(spec, &device, CAP_V4L2, &range)?,
     };
     Ok(ImageStream { spec: spec.to_owned(), kind, range, source, size: None, finished: false })
 }
@@ -412,13 +415,13 @@ fn pattern_frames(
     Ok(existing.into_iter().filter(|i| taken(i)).map(|i| (i, pattern.path(i))).collect())
 }
 
-fn open_capture(stream: &str, device: &CameraDevice, range: &FrameRange) -> Result<Source, StreamError> {
+fn open_capture(stream: &str, device: &CameraDevice, backend: i32, range: &FrameRange) -> Result<Source, StreamError> {
     let video = |message: String| StreamError::Video { stream: stream.to_owned(), message };
     let capture = match device {
-        CameraDevice::Index(index) => VideoCapture::new(*index as i32, CAP_ANY),
+        CameraDevice::Index(index) => VideoCapture::new(*index as i32, backend),
         CameraDevice::Path(path) => {
             let text = path.to_str().ok_or_else(|| video("the path is not UTF-8".into()))?;
-            VideoCapture::from_file(text, CAP_ANY)
+            VideoCapture::from_file(text, backend)
         }
     }
     .map_err(|e| video(e.message))?;

@@ -173,7 +173,7 @@ pub fn parse_tracker_config(text: &str) -> Result<TrackerConfig, String> {
 
 /// The last child element named `name` (ViSP keeps the last value of a repeated element).
 fn last_child<'a, 'input>(parent: roxmltree::Node<'a, 'input>, name: &str) -> Option<roxmltree::Node<'a, 'input>> {
-    parent.children().filter(|n| n.has_tag_name(name)).last()
+    parent.children().rfind(|n| n.has_tag_name(name))
 }
 
 /// The text of the element at `path` under `parent`, when there is one.
