@@ -301,13 +301,15 @@ int vs_tracker_model_segments(const vs_tracker *t, unsigned int width, unsigned 
   VS_CATCH(err)
 }
 
-int vs_tracker_set_face_angles(vs_tracker *t, double appear, double disappear, vs_error *err) {
+int vs_tracker_set_face_angles(vs_tracker *t, int has_appear, double appear, int has_disappear, double disappear,
+                               vs_error *err) {
   VS_REQUIRE(t != nullptr, err, "null tracker");
-  VS_REQUIRE(appear >= 0 && appear <= M_PI_2 && disappear >= 0 && disappear <= M_PI_2, err,
-             "face angles must be in [0, pi/2] radians");
+  VS_REQUIRE((!has_appear || (appear >= 0 && appear <= M_PI_2)) &&
+                 (!has_disappear || (disappear >= 0 && disappear <= M_PI_2)),
+             err, "face angles must be in [0, pi/2] radians");
   VS_TRY {
-    t->tracker.setAngleAppear(appear);
-    t->tracker.setAngleDisappear(disappear);
+    if (has_appear) t->tracker.setAngleAppear(appear);
+    if (has_disappear) t->tracker.setAngleDisappear(disappear);
     return vs::ok(err);
   }
   VS_CATCH(err)

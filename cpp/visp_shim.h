@@ -80,8 +80,10 @@ int vs_tracker_edge_features(const vs_tracker *t, unsigned int *out, vs_error *e
 int vs_tracker_model_segments(const vs_tracker *t, unsigned int width, unsigned int height,
                               const double c_m_o[16], double *segments, size_t capacity, size_t *count,
                               vs_error *err);
-/* Faces appear below `appear` and disappear past `disappear` (radians, angle to the normal). */
-int vs_tracker_set_face_angles(vs_tracker *t, double appear, double disappear, vs_error *err);
+/* Faces appear below `appear` and disappear past `disappear` (radians, angle to the normal),
+ * each set only when its has_ flag is non-zero. */
+int vs_tracker_set_face_angles(vs_tracker *t, int has_appear, double appear, int has_disappear, double disappear,
+                               vs_error *err);
 /* Near and far clipping distances (metres), each set only when its has_ flag is non-zero;
  * field_of_view non-zero adds FOV clipping, zero removes it. */
 int vs_tracker_set_clipping(vs_tracker *t, int has_near, double near_distance, int has_far, double far_distance,

@@ -95,10 +95,10 @@ impl TrackerConfig {
         }
         let face = &self.face;
         if face.angle_appear_deg.is_some() || face.angle_disappear_deg.is_some() {
-            // ViSP's defaults (70°, 80°) for the one the file leaves out.
-            let appear = face.angle_appear_deg.unwrap_or(70.0).to_radians();
-            let disappear = face.angle_disappear_deg.unwrap_or(80.0).to_radians();
-            tracker.set_face_angles(appear, disappear)?;
+            tracker.set_face_angles(
+                face.angle_appear_deg.map(f64::to_radians),
+                face.angle_disappear_deg.map(f64::to_radians),
+            )?;
         }
         if face.near_clipping_m.is_some() || face.far_clipping_m.is_some() || face.fov_clipping.is_some() {
             tracker.set_clipping(face.near_clipping_m, face.far_clipping_m, face.fov_clipping.unwrap_or(false))?;
@@ -233,6 +233,26 @@ mod tests {
         assert_eq!(config.face.angle_appear_deg, Some(65.0));
         assert_eq!(config.face.fov_clipping, Some(true));
         assert_eq!(config.level_of_detail, None);
+    }
+
+    #[test]
+    fn applies_to_a_tracker_before_and_after_its_model() {
+        let with_lod = CUBE.replace(
+            "</conf>",
+            "<lod><use_lod>1</use_lod><min_line_length_threshold>20</min_line_length_threshold></lod></conf>",
+        );
+        let config = parse_tracker_config(&with_lod).expect("valid");
+        assert_eq!(
+            config.level_of_detail,
+            Some(LevelOfDetail { enabled: true, min_line_length_px: 20.0, min_polygon_area_px2: 2500.0 })
+        );
+        let mut tracker = EdgeTracker::new().expect("tracker");
+        config.apply(&mut tracker).expect("applied");
+        let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/models/hex_prism.cao");
+        tracker.load_model(&model).expect("model after the settings");
+        assert_eq!(tracker.moving_edge().expect("edges"), MovingEdgeSettings::default());
+        assert_eq!(tracker.camera().expect("camera"), [547.7, 542.0, 338.7, 234.5]);
+        config.apply(&mut tracker).expect("applied again with the model loaded");
     }
 
     #[test]

@@ -264,14 +264,25 @@ impl EdgeTracker {
     }
 
     /// Faces are tracked once seen at less than `appear` from their normal and dropped past
-    /// `disappear` (radians, in [0, π/2]).
-    pub fn set_face_angles(&mut self, appear: f64, disappear: f64) -> Result<()> {
+    /// `disappear` (radians, in [0, π/2]; `None`: unchanged).
+    pub fn set_face_angles(&mut self, appear: Option<f64>, disappear: Option<f64>) -> Result<()> {
         const CALL: &str = "vpMbGenericTracker::setAngleAppear";
         let right = std::f64::consts::FRAC_PI_2;
         for (name, value) in [("angle appear", appear), ("angle disappear", disappear)] {
-            crate::input::in_range(name, value, 0.0..=right).map_err(|m| VispError::invalid(CALL, m))?;
+            if let Some(v) = value {
+                crate::input::in_range(name, v, 0.0..=right).map_err(|m| VispError::invalid(CALL, m))?;
+            }
         }
-        call(CALL, |e| unsafe { sys::vs_tracker_set_face_angles(self.raw.as_ptr(), appear, disappear, e) })
+        call(CALL, |e| unsafe {
+            sys::vs_tracker_set_face_angles(
+                self.raw.as_ptr(),
+                appear.is_some() as i32,
+                appear.unwrap_or(0.0),
+                disappear.is_some() as i32,
+                disappear.unwrap_or(0.0),
+                e,
+            )
+        })
     }
 
     /// Near and far clipping distances, metres (`None`: unchanged), and clipping at the field of view.
