@@ -167,9 +167,9 @@ fn case_3_holds_under_rough_calibration_and_noise() {
     assert_logs_finite(&dir, &[3]);
 }
 
-/// Conditions the world cannot take are refused before anything runs, naming the field.
+/// Conditions the world cannot take are refused before anything runs, naming the option.
 #[test]
-fn bad_conditions_name_the_field() {
+fn bad_conditions_name_the_option() {
     let dir = scratch("bad-conditions");
     let output = std::process::Command::new(env!("CARGO_BIN_EXE_cservo"))
         .args(["experiment", "--case", "3", "--noise=-1", "--out"])
@@ -178,7 +178,7 @@ fn bad_conditions_name_the_field() {
         .expect("cservo runs");
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(stderr.contains("render.noise_sigma") && stderr.contains("-1"), "{stderr}");
+    assert!(stderr.contains("--noise") && stderr.contains("-1") && stderr.contains("[0, 255]"), "{stderr}");
     assert!(!dir.join("case3").exists(), "nothing is written");
     let output = std::process::Command::new(env!("CARGO_BIN_EXE_cservo"))
         .args(["experiment", "--calibration-error", "10", "--out"])
