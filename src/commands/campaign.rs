@@ -15,7 +15,7 @@ use super::run_control::{self, RunEnd};
 use crate::campaign::laws::{gain_text, parse_gain, parse_laws, plant_of, PlantKind};
 use crate::campaign::pairs::{Pairs, Shard};
 use crate::campaign::pose_set::{read_pose_set, sample_on_gantry, write_poses_csv, PoseSet};
-use crate::campaign::poses::{random_poses, PoseSampling};
+use crate::campaign::poses::{random_poses, PoseSampling, MAX_POSES};
 use crate::campaign::run::{campaign_perception, read_rows, Campaign, RunRow, RUNS_HEADER};
 use crate::campaign::servoing::ServoingSetup;
 use crate::campaign::summary::{parse_row, summarize, table, LawSummary};
@@ -31,9 +31,6 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-
-/// The largest number of poses: N(N − 1) runs per law, each kept as a row in memory.
-pub const MAX_POSES: usize = 1000;
 
 /// `cservo campaign`: its command-line arguments.
 #[derive(Debug, clap::Args)]
@@ -205,7 +202,6 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
     };
     let gantry = args.law.iter().any(|&m| plant_of(m) == PlantKind::Gantry);
     let poses_from = args.poses_from.unwrap_or(if gantry { PosesFrom::Gantry } else { PosesFrom::Object });
-    run_control::prepare_out(&args.out, args.force)?;
 
     let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
     let camera = scene.eye_in_hand;
@@ -232,8 +228,6 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
             &experiment.task_settings(),
         )?,
     };
-    let poses_csv = args.out.join("poses.csv");
-    write_poses_csv(&poses_csv, &poses).map_err(|e| format!("{}: {e}", poses_csv.display()))?;
 
     let setups: Vec<ServoingSetup> = args
         .law
@@ -275,6 +269,10 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         max_iterations: args.max_iterations as usize,
         pairs: all_pairs.count(),
     };
+    // Every input is read and checked: only now is anything written.
+    run_control::prepare_out(&args.out, args.force)?;
+    let poses_csv = args.out.join("poses.csv");
+    write_poses_csv(&poses_csv, &poses).map_err(|e| format!("{}: {e}", poses_csv.display()))?;
     let campaign = Campaign {
         world: (&scenario, &scene),
         poses: &poses,
