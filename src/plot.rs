@@ -1,7 +1,10 @@
 //! PNG line charts (plotters): series vs iteration, and x–y paths with obstacle segments.
+//! An x axis whose values are all whole numbers (iterations) gets whole-number ticks.
 //! Text needs a TrueType font read from the system (DejaVu or Liberation); without one the
 //! charts are not drawn and [`PlotError::NoFont`] says where it was looked for.
 
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use std::path::Path;
@@ -93,6 +96,86 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// Bold and light tick values over [lo, hi]: multiples of 1, 2 or 5 × 10^k, at most about
+/// `count` bold ones; with `whole`, never a step below 1 (light ticks only between whole steps).
+fn ticks(lo: f64, hi: f64, count: usize, whole: bool) -> (Vec<f64>, Vec<f64>) {
+    let raw = (hi - lo) / count.max(1) as f64;
+    if !(raw > 0.0 && raw.is_finite()) {
+        return (vec![lo], Vec::new());
+    }
+    let magnitude = 10f64.powf(raw.log10().floor());
+    let mut step = [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * magnitude).find(|&s| s >= raw).unwrap_or(10.0 * magnitude);
+    if whole {
+        step = step.max(1.0).round();
+    }
+    let light_step = match (whole, step) {
+        (true, s) if s < 2.0 => s,
+        (true, s) if s < 5.0 => 1.0,
+        (_, s) => s / 5.0,
+    };
+    let multiples = |s: f64| {
+        let first = (lo / s).ceil() as i64;
+        let last = (hi / s).floor() as i64;
+        (first..=last).map(move |k| k as f64 * s)
+    };
+    let bold: Vec<f64> = multiples(step).collect();
+    let light = if light_step < step { multiples(light_step).collect() } else { Vec::new() };
+    (bold, light)
+}
+
+/// A linear f64 axis with the ticks given.
+struct TickedAxis {
+    linear: RangedCoordf64,
+    bold: Vec<f64>,
+    light: Vec<f64>,
+}
+
+impl Ranged for TickedAxis {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.linear.map(value, limit)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            self.light.clone()
+        } else {
+            self.bold.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.linear.range()
+    }
+}
+
+/// The x axis: whole-number ticks when every x drawn is a whole number.
+fn x_axis(chart: &Chart, x0: f64, x1: f64) -> TickedAxis {
+    let whole = chart
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0))
+        .chain(chart.segments.iter().flatten().map(|p| p.0))
+        .chain(chart.markers.iter().map(|p| p.0))
+        .all(|x| x.fract() == 0.0);
+    let (bold, light) = ticks(x0, x1, 10, whole);
+    let linear: RangedCoordf64 = (x0..x1).into();
+    let bold = if bold.is_empty() { linear.key_points(10) } else { bold };
+    TickedAxis { linear, bold, light }
+}
+
+/// Whole numbers without decimals, others with at most 3 decimals.
+fn tick_label(v: &f64) -> String {
+    if v.fract() == 0.0 && v.abs() < 1e15 {
+        format!("{v:.0}")
+    } else {
+        let text = format!("{v:.3}");
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
 /// Draws `chart` as a PNG at `path` (800 × 600, or square for equal aspect).
 pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), PlotError> {
     register_font()?;
@@ -121,9 +204,15 @@ pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), PlotError> {
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, y0..y1)
+        .build_cartesian_2d(x_axis(chart, x0, x1), y0..y1)
         .map_err(|e| fail(&e))?;
-    ctx.configure_mesh().x_desc(chart.x_label).y_desc(chart.y_label).draw().map_err(|e| fail(&e))?;
+    ctx.configure_mesh()
+        .x_desc(chart.x_label)
+        .y_desc(chart.y_label)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
+        .draw()
+        .map_err(|e| fail(&e))?;
     for segment in chart.segments {
         ctx.draw_series(LineSeries::new(segment.iter().copied(), BLACK.stroke_width(4))).map_err(|e| fail(&e))?;
     }
@@ -148,4 +237,26 @@ pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), PlotError> {
             .map_err(|e| fail(&e))?;
     }
     root.present().map_err(|e| fail(&e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn whole_ticks_for_iterations() {
+        let (bold, light) = ticks(-0.6, 12.6, 10, true);
+        assert_eq!(bold, (0..=6).map(|k| f64::from(2 * k)).collect::<Vec<_>>());
+        assert_eq!(light, (0..=12).map(f64::from).collect::<Vec<_>>());
+        let (bold, light) = ticks(-0.2, 4.2, 10, true);
+        assert_eq!(bold, vec![0.0, 1.0, 2.0, 3.0, 4.0]);
+        assert!(light.is_empty());
+        let (bold, _) = ticks(-20.0, 420.0, 10, true);
+        assert_eq!(bold.first(), Some(&0.0));
+        assert!(bold.windows(2).all(|w| w[1] - w[0] == 50.0));
+        let (bold, _) = ticks(0.0, 1.0, 10, false);
+        assert_eq!(bold.len(), 11);
+        assert_eq!(tick_label(&50.0), "50");
+        assert_eq!(tick_label(&0.25), "0.25");
+    }
 }
