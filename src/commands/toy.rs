@@ -1,10 +1,14 @@
-//! `cservo toy`: the 2D point robot of the paper. Each variant of the scenario runs into
+//! `cservo toy`: the 2D point robot of the paper. Each variant of a robot scenario runs into
 //! `DIR/<variant>/` (`log.jsonl`, `summary.json`, `weights.png`); `DIR/trajectory.png` shows
-//! all variants with the walls.
+//! all variants with the walls. A weight-curve scenario (Fig. 6) writes `DIR/weights.png` and
+//! `DIR/curve.csv`.
 
+use crate::control::{Gain, Weighting};
 use crate::plot::{line_chart, Chart, PlotError, Series};
 use crate::record::{RecordError, RunRecorder, Summary};
-use crate::toy::{run, Scenario, ScenarioError, StopReason, ToyError};
+use crate::toy::{
+    simulate, Scenario, ScenarioError, StopReason, ToyError, ToyScenario, Variant, WeightCurve, WeightSample,
+};
 use serde_json::{json, Map};
 use std::path::{Path, PathBuf};
 
@@ -14,39 +18,60 @@ pub struct Args {
     /// Scenario TOML (see data/scenarios/toy_*.toml).
     #[arg(long)]
     pub scenario: PathBuf,
-    /// Output folder: DIR/<variant>/{log.jsonl,summary.json,weights.png}, DIR/trajectory.png.
+    /// Output folder: DIR/<variant>/{log.jsonl,summary.json,weights.png}, DIR/trajectory.png;
+    /// for a weight curve DIR/{weights.png,curve.csv}.
     #[arg(long, default_value = "out/toy")]
     pub out: PathBuf,
 }
 
-/// Runs `cservo toy` and prints one line per variant.
+/// Runs `cservo toy` and prints one line per variant (or one for the weight curve).
 pub fn main(args: Args) -> Result<(), String> {
-    let report = run_scenario(&args.scenario, &args.out).map_err(|e| e.to_string())?;
-    for v in &report.variants {
-        let s = &v.summary;
-        let constraints: Vec<String> = s
-            .constraints
-            .iter()
-            .map(|(g, c)| {
-                format!(
-                    "{g}: max weight {:.3}, min margin {:.3}, {} violations",
-                    c.max_weight, c.min_margin, c.violations
-                )
-            })
-            .collect();
-        println!(
-            "{}: {} after {} iterations ({}); {}",
-            v.name,
-            s.stop_reason,
-            s.iterations,
-            constraints.join("; "),
-            v.dir.display()
-        );
-    }
-    for e in &report.plot_errors {
+    let plot_errors = match run_file(&args.scenario, &args.out).map_err(|e| e.to_string())? {
+        ToyOutput::Robot(report) => {
+            for v in &report.variants {
+                print_variant(v);
+            }
+            report.plot_errors
+        }
+        ToyOutput::WeightCurve(report) => {
+            println!(
+                "weight curve: {} samples, h = {} at s^a⁺ = {} (C1) and {} at s^a⁻ = {} (C2), eq 12 beyond; {}",
+                report.samples,
+                report.at_activation_upper,
+                report.curve.limits.activation_upper,
+                report.at_activation_lower,
+                report.curve.limits.activation_lower,
+                report.csv.display()
+            );
+            report.plot_errors
+        }
+    };
+    for e in &plot_errors {
         eprintln!("cservo: plot skipped: {e}");
     }
     Ok(())
+}
+
+fn print_variant(v: &VariantReport) {
+    let s = &v.summary;
+    let constraints: Vec<String> = s
+        .constraints
+        .iter()
+        .map(|(g, c)| {
+            format!(
+                "{g}: max weight {:.3}, min signed distance {:.3}, {} violations",
+                c.max_weight, c.min_margin, c.violations
+            )
+        })
+        .collect();
+    println!(
+        "{}: {} after {} iterations ({}); {}",
+        v.name,
+        s.stop_reason,
+        s.iterations,
+        constraints.join("; "),
+        v.dir.display()
+    );
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -74,33 +99,104 @@ pub struct ToyReport {
     pub plot_errors: Vec<PlotError>,
 }
 
-pub fn run_scenario(scenario_path: &Path, out: &Path) -> Result<ToyReport, ToyCommandError> {
-    let scenario = Scenario::read(scenario_path)?;
+/// What a weight-curve scenario wrote.
+#[derive(Debug)]
+pub struct CurveReport {
+    pub curve: WeightCurve,
+    pub samples: usize,
+    /// h at s^a⁺ and s^a⁻ (the minimal weight's end of the step).
+    pub at_activation_upper: f64,
+    pub at_activation_lower: f64,
+    pub csv: PathBuf,
+    pub plot_errors: Vec<PlotError>,
+}
+
+#[derive(Debug)]
+pub enum ToyOutput {
+    Robot(ToyReport),
+    WeightCurve(CurveReport),
+}
+
+/// Reads the scenario at `path` and runs it into `out`.
+pub fn run_file(path: &Path, out: &Path) -> Result<ToyOutput, ToyCommandError> {
+    Ok(match ToyScenario::read(path)? {
+        ToyScenario::Robot(scenario) => {
+            let title = path.file_stem().map_or_else(|| "toy".into(), |s| s.to_string_lossy().into_owned());
+            ToyOutput::Robot(run_robot(&scenario, &title, out)?)
+        }
+        ToyScenario::WeightCurve(curve) => ToyOutput::WeightCurve(draw_weight_curve(&curve, out)?),
+    })
+}
+
+/// Reads a robot scenario at `path` and runs it into `out`.
+pub fn run_scenario(path: &Path, out: &Path) -> Result<ToyReport, ToyCommandError> {
+    let scenario = Scenario::read(path)?;
+    let title = path.file_stem().map_or_else(|| "toy".into(), |s| s.to_string_lossy().into_owned());
+    run_robot(&scenario, &title, out)
+}
+
+/// What a variant is, for the legends: its weighting, gain and escape.
+pub fn describe(variant: &Variant) -> String {
+    let weighting = match variant.weighting {
+        Weighting::Minimal => "minimal weight (eq 42–44)",
+        Weighting::Generic => "generic weight (eq 12)",
+    };
+    let gain = match variant.settings.gain {
+        Gain::Constant(lambda) => format!("constant λ = {lambda}"),
+        Gain::Adaptive(a) => format!("adaptive λ (eq 50: {}, {}, {})", a.at_zero, a.at_infinity, a.slope_at_zero),
+    };
+    let escape = if variant.settings.escape.enabled { ", Algorithm 1" } else { "" };
+    format!("{}: {weighting}, {gain}{escape}", variant.name)
+}
+
+/// The series a run's figures need, kept while it runs (at most `max_iterations` each).
+struct Plotted {
+    path: Vec<(f64, f64)>,
+    weights: Vec<Vec<f64>>,
+    lambda: Vec<f64>,
+    alpha: Vec<f64>,
+}
+
+/// Runs every variant of `scenario` into `out/<variant>/`, then draws `out/trajectory.png`.
+pub fn run_robot(scenario: &Scenario, title: &str, out: &Path) -> Result<ToyReport, ToyCommandError> {
     let mut variants = Vec::new();
     let mut plot_errors = Vec::new();
     let mut paths = Vec::new();
+    let walls = scenario.walls.len();
     for variant in &scenario.variants {
+        // The name was checked to be one path component ([A-Za-z0-9_-]) and unique.
         let dir = out.join(&variant.name);
         let mut recorder = RunRecorder::create(&dir)?;
-        let toy = run(&scenario, variant, Some(&mut recorder))
-            .map_err(|source| ToyCommandError::Run { variant: variant.name.clone(), source })?;
-        let last = toy.iterations.last();
+        let mut kept =
+            Plotted { path: Vec::new(), weights: vec![Vec::new(); walls], lambda: Vec::new(), alpha: Vec::new() };
+        let outcome = simulate(scenario, variant, Some(&mut recorder), |i| {
+            kept.path.push((i.position.x, i.position.y));
+            for (series, &h) in kept.weights.iter_mut().zip(&i.wall_weights) {
+                series.push(h);
+            }
+            kept.lambda.push(i.lambda);
+            kept.alpha.push(i.alpha);
+        })
+        .map_err(|source| ToyCommandError::Run { variant: variant.name.clone(), source })?;
         let mut extra = Map::new();
         extra.insert("variant".into(), json!(variant.name));
-        extra.insert("final_position".into(), json!([toy.final_position.x, toy.final_position.y]));
-        extra.insert("final_weighted_error".into(), json!(last.map_or(0.0, |l| l.weighted_error_norm)));
-        let summary = recorder.finish(toy.stop == StopReason::Converged, toy.stop.as_str(), extra)?;
-        let walls = scenario.walls.len();
-        let mut series: Vec<Series> = (0..walls)
-            .map(|k| Series::vs_iteration(format!("h wall {k}"), toy.iterations.iter().map(|i| i.wall_weights[k])))
+        extra.insert("final_position".into(), json!([outcome.final_position.x, outcome.final_position.y]));
+        extra.insert("final_weighted_error".into(), json!(outcome.final_weighted_error));
+        let summary = recorder.finish(outcome.stop == StopReason::Converged, outcome.stop.as_str(), extra)?;
+        let mut series: Vec<Series> = scenario
+            .walls
+            .iter()
+            .zip(kept.weights)
+            .enumerate()
+            .map(|(k, (w, h))| Series::vs_iteration(format!("h of wall {k}, {:?}–{:?}", w.from, w.to), h))
             .collect();
-        series.push(Series::vs_iteration("lambda", toy.iterations.iter().map(|i| i.lambda)));
-        series.push(Series::vs_iteration("alpha", toy.iterations.iter().map(|i| i.alpha)));
-        let title = format!("{}: weights", variant.name);
+        series.push(Series::vs_iteration("gain λ", kept.lambda));
+        series.push(Series::vs_iteration("escape factor α (Algorithm 1)", kept.alpha));
+        let chart_title = format!("{}: wall weights, λ and α", describe(variant));
         let chart = Chart {
-            title: &title,
+            title: &chart_title,
             x_label: "iteration",
-            y_label: "",
+            y_label: "h, λ, α",
             series: &series,
             segments: &[],
             markers: &[],
@@ -109,10 +205,7 @@ pub fn run_scenario(scenario_path: &Path, out: &Path) -> Result<ToyReport, ToyCo
         if let Err(e) = line_chart(&dir.join("weights.png"), &chart) {
             plot_errors.push(e);
         }
-        paths.push(Series {
-            label: variant.name.clone(),
-            points: toy.iterations.iter().map(|i| (i.position.x, i.position.y)).collect(),
-        });
+        paths.push(Series { label: describe(variant), points: kept.path });
         variants.push(VariantReport { name: variant.name.clone(), dir, summary });
     }
     let segments: Vec<[(f64, f64); 2]> =
@@ -121,8 +214,9 @@ pub fn run_scenario(scenario_path: &Path, out: &Path) -> Result<ToyReport, ToyCo
         .chain(scenario.variants.iter().filter_map(|v| v.goal))
         .map(|g| (g[0], g[1]))
         .collect();
+    let chart_title = format!("{title}: paths (walls in black, goals ×)");
     let chart = Chart {
-        title: "trajectory",
+        title: &chart_title,
         x_label: "x",
         y_label: "y",
         series: &paths,
@@ -134,4 +228,62 @@ pub fn run_scenario(scenario_path: &Path, out: &Path) -> Result<ToyReport, ToyCo
         plot_errors.push(e);
     }
     Ok(ToyReport { variants, plot_errors })
+}
+
+/// Fig. 6: writes `out/curve.csv` (s, weight, generic) and draws `out/weights.png`.
+pub fn draw_weight_curve(curve: &WeightCurve, out: &Path) -> Result<CurveReport, ToyCommandError> {
+    let io =
+        |path: &Path, e: std::io::Error| RecordError::Io { path: path.display().to_string(), message: e.to_string() };
+    std::fs::create_dir_all(out).map_err(|e| io(out, e))?;
+    let samples = curve.curve();
+    let csv = out.join("curve.csv");
+    let mut text = String::from("s,weight,generic\n");
+    for p in &samples {
+        text.push_str(&format!("{},{},{}\n", p.s, p.weight, p.generic));
+    }
+    std::fs::write(&csv, text).map_err(|e| io(&csv, e))?;
+
+    let l = &curve.limits;
+    let c = &curve.config;
+    let middle = 0.5 * (l.lower + l.upper);
+    // eq 12 grows to ∞ at the bounds: only what fits under `shown_weight` is drawn.
+    let points = |keep: &dyn Fn(f64) -> bool, value: &dyn Fn(&WeightSample) -> f64| -> Vec<(f64, f64)> {
+        samples.iter().filter(|p| keep(p.s)).map(|p| (p.s, value(p))).filter(|&(_, h)| h <= c.shown_weight).collect()
+    };
+    let series = [
+        Series { label: "generic weight alone (eq 12)".into(), points: points(&|_| true, &|p| p.generic) },
+        Series {
+            label: format!(
+                "C1, upper bound: μ h^min (eq 43), h^min = {}, in [s^s⁺, s^a⁺]; eq 12 beyond",
+                c.upper_h_min
+            ),
+            points: points(&|s| s >= middle, &|p| p.weight),
+        },
+        Series {
+            label: format!("C2, lower bound: μ h^min, h^min = {}, in [s^a⁻, s^s⁻]; eq 12 beyond", c.lower_h_min),
+            points: points(&|s| s <= middle, &|p| p.weight),
+        },
+    ];
+    let title = format!(
+        "Fig. 6: h^c over s ∈ [{}, {}], activation [{}, {}], safe [{}, {}]",
+        l.lower, l.upper, l.activation_lower, l.activation_upper, l.safe_lower, l.safe_upper
+    );
+    let chart = Chart {
+        title: &title,
+        x_label: "s",
+        y_label: "h^c",
+        series: &series,
+        segments: &[],
+        markers: &[],
+        equal_aspect: false,
+    };
+    let plot_errors = line_chart(&out.join("weights.png"), &chart).err().into_iter().collect();
+    Ok(CurveReport {
+        curve: *curve,
+        samples: samples.len(),
+        at_activation_upper: curve.sample(l.activation_upper).weight,
+        at_activation_lower: curve.sample(l.activation_lower).weight,
+        csv,
+        plot_errors,
+    })
 }
