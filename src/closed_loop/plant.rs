@@ -20,13 +20,8 @@ pub struct PlantState {
     pub c_v_e: Matrix6<f64>,
     /// Robot Jacobian in the effector frame, `eJe(q)`.
     pub e_j_e: Matrix6<f64>,
-}
-
-impl PlantState {
-    /// ᶜW_e ᵉJ_q: joint velocities to the camera twist.
-    pub fn c_w_j(&self) -> Matrix6<f64> {
-        self.c_v_e * self.e_j_e
-    }
+    /// ᶜW_e ᵉJ_q = cVe eJe: joint velocities to the camera twist.
+    pub c_w_j: Matrix6<f64>,
 }
 
 /// A plant the loop can drive.
@@ -67,6 +62,7 @@ impl Plant for FreeFlying {
             f_m_e: self.f_m_c,
             c_v_e: Matrix6::identity(),
             e_j_e: Matrix6::identity(),
+            c_w_j: Matrix6::identity(),
         })
     }
 
@@ -117,12 +113,14 @@ impl Gantry {
 
 impl Plant for Gantry {
     fn state(&self) -> Result<PlantState, LoopError> {
+        let e_j_e = self.robot.e_j_e()?;
         Ok(PlantState {
             q: Some(*self.robot.q()),
             f_m_c: self.robot.f_m_c()?,
             f_m_e: self.robot.f_m_e()?,
             c_v_e: self.c_v_e,
-            e_j_e: self.robot.e_j_e()?,
+            e_j_e,
+            c_w_j: self.c_v_e * e_j_e,
         })
     }
 

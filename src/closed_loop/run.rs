@@ -19,7 +19,7 @@ use super::tasks::{Targets, Tasks};
 use crate::control::step_guard::step_scale;
 use crate::control::{FeatureGroup, StepOutput};
 use crate::geometry::Pose;
-use crate::perception::measurement::{LandmarkMeasurement, Lost, Measurement};
+use crate::perception::measurement::{ideal_from_truth, LandmarkMeasurement, Lost, Measurement};
 use crate::world::scene::Scene;
 use nalgebra::{DVector, Vector3, Vector6};
 use std::time::Instant;
@@ -300,7 +300,13 @@ impl ServoLoop<'_> {
 
     /// Stage 2: the measurement with the camera truly at fMc.
     pub fn perceive(&mut self, truth: &Truth) -> Result<Measurement, LoopError> {
-        self.perception.perceive(self.scene, &truth.plant.f_m_c, self.tasks.case().uses_eye_to_hand())
+        let landmark = self.tasks.case().uses_eye_to_hand();
+        if let Perception::Ideal(health) = self.perception {
+            // The truth of stage 1 already holds what ideal perception returns.
+            let f_m_c = &truth.plant.f_m_c;
+            return Ok(ideal_from_truth(self.scene, f_m_c, &truth.c_m_o, &truth.nodes, health, landmark));
+        }
+        self.perception.perceive(self.scene, &truth.plant.f_m_c, landmark)
     }
 
     /// The measured cMo, and the landmark when the case uses it; the sensor lost otherwise.
@@ -379,7 +385,7 @@ impl ServoLoop<'_> {
             .step_guard
             .map_or(1.0, |f| step_scale(self.tasks.groups(), &command.raw, self.plant.period(), f));
         command.q_dot = Vector6::from_column_slice(command.raw.as_slice()) * command.scale;
-        command.camera_velocity = plant.c_w_j() * command.q_dot;
+        command.camera_velocity = plant.c_w_j * command.q_dot;
         Ok(command)
     }
 }

@@ -205,7 +205,7 @@ impl Tasks {
         scene: &Scene,
         targets: &Targets,
     ) {
-        let c_w_j = DMatrix::from_column_slice(6, 6, plant.c_w_j().as_slice());
+        let c_w_j = DMatrix::from_column_slice(6, 6, plant.c_w_j.as_slice());
         fill_pbvs(&mut self.groups[PBVS], cd_m_c, &c_w_j);
         self.observed.clear();
         self.observed

@@ -49,7 +49,8 @@ impl Default for RankSettings {
 /// Rank of H Ĵ at a step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RankStatus {
-    /// Full column rank: the exact pseudo-inverse of eq 17 was used.
+    /// Full column rank: the exact pseudo-inverse of eq 17 was used. `condition` bounds
+    /// σ_max/σ_min from above (the bound of the Cholesky path, or the exact value).
     Full { condition: f64 },
     /// Rank below n: the damped least-squares fallback was used (or q̇ = 0 when H Ĵ = 0).
     Deficient { rank: usize, condition: f64 },
@@ -106,28 +107,38 @@ impl Workspace {
     /// normal = (H Ĵ)ᵀ H Ĵ = Ĵᵀ H² Ĵ, rhs = (H Ĵ)ᵀ H e = Ĵᵀ H² e, weighted_error = H e.
     /// Column by column (contiguous in nalgebra's column-major storage), symmetric half once.
     fn weigh(&mut self, weights: &DVector<f64>) {
-        self.weighted_error.copy_from(&self.error);
-        self.weighted_error.component_mul_assign(weights);
+        let rows = self.jacobian.nrows();
         let joints = self.jacobian.ncols();
-        for c in 0..joints {
-            let mut column = self.squared_jacobian.column_mut(c);
-            column.copy_from(&self.jacobian.column(c));
-            column.component_mul_assign(weights);
-            column.component_mul_assign(weights);
+        let (h, e) = (weights.as_slice(), self.error.as_slice());
+        for ((he, &w), &x) in self.weighted_error.as_mut_slice().iter_mut().zip(h).zip(e) {
+            *he = w * x;
         }
+        let jacobian = self.jacobian.as_slice();
+        let squared = self.squared_jacobian.as_mut_slice();
         for c in 0..joints {
-            let squared = self.squared_jacobian.column(c);
+            let column = &jacobian[c * rows..(c + 1) * rows];
+            for ((out, &j), &w) in squared[c * rows..(c + 1) * rows].iter_mut().zip(column).zip(h) {
+                *out = j * w * w;
+            }
+        }
+        let squared = self.squared_jacobian.as_slice();
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        for c in 0..joints {
+            let weighted = &squared[c * rows..(c + 1) * rows];
             for r in 0..=c {
-                let value = self.jacobian.column(r).dot(&squared);
+                let value = dot(&jacobian[r * rows..(r + 1) * rows], weighted);
                 self.normal[(r, c)] = value;
                 self.normal[(c, r)] = value;
             }
-            self.rhs[c] = squared.dot(&self.error);
+            self.rhs[c] = dot(weighted, e);
         }
     }
 
     fn solve(&mut self, weights: &DVector<f64>, gain: f64, settings: &RankSettings) -> LawSolution {
         self.weigh(weights);
+        if let Some(solution) = self.solve_certainly_full_rank(gain, settings) {
+            return solution;
+        }
         let joints = self.normal.nrows();
         let eigen = SymmetricEigen::new(self.normal.clone());
         let singular = eigen.eigenvalues.map(|l| l.max(0.0).sqrt());
@@ -148,6 +159,25 @@ impl Workspace {
         let rank =
             if rank < joints { RankStatus::Deficient { rank, condition } } else { RankStatus::Full { condition } };
         LawSolution { q_dot, rank }
+    }
+
+    /// The exact pseudo-inverse by Cholesky when H Ĵ is certainly of full rank, `None` to let the
+    /// eigen-decomposition decide. With N = (H Ĵ)ᵀ H Ĵ, λ_max ≤ trace N and 1/λ_min ≤ trace N⁻¹,
+    /// so κ = σ_max/σ_min ≤ √(trace N · trace N⁻¹) =: `condition` (at most √n κ² / κ off): below
+    /// 1/`tolerance`, no singular value is under the tolerance. Nearly every step takes this path,
+    /// several times cheaper than the eigen-decomposition.
+    fn solve_certainly_full_rank(&self, gain: f64, settings: &RankSettings) -> Option<LawSolution> {
+        let cholesky = self.normal.clone().cholesky()?;
+        let joints = self.normal.nrows();
+        let inverse_l = cholesky.l_dirty().solve_lower_triangular(&DMatrix::identity(joints, joints))?;
+        // trace N⁻¹ = ‖L⁻¹‖²_F (lower triangle only: `l_dirty` leaves the upper one unspecified).
+        let inverse_trace: f64 = (0..joints).map(|c| (c..joints).map(|r| inverse_l[(r, c)].powi(2)).sum::<f64>()).sum();
+        let condition = (self.normal.trace() * inverse_trace).sqrt();
+        if !(condition.is_finite() && condition * settings.tolerance < 1.0) {
+            return None;
+        }
+        let q_dot = cholesky.solve(&self.rhs) * (-gain);
+        Some(LawSolution { q_dot, rank: RankStatus::Full { condition } })
     }
 }
 
@@ -299,7 +329,7 @@ impl Controller {
         let task_error_norm = groups
             .iter()
             .filter(|g| g.task_weight > 0.0)
-            .map(|g| (&g.value - &g.desired).norm_squared())
+            .map(|g| g.value.iter().zip(g.desired.iter()).map(|(s, d)| (s - d) * (s - d)).sum::<f64>())
             .sum::<f64>()
             .sqrt();
         let xi = settings.progress.map_or(1.0, |p| progress(task_error_norm, &p));
@@ -430,11 +460,13 @@ impl Controller {
         match self.settings.gain {
             Gain::Constant(lambda) => lambda,
             Gain::Adaptive(parameters) => {
+                let max = self.settings.max_weight;
                 let norm = self
                     .constraint
+                    .as_slice()
                     .iter()
-                    .zip(self.scale.iter())
-                    .map(|(c, s)| (alpha * s * c).min(self.settings.max_weight))
+                    .zip(self.scale.as_slice())
+                    .map(|(c, s)| (alpha * s * c).min(max))
                     .fold(0.0, f64::max);
                 adaptive_gain(norm, &parameters)
             }
@@ -516,7 +548,7 @@ fn check(groups: &[FeatureGroup]) -> Result<(usize, usize), ControlError> {
                 return Err(non_finite("desired", r, g.desired[r]));
             }
         }
-        if let Some(k) = g.jacobian.iter().position(|v| !v.is_finite()) {
+        if let Some(k) = g.jacobian.as_slice().iter().position(|v| !v.is_finite()) {
             return Err(non_finite("jacobian", k % m, g.jacobian[k]));
         }
         if !(g.task_weight.is_finite() && g.task_weight >= 0.0) {

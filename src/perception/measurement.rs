@@ -58,9 +58,9 @@ fn pixels(camera: &CameraModel, points: &[Vector3<f64>]) -> Vec<Option<Vector2<f
 /// How many points are not visible (behind the camera or outside the image).
 pub fn points_outside(camera: &CameraModel, points: &[Vector3<f64>]) -> usize {
     let (w, h) = (camera.width as f64, camera.height as f64);
-    pixels(camera, points)
+    points
         .iter()
-        .filter(|p| !matches!(p, Some(px) if px.x >= 0.0 && px.x <= w && px.y >= 0.0 && px.y <= h))
+        .filter(|p| !matches!(camera.intrinsics.project(p), Some(px) if px.x >= 0.0 && px.x <= w && px.y >= 0.0 && px.y <= h))
         .count()
 }
 
@@ -69,9 +69,21 @@ pub fn points_outside(camera: &CameraModel, points: &[Vector3<f64>]) -> usize {
 /// tracker needs all of them). The landmark is localized only when `landmark` asks for it.
 pub fn ideal_measurement(scene: &Scene, f_m_c: &Pose, health: &TrackingHealth, landmark: bool) -> Measurement {
     let nodes = scene.object_nodes_in_camera(f_m_c);
-    let outside = points_outside(&scene.eye_in_hand, &nodes);
+    ideal_from_truth(scene, f_m_c, &scene.c_m_o(f_m_c), &nodes, health, landmark)
+}
+
+/// [`ideal_measurement`] from the truth already known: cMo and the nodes in the camera frame.
+pub fn ideal_from_truth(
+    scene: &Scene,
+    f_m_c: &Pose,
+    c_m_o: &Pose,
+    nodes: &[Vector3<f64>],
+    health: &TrackingHealth,
+    landmark: bool,
+) -> Measurement {
+    let outside = points_outside(&scene.eye_in_hand, nodes);
     let c_m_o = match health.out_of_view(outside, nodes.len()) {
-        None => Ok(scene.c_m_o(f_m_c)),
+        None => Ok(*c_m_o),
         Some(reason) => Err(Lost { sensor: Sensor::EyeInHand, reason }),
     };
     if !landmark {

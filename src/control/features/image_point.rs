@@ -16,9 +16,28 @@ pub fn project(point_in_camera: &Vector3<f64>) -> Vector3<f64> {
 }
 
 /// Rows 2k, 2k+1 of Ĵ for each point k: L_p(x_k, y_k, Z_k) · `c_w_j` (`c_w_j = ᶜW_e ᵉJ_q`, 6 × n).
+/// The 2 × 6 by 6 × n products are written out: a general matrix product costs more than them.
 pub fn jacobian_into(points: &[Vector3<f64>], c_w_j: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    let rows = out.nrows();
+    // A free-flying camera's "robot" is I₆: Ĵ is L itself.
+    let identity = c_w_j.shape() == (6, 6)
+        && c_w_j.as_slice().iter().enumerate().all(|(k, &v)| v == f64::from(u8::from(k % 7 == 0)));
+    let c_w_j = c_w_j.as_slice();
+    let out = out.as_mut_slice();
     for (k, p) in points.iter().enumerate() {
-        out.rows_mut(2 * k, 2).gemm(1.0, &interaction(p), c_w_j, 0.0);
+        let l = interaction(p);
+        if identity {
+            for c in 0..6 {
+                out[c * rows + 2 * k] = l[(0, c)];
+                out[c * rows + 2 * k + 1] = l[(1, c)];
+            }
+            continue;
+        }
+        for (c, column) in c_w_j.chunks_exact(6).enumerate() {
+            for i in 0..2 {
+                out[c * rows + 2 * k + i] = (0..6).map(|j| l[(i, j)] * column[j]).sum();
+            }
+        }
     }
 }
 

@@ -38,7 +38,13 @@ pub fn desired_interaction() -> Matrix6<f64> {
 
 /// Ĵ = L_3d ᶜW_e ᵉJ_q (6 × n) into `out`, with `c_w_j = ᶜW_e ᵉJ_q`.
 pub fn jacobian_into(interaction: &Matrix6<f64>, c_w_j: &DMatrix<f64>, out: &mut DMatrix<f64>) {
-    out.gemm(1.0, interaction, c_w_j, 0.0);
+    if let (6, Some(out)) = (c_w_j.ncols(), out.as_mut_slice().get_mut(..36)) {
+        // The usual 6 × 6 case on the stack: a general product costs several times more.
+        let product = interaction * nalgebra::Matrix6::from_column_slice(c_w_j.as_slice());
+        out.copy_from_slice(product.as_slice());
+    } else {
+        out.gemm(1.0, interaction, c_w_j, 0.0);
+    }
 }
 
 #[cfg(test)]
