@@ -176,11 +176,34 @@ fn tick_label(v: &f64) -> String {
     }
 }
 
-/// Draws `chart` as a PNG at `path` (800 × 600, or square for equal aspect).
+/// Draws `chart` as a PNG at `path` (900 × 600, or 700 × 700 for equal aspect).
 pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), PlotError> {
     register_font()?;
     let shown = path.display().to_string();
     let fail = |e: &dyn std::fmt::Display| PlotError::Draw { path: shown.clone(), message: e.to_string() };
+    let size = if chart.equal_aspect { (700, 700) } else { (900, 600) };
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    draw(&root, chart).map_err(|e| fail(&e))?;
+    root.present().map_err(|e| fail(&e))
+}
+
+/// Draws `charts` one above the other in one PNG at `path` (900 wide, 400 high each): for
+/// quantities whose units differ, each on its own axis.
+pub fn stacked_charts(path: &Path, charts: &[Chart]) -> Result<(), PlotError> {
+    register_font()?;
+    let shown = path.display().to_string();
+    let fail = |e: &dyn std::fmt::Display| PlotError::Draw { path: shown.clone(), message: e.to_string() };
+    let root = BitMapBackend::new(path, (900, 400 * charts.len().max(1) as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    for (area, chart) in root.split_evenly((charts.len().max(1), 1)).iter().zip(charts) {
+        draw(area, chart).map_err(|e| fail(&e))?;
+    }
+    root.present().map_err(|e| fail(&e))
+}
+
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, chart: &Chart) -> Result<(), String> {
+    let fail = |e: &dyn std::fmt::Display| e.to_string();
     let all = || {
         chart
             .series
@@ -196,10 +219,7 @@ pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), PlotError> {
         let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
         (x0, x1, y0, y1) = (cx - half, cx + half, cy - half, cy + half);
     }
-    let size = if chart.equal_aspect { (700, 700) } else { (900, 600) };
-    let root = BitMapBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(&e))?;
-    let mut ctx = ChartBuilder::on(&root)
+    let mut ctx = ChartBuilder::on(root)
         .caption(chart.title, ("sans-serif", 22))
         .margin(12)
         .x_label_area_size(40)
@@ -236,7 +256,7 @@ pub fn line_chart(path: &Path, chart: &Chart) -> Result<(), PlotError> {
             .draw()
             .map_err(|e| fail(&e))?;
     }
-    root.present().map_err(|e| fail(&e))
+    Ok(())
 }
 
 #[cfg(test)]

@@ -3,7 +3,7 @@
 //! all cases seen from the eye-to-hand camera (Fig. 20).
 
 use super::run::CaseRun;
-use crate::plot::{line_chart, Chart, PlotError, Series};
+use crate::plot::{line_chart, stacked_charts, Chart, PlotError, Series};
 use crate::world::robot::JointLimits;
 use crate::world::scene::Scene;
 use nalgebra::Point3;
@@ -15,6 +15,21 @@ fn chart<'a>(title: &'a str, y_label: &'a str, series: &'a [Series]) -> Chart<'a
     Chart { title, x_label: "iteration", y_label, series, segments: &[], markers: &[], equal_aspect: false }
 }
 
+/// What a row of a group's weights stands for: `node 3 y` (eye-in-hand), `dot 12 x`
+/// (eye-to-hand), `q2` (joints).
+fn row_name(group: &str, row: usize) -> String {
+    let axis = if row % 2 == 0 { "x" } else { "y" };
+    match group {
+        "eye_in_hand" => format!("node {} {axis}", row / 2),
+        "eye_to_hand" => format!("dot {} {axis}", row / 2),
+        "joints" => format!("q{}", row + 1),
+        _ => format!("row {row}"),
+    }
+}
+
+/// How many of a group's rows the legend names: those that peak highest.
+const NAMED_PEAKS: usize = 4;
+
 /// Writes the per-case figures into `dir`; returns their paths.
 pub fn case_figures(run: &CaseRun, limits: &JointLimits, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     let mut written = Vec::new();
@@ -25,45 +40,59 @@ pub fn case_figures(run: &CaseRun, limits: &JointLimits, dir: &Path) -> Result<V
             continue;
         }
         let count = rows.first().map_or(0, Vec::len);
+        let peak = |r: usize| rows.iter().map(|w| w.get(r).copied().unwrap_or(0.0)).fold(0.0, f64::max);
+        // The rows that peak highest are named in the legend (Figs 14, 15, 18 comment on them);
+        // the others would only crowd it.
+        let mut by_peak: Vec<usize> = (0..count).filter(|&r| peak(r) > 0.0).collect();
+        by_peak.sort_by(|&a, &b| peak(b).total_cmp(&peak(a)));
+        by_peak.truncate(NAMED_PEAKS);
         let mut series: Vec<Series> = (0..count)
             .map(|r| {
-                let weight = || rows.iter().map(|w| w.get(r).copied().unwrap_or(0.0));
-                // The six joints are named in the legend when they weigh; the 24 or 60 image
-                // coordinates would only crowd it.
-                let label =
-                    if group == "joints" && weight().any(|w| w != 0.0) { format!("q{}", r + 1) } else { String::new() };
-                Series::vs_iteration(label, weight())
+                let label = if by_peak.contains(&r) {
+                    let at = rows
+                        .iter()
+                        .map(|w| w.get(r).copied().unwrap_or(0.0))
+                        .enumerate()
+                        .fold((0, 0.0), |best, (k, w)| if w > best.1 { (k, w) } else { best });
+                    format!("{} (max {:.1} at iteration {})", row_name(group, r), at.1, at.0)
+                } else {
+                    String::new()
+                };
+                Series::vs_iteration(label, rows.iter().map(|w| w.get(r).copied().unwrap_or(0.0)))
             })
             .collect();
         series.push(Series::vs_iteration("adaptive gain λ", h.lambda.iter().copied()));
         let path = dir.join(format!("weights_{group}.png"));
         let title = format!("case {case}: {group} weights and λ");
-        line_chart(&path, &chart(&title, "weight", &series))?;
+        line_chart(&path, &chart(&title, "weight (λ: 1/s)", &series))?;
         written.push(path);
     }
-    let per_axis = |values: &[nalgebra::Vector6<f64>], scale: f64, units: [&str; 2]| -> Vec<Series> {
-        (0..6)
-            .map(|k| {
-                let unit = if k < 3 { units[0] } else { units[1] };
-                Series::vs_iteration(
-                    format!("{} ({unit})", AXES[k]),
-                    values.iter().map(|v| v[k] * if k < 3 { scale } else { 1.0 }),
-                )
-            })
-            .collect()
-    };
-    let velocity = per_axis(&h.camera_velocity, 100.0, ["cm/s", "rad/s"]);
-    let path = dir.join("camera_velocity.png");
-    line_chart(&path, &chart(&format!("case {case}: camera velocity"), "velocity", &velocity))?;
-    written.push(path);
-    let error: Vec<Series> = (0..6)
-        .map(|k| {
-            let (unit, scale) = if k < 3 { ("cm", 100.0) } else { ("deg", 180.0 / std::f64::consts::PI) };
-            Series::vs_iteration(format!("{} ({unit})", AXES[k]), h.pbvs_error.iter().map(|e| e[k] * scale))
+    // Translation and rotation on their own axes: their units differ.
+    let split = |values: &[nalgebra::Vector6<f64>], scale: [f64; 2], units: [&str; 2]| -> [Vec<Series>; 2] {
+        [0, 1].map(|part| {
+            (0..3)
+                .map(|k| {
+                    let axis = 3 * part + k;
+                    Series::vs_iteration(
+                        format!("{} ({})", AXES[axis], units[part]),
+                        values.iter().map(|v| v[axis] * scale[part]),
+                    )
+                })
+                .collect()
         })
-        .collect();
+    };
+    let degrees = 180.0 / std::f64::consts::PI;
+    let [v, w] = split(&h.camera_velocity, [100.0, degrees], ["cm/s", "deg/s"]);
+    let path = dir.join("camera_velocity.png");
+    let (t1, t2) =
+        (format!("case {case}: camera velocity, translation"), format!("case {case}: camera velocity, rotation"));
+    stacked_charts(&path, &[chart(&t1, "cm/s", &v), chart(&t2, "deg/s", &w)])?;
+    written.push(path);
+    let [t, r] = split(&h.pbvs_error, [100.0, degrees], ["cm", "deg"]);
     let path = dir.join("pbvs_error.png");
-    line_chart(&path, &chart(&format!("case {case}: PBVS error"), "error", &error))?;
+    let (t1, t2) =
+        (format!("case {case}: PBVS error, translation c*t_c"), format!("case {case}: PBVS error, rotation θu"));
+    stacked_charts(&path, &[chart(&t1, "cm", &t), chart(&t2, "deg", &r)])?;
     written.push(path);
     // Joints normalized to their experiment range: the limits are the lines 0 and 1.
     let joints: Vec<Series> = (0..6)
