@@ -18,7 +18,7 @@ fn chart<'a>(title: &'a str, y_label: &'a str, series: &'a [Series]) -> Chart<'a
 /// What a row of a group's weights stands for: `node 3 y` (eye-in-hand), `dot 12 x`
 /// (eye-to-hand), `q2` (joints).
 fn row_name(group: &str, row: usize) -> String {
-    let axis = if row % 2 == 0 { "x" } else { "y" };
+    let axis = if row.is_multiple_of(2) { "x" } else { "y" };
     match group {
         "eye_in_hand" => format!("node {} {axis}", row / 2),
         "eye_to_hand" => format!("dot {} {axis}", row / 2),
