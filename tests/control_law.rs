@@ -238,3 +238,72 @@ fn compare_with_visp(interaction: Interaction) {
         assert_relative_eq!(out.q_dot[k], visp_q_dot[k], epsilon = 1e-9);
     }
 }
+
+/// The readings of the paper this project chose can be switched, and each does what its name
+/// says: the norm of eq 50, the velocity of eq 46, and the weight beyond s^a (§III-C5).
+#[test]
+fn the_other_readings_of_the_paper_do_what_they_say() {
+    use constrained_servo::control::weights::{EscapeSettings, StallVelocity};
+    use constrained_servo::control::{ActivationStep, GainNorm};
+    // One task row and two constrained rows inside their margin bands, generic weights.
+    let limits = Limits::from_ratios(0.0, 1.0, 0.2, 0.1).expect("limits");
+    let constraint = FeatureGroup::task(
+        "c",
+        DVector::from_vec(vec![0.9, 0.12]),
+        DVector::from_vec(vec![0.5, 0.5]),
+        DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1.0]),
+    )
+    .constrained(vec![limits; 2], Weighting::Generic);
+    let task = FeatureGroup::task(
+        "t",
+        DVector::from_vec(vec![1.0, 1.0]),
+        DVector::zeros(2),
+        DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.0, 1.0]),
+    );
+    let groups = [task, constraint];
+    // eq 12: (0.9 − 0.8)/(1 − 0.9) = 1, (0.2 − 0.12)/(0.12 − 0) = 2/3.
+    let (h1, h2): (f64, f64) = (1.0, 2.0 / 3.0);
+    let gain = AdaptiveGain::default();
+    for (norm, expected) in [
+        (GainNorm::LargestConstraintWeight, h1),
+        (GainNorm::ConstraintFrobenius, (h1 * h1 + h2 * h2).sqrt()),
+        (GainNorm::WholeMatrix, 1.0_f64.max(h1)),
+    ] {
+        let settings =
+            ControllerSettings { gain: Gain::Adaptive(gain), gain_norm: norm, ..ControllerSettings::default() };
+        let step = Controller::new(settings).step(&groups).expect("step");
+        assert_relative_eq!(step.lambda, adaptive_gain(expected, &gain), epsilon = 1e-12);
+    }
+    // ‖v_e‖ = ‖eJe q̇‖ instead of ‖q̇‖: with eJe = 10 I the same command is no longer "stalled".
+    let escape = EscapeSettings { velocity_threshold: 1.0, error_threshold: 1e-3, ..EscapeSettings::default() };
+    let slow = ControllerSettings { gain: Gain::Constant(1e-3), escape, ..ControllerSettings::default() };
+    let mut command = Controller::new(slow);
+    assert!(command.step(&groups).expect("step").local_minimum);
+    let mut effector = Controller::new(ControllerSettings {
+        escape: EscapeSettings { velocity: StallVelocity::Effector, ..escape },
+        ..slow
+    });
+    effector.set_effector_jacobian(&(DMatrix::identity(2, 2) * 1e4));
+    assert!(!effector.step(&groups).expect("step").local_minimum);
+    // Beyond s^a with minimal weights: eq 12 (a step down from h^min), or never below h^min.
+    let beyond = Limits::from_ratios(0.0, 1.0, 0.3, 0.1).expect("limits");
+    let approaching = FeatureGroup::task(
+        "s",
+        DVector::from_vec(vec![0.95]),
+        DVector::from_vec(vec![0.5]),
+        DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+    )
+    .constrained(vec![beyond], Weighting::Minimal);
+    // The task pulls the feature up, towards its bound: configuration C1, h^min > 0.
+    let pull = FeatureGroup::task("t", DVector::from_vec(vec![-50.0, 0.0]), DVector::zeros(2), DMatrix::identity(2, 2));
+    let both = [pull, approaching];
+    let weight = |step: ActivationStep| {
+        let settings =
+            ControllerSettings { gain: Gain::Constant(1.0), activation_step: step, ..ControllerSettings::default() };
+        Controller::new(settings).step(&both).expect("step").groups[1].weights[0]
+    };
+    // eq 12 at 0.95: (0.95 − 0.7)/(1 − 0.95) = 5. eq 39 with A = adj(diag(1 + h², 1)): c = 50,
+    // a = 0.45, so h^min = √(50 / 0.45) ≈ 10.54 (eq 42).
+    assert_relative_eq!(weight(ActivationStep::Generic), 5.0, epsilon = 1e-9);
+    assert_relative_eq!(weight(ActivationStep::AtLeastMinimal), (50.0f64 / 0.45).sqrt(), epsilon = 1e-9);
+}

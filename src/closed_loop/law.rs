@@ -3,6 +3,7 @@
 
 use super::error::LoopError;
 use crate::baselines::velocity_damper_qp::{damped_qp_step, BoundedRow, DamperSettings, QpCommand};
+use crate::control::weights::StallVelocity;
 use crate::control::{Controller, ControllerSettings, FeatureGroup, StepOutput};
 use crate::geometry::Pose;
 use crate::tasks::Case;
@@ -108,12 +109,17 @@ impl Law {
 
     pub fn command(&mut self, inputs: &LawInputs) -> Result<LawCommand, LoopError> {
         match self {
-            Law::Weighted(controller) => match controller.step(inputs.groups) {
-                Ok(step) => {
-                    Ok(LawCommand::Velocity { q_dot: step.q_dot.clone(), lambda: step.lambda, step: Some(step) })
+            Law::Weighted(controller) => {
+                if controller.settings.escape.velocity == StallVelocity::Effector {
+                    controller.set_effector_jacobian(&DMatrix::from_column_slice(6, 6, inputs.e_j_e.as_slice()));
                 }
-                Err(e) => Ok(LawCommand::Stop(format!("controller refused: {e}"))),
-            },
+                match controller.step(inputs.groups) {
+                    Ok(step) => {
+                        Ok(LawCommand::Velocity { q_dot: step.q_dot.clone(), lambda: step.lambda, step: Some(step) })
+                    }
+                    Err(e) => Ok(LawCommand::Stop(format!("controller refused: {e}"))),
+                }
+            }
             Law::Visp { servo, joint_limits } => {
                 servo.set_robot(inputs.c_v_e, inputs.e_j_e)?;
                 servo.set_pbvs(inputs.cd_m_c)?;

@@ -2,7 +2,7 @@
 //! names the field and the value at fault.
 
 use super::group::{Limits, Weighting};
-use super::law::{ControllerSettings, Gain, Interaction, RankSettings};
+use super::law::{ActivationStep, ControllerSettings, Gain, GainNorm, Interaction, RankSettings};
 use super::weights::{AdaptiveGain, EscapeSettings, Progress};
 use serde::Deserialize;
 
@@ -55,6 +55,10 @@ pub struct ControllerConfig {
     pub max_weight: f64,
     pub rank_tolerance: f64,
     pub damping: f64,
+    /// The norm eq 50 is evaluated on (the paper's "activation matrix norm").
+    pub gain_norm: GainNorm,
+    /// The weight beyond s^a with the minimal weighting (§III-C5).
+    pub activation_step: ActivationStep,
 }
 
 impl Default for ControllerConfig {
@@ -68,6 +72,8 @@ impl Default for ControllerConfig {
             max_weight: s.max_weight,
             rank_tolerance: s.rank.tolerance,
             damping: s.rank.damping,
+            gain_norm: s.gain_norm,
+            activation_step: s.activation_step,
         }
     }
 }
@@ -131,6 +137,8 @@ impl ControllerConfig {
             progress: self.progress,
             max_weight: self.max_weight,
             rank: RankSettings { tolerance: self.rank_tolerance, damping: self.damping },
+            gain_norm: self.gain_norm,
+            activation_step: self.activation_step,
         })
     }
 }

@@ -26,8 +26,35 @@ pub enum Interaction {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Gain {
     Constant(f64),
-    /// eq 50, evaluated on ‖H_c‖ (see [`Controller::step`]).
+    /// eq 50, evaluated on the norm of [`GainNorm`].
     Adaptive(AdaptiveGain),
+}
+
+/// The norm eq 50 is evaluated on. §V: "computed from the activation matrix norm"; this
+/// project reads it as the spectral norm of the constraint weights H_c (their largest, α and ξ
+/// applied), so that λ = λ0 while no constraint is active. The other readings, to compare.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GainNorm {
+    /// ‖H_c‖₂ = max hᶜ (the default).
+    #[default]
+    LargestConstraintWeight,
+    /// ‖H_c‖_F = √Σ hᶜ².
+    ConstraintFrobenius,
+    /// ‖H‖₂ over every row, the task's hᵗ = 1 included: λ ≤ λ(1) even with no constraint active.
+    WholeMatrix,
+}
+
+/// What the constraint weight is outside the activation interval [s^a⁻, s^a⁺] with the minimal
+/// weighting. §III-C5: "If the feature goes out of [s^a⁻, s^a⁺] the generic weighting is used";
+/// at s^a the weight then steps from h^min to eq 12's value there, (ρ − ρᵃ)/ρᵃ. This project
+/// keeps that step; `at_least_minimal` never lets the weight drop below h^min beyond s^a.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActivationStep {
+    #[default]
+    Generic,
+    AtLeastMinimal,
 }
 
 /// When H Ĵ is treated as rank-deficient and how the command is then bounded.
@@ -192,6 +219,10 @@ pub struct ControllerSettings {
     /// Saturation of every constraint weight (eq 12 → ∞ at the bound, and beyond it).
     pub max_weight: f64,
     pub rank: RankSettings,
+    /// The norm of eq 50.
+    pub gain_norm: GainNorm,
+    /// The weight beyond s^a with the minimal weighting.
+    pub activation_step: ActivationStep,
 }
 
 impl Default for ControllerSettings {
@@ -203,6 +234,8 @@ impl Default for ControllerSettings {
             progress: None,
             max_weight: 1e4,
             rank: RankSettings::default(),
+            gain_norm: GainNorm::default(),
+            activation_step: ActivationStep::default(),
         }
     }
 }
@@ -287,6 +320,7 @@ pub struct Controller {
     constraint: DVector<f64>,
     scale: DVector<f64>,
     weights: DVector<f64>,
+    effector_jacobian: Option<DMatrix<f64>>,
 }
 
 impl Controller {
@@ -300,6 +334,7 @@ impl Controller {
             constraint: DVector::zeros(0),
             scale: DVector::zeros(0),
             weights: DVector::zeros(0),
+            effector_jacobian: None,
         }
     }
 
@@ -319,8 +354,9 @@ impl Controller {
     /// their current weight; other *minimal* weights enter at their previous-step value (exact
     /// when a single constraint is active, a fixed-point iteration over time otherwise, §III-C5).
     ///
-    /// The adaptive gain (eq 50) takes the norm of the constraint weights ‖α ξ H_c‖ (largest
-    /// hᶜ, the spectral norm of a diagonal matrix), so λ = λ0 while no constraint is active.
+    /// The adaptive gain (eq 50) takes the norm of [`GainNorm`]: by default of the constraint
+    /// weights ‖α ξ H_c‖ (largest hᶜ, the spectral norm of a diagonal matrix), so λ = λ0 while
+    /// no constraint is active.
     pub fn step(&mut self, groups: &[FeatureGroup]) -> Result<StepOutput, ControlError> {
         let (rows, joints) = check(groups)?;
         self.resize(rows, joints);
@@ -353,12 +389,17 @@ impl Controller {
                     if constraint.weighting == Weighting::Minimal && limits.in_activation(s) {
                         let mu = super::weights::injection(s, limits);
                         if mu > 0.0 {
-                            pending.push((g, r, i, mu));
+                            pending.push((g, r, i, mu, None));
                             self.constraint[i] = self.previous_constraint[i];
                         }
                     } else {
                         self.constraint[i] =
                             constraint_weight(s, limits, constraint.weighting, None, settings.max_weight);
+                        if constraint.weighting == Weighting::Minimal
+                            && settings.activation_step == ActivationStep::AtLeastMinimal
+                        {
+                            pending.push((g, r, i, 1.0, Some(self.constraint[i])));
+                        }
                     }
                 }
             }
@@ -371,12 +412,14 @@ impl Controller {
             self.workspace.weigh(&self.weights);
             let adjugate = adjugate_symmetric(&self.workspace.normal);
             // All from the same A and b (`weights` is not recomposed in this loop).
-            for &(g, r, i, mu) in &pending {
+            for &(g, r, i, mu, generic) in &pending {
                 let row = self.workspace.jacobian.row(i).transpose();
                 let h2 = self.weights[i] * self.weights[i];
                 let others = &self.workspace.rhs - &row * (h2 * self.workspace.error[i]);
                 let weight = minimal_coefficients(&row, &adjugate, &others, self.workspace.error[i]);
-                self.constraint[i] = (mu * weight.value).min(settings.max_weight);
+                let minimal = (mu * weight.value).min(settings.max_weight);
+                // Beyond s^a with `at_least_minimal`: the generic weight, never below h^min.
+                self.constraint[i] = generic.map_or(minimal, |generic| generic.max(minimal));
                 minimal_rows[g].push(MinimalRow { row: r, injection: mu, weight });
             }
         }
@@ -388,7 +431,7 @@ impl Controller {
             let lambda = self.gain(alpha);
             let probe = self.workspace.solve(&self.weights, lambda, &settings.rank);
             let weighted = self.workspace.weighted_error.norm();
-            self.escape.update(probe.q_dot.norm(), weighted)
+            self.escape.update(self.stall_velocity(&probe.q_dot), weighted)
         } else {
             false
         };
@@ -400,7 +443,7 @@ impl Controller {
         let local_minimum = if settings.escape.enabled {
             local_minimum
         } else {
-            self.escape.update(solution.q_dot.norm(), weighted_error_norm)
+            self.escape.update(self.stall_velocity(&solution.q_dot), weighted_error_norm)
         };
 
         let mut outputs = Vec::with_capacity(groups.len());
@@ -447,6 +490,22 @@ impl Controller {
         })
     }
 
+    /// The effector Jacobian ᵉJ_e for eq 46's ‖v_e‖ ([`StallVelocity::Effector`]); without one,
+    /// v_e is taken as q̇ (a free-flying camera).
+    pub fn set_effector_jacobian(&mut self, e_j_e: &DMatrix<f64>) {
+        self.effector_jacobian = Some(e_j_e.clone());
+    }
+
+    /// The velocity eq 46 compares with v_ε.
+    fn stall_velocity(&self, q_dot: &DVector<f64>) -> f64 {
+        match (self.settings.escape.velocity, &self.effector_jacobian) {
+            (super::weights::StallVelocity::Effector, Some(e_j_e)) if e_j_e.ncols() == q_dot.len() => {
+                (e_j_e * q_dot).norm()
+            }
+            _ => q_dot.norm(),
+        }
+    }
+
     /// h = hᵗ + α ξ hᶜ, capped at `max_weight`.
     fn compose(&mut self, alpha: f64) {
         let max = self.settings.max_weight;
@@ -461,13 +520,15 @@ impl Controller {
             Gain::Constant(lambda) => lambda,
             Gain::Adaptive(parameters) => {
                 let max = self.settings.max_weight;
-                let norm = self
-                    .constraint
-                    .as_slice()
-                    .iter()
-                    .zip(self.scale.as_slice())
-                    .map(|(c, s)| (alpha * s * c).min(max))
-                    .fold(0.0, f64::max);
+                let constraint_weights =
+                    self.constraint.as_slice().iter().zip(self.scale.as_slice()).map(|(c, s)| (alpha * s * c).min(max));
+                let norm = match self.settings.gain_norm {
+                    GainNorm::LargestConstraintWeight => constraint_weights.fold(0.0, f64::max),
+                    GainNorm::ConstraintFrobenius => constraint_weights.map(|h| h * h).sum::<f64>().sqrt(),
+                    GainNorm::WholeMatrix => {
+                        self.task.as_slice().iter().zip(constraint_weights).map(|(t, c)| t + c).fold(0.0, f64::max)
+                    }
+                };
                 adaptive_gain(norm, &parameters)
             }
         }

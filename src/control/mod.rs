@@ -18,6 +18,18 @@
 //! | Algorithm 1, eq 46 | [`weights::Escape`] |
 //! | q̇ = −λ (H Ĵ)⁺ H e (eq 17) | [`control_law`], [`Controller::step`] |
 
+//!
+//! Where the paper can be read two ways, this project's reading is the default and the other
+//! one a setting (`scripts/paper-readings.sh` runs the experiment with each):
+//!
+//! | where | ours (default) | the other reading |
+//! |---|---|---|
+//! | the norm of eq 50 ("the activation matrix norm", §V) | largest constraint weight ‖H_c‖₂ | [`GainNorm`]: ‖H_c‖_F, or ‖H‖₂ with hᵗ |
+//! | the velocity of eq 46 and Algorithm 1 | ‖q̇‖ | [`weights::StallVelocity::Effector`]: ‖ᵉJ_e q̇‖ |
+//! | beyond s^a with minimal weights (§III-C5) | eq 12 (a step at s^a) | [`ActivationStep::AtLeastMinimal`]: never below h^min |
+//!
+//! `step_guard` is this project's own addition, off unless asked for.
+
 pub mod config;
 mod error;
 pub mod features;
@@ -28,7 +40,7 @@ pub mod weights;
 pub use error::ControlError;
 pub use group::{Constraint, FeatureGroup, Limits, Weighting};
 pub use law::{
-    control_law, AppliedWeighting, BoundCrossing, Controller, ControllerSettings, Gain, GroupOutput, Interaction,
-    LawSolution, MinimalRow, RankSettings, RankStatus, StepOutput,
+    control_law, ActivationStep, AppliedWeighting, BoundCrossing, Controller, ControllerSettings, Gain, GainNorm,
+    GroupOutput, Interaction, LawSolution, MinimalRow, RankSettings, RankStatus, StepOutput,
 };
 pub mod step_guard;

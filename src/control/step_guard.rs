@@ -1,9 +1,15 @@
-//! A guard against the discretization of the law: eq 12 stops a feature only in continuous
-//! time, while at a finite period one step can carry a feature across its whole margin band (between the safe interval and the bound) and
-//! past its bound before any weight has grown. The guard scales q̇ (keeping its direction, so
-//! the law's behaviour is unchanged, only slowed) so that no constrained feature moves toward
-//! its nearer bound by more than a fraction of its margin band [s⁻, s^s⁻] (or [s^s⁺, s⁺]) in
-//! one period, to first order (ṡ = Ĵ q̇).
+//! This project's addition, not the paper's, and off by default: a guard against the
+//! discretization of the law. eq 12 stops a feature only in continuous time; at a finite period
+//! one step can carry a feature across its whole margin band (between the safe interval and the
+//! bound) and past its bound before any weight has grown. The guard scales q̇ so that no
+//! constrained feature moves toward its nearer bound by more than a fraction of its margin band
+//! [s⁻, s^s⁻] (or [s^s⁺, s⁺]) in one period, to first order (ṡ = Ĵ q̇).
+//!
+//! What it changes in discrete time: each step keeps the direction of eq 17's q̇ but is shorter,
+//! so the robot reaches different states than the paper's law would, at which the weights, the
+//! gain and hence the next directions differ: the path itself changes, not only its speed (only
+//! in the continuous-time limit is it the same path, slowed). Opt in with `--step-guard F` in
+//! `cservo campaign` or `step_guard = F` in an experiment file.
 
 use super::FeatureGroup;
 use nalgebra::DVector;

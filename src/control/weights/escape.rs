@@ -1,3 +1,14 @@
+/// Which velocity eq 46 compares with v_ε. The paper writes ‖v_e‖ (the effector's twist) in
+/// eq 46 and Algorithm 1; the law's output is q̇ (eq 17). This project compares ‖q̇‖ (they are
+/// the same for a free-flying camera, where ᵉJ_e = I); `effector` takes ‖ᵉJ_e q̇‖.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StallVelocity {
+    #[default]
+    Command,
+    Effector,
+}
+
 /// Algorithm 1's parameters: α⁺, α⁻ and the local-minimum detection thresholds of eq 46.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
 #[serde(default, deny_unknown_fields)]
@@ -6,8 +17,10 @@ pub struct EscapeSettings {
     pub enabled: bool,
     pub increase: f64,
     pub decrease: f64,
-    /// v_ε, compared with ‖q̇‖.
+    /// v_ε, compared with ‖q̇‖ or ‖v_e‖ (`velocity`).
     pub velocity_threshold: f64,
+    /// The velocity compared with v_ε.
+    pub velocity: StallVelocity,
     /// e_ε, compared with ‖H e‖.
     pub error_threshold: f64,
 }
@@ -20,6 +33,7 @@ impl Default for EscapeSettings {
             increase: 1.05,
             decrease: 0.99,
             velocity_threshold: 1e-2,
+            velocity: StallVelocity::Command,
             error_threshold: 1e-1,
         }
     }

@@ -8,7 +8,7 @@ mod minimal;
 mod progress;
 
 pub use adaptive_gain::{adaptive_gain, AdaptiveGain};
-pub use escape::{Escape, EscapeSettings};
+pub use escape::{Escape, EscapeSettings, StallVelocity};
 pub use generic::generic_weight;
 pub use injection::injection;
 pub use minimal::{adjugate_symmetric, minimal_coefficients, minimal_weight, minimal_weight_at, MinimalWeight};
