@@ -62,6 +62,9 @@ pub fn case_figures(run: &CaseRun, limits: &JointLimits, dir: &Path) -> Result<V
             })
             .collect();
         series.push(Series::vs_iteration("adaptive gain λ", h.lambda.iter().copied()));
+        if h.alpha.iter().any(|&a| a != 1.0) {
+            series.push(Series::vs_iteration("escape factor α (Algorithm 1)", h.alpha.iter().copied()));
+        }
         let path = dir.join(format!("weights_{group}.png"));
         let title = format!("case {case}: {group} weights and λ");
         line_chart(&path, &chart(&title, "weight (λ: 1/s)", &series))?;

@@ -16,6 +16,8 @@ pub struct History {
     pub pbvs_error: Vec<Vector6<f64>>,
     /// λ per command.
     pub lambda: Vec<f64>,
+    /// Algorithm 1's escape factor α per command (1 for a law without it).
+    pub alpha: Vec<f64>,
     /// Group name → weights of its rows, per command.
     pub weights: BTreeMap<String, Vec<Vec<f64>>>,
     /// Camera position in the base frame at every iteration.
@@ -40,6 +42,7 @@ impl Observer for History {
             self.weights.entry(group.name.clone()).or_default().push(weights);
         }
         self.lambda.push(command.lambda);
+        self.alpha.push(command.step.as_ref().map_or(1.0, |s| s.alpha));
         self.camera_velocity.push(command.camera_velocity);
         Ok(())
     }
