@@ -490,7 +490,7 @@ impl Controller {
         })
     }
 
-    /// The effector Jacobian ᵉJ_e for eq 46's ‖v_e‖ ([`StallVelocity::Effector`]); without one,
+    /// The effector Jacobian ᵉJ_e for eq 46's ‖v_e‖ ([`super::weights::StallVelocity::Effector`]); without one,
     /// v_e is taken as q̇ (a free-flying camera).
     pub fn set_effector_jacobian(&mut self, e_j_e: &DMatrix<f64>) {
         self.effector_jacobian = Some(e_j_e.clone());

@@ -9,7 +9,7 @@ pub fn features(cd_m_c: &Pose) -> Vector6<f64> {
     Vector6::from_row_slice(&pose_to_vector(cd_m_c))
 }
 
-/// L_θu = I + θ/2 [u]× + (1 − sinc θ / sinc²(θ/2)) [u]×², from θu (ViSP's `vpFeatureThetaU`, cdRc).
+/// L_θu = I + θ/2 \[u\]× + (1 − sinc θ / sinc²(θ/2)) \[u\]×², from θu (ViSP's `vpFeatureThetaU`, cdRc).
 pub fn theta_u_interaction(theta_u: &Vector3<f64>) -> Matrix3<f64> {
     let theta = theta_u.norm();
     let mut l = Matrix3::identity();
