@@ -398,7 +398,7 @@ fn cservo_toy_writes_the_run_record() {
     let lines: Vec<serde_json::Value> = log.lines().map(|l| serde_json::from_str(l).expect("json")).collect();
     assert_eq!(lines.len(), report.variants[0].summary.iterations);
     let first = &lines[0];
-    for key in ["iter", "q", "v", "lambda", "alpha", "weights", "errors"] {
+    for key in ["iter", "q", "q_dot", "lambda", "alpha", "weights", "errors"] {
         assert!(first.get(key).is_some(), "missing {key}");
     }
     assert_eq!(first["weights"]["walls"][0].as_f64(), Some(0.5));

@@ -57,9 +57,12 @@ fn assert_case_3_holds(case3: &Value, (mm, deg): (f64, f64)) {
     assert_eq!(case3["landmark_left_view_at"], Value::Null);
     assert_eq!(case3["joint_limit_passed"], Value::Null);
     let number = |field: &str| case3[field].as_f64().unwrap_or(f64::NAN);
-    assert!(number("final_measured_translation_error_mm") < 1.0 && number("final_measured_rotation_error_deg") < 0.1);
-    assert!(number("final_translation_error_mm") < mm, "{case3}");
-    assert!(number("final_rotation_error_deg") < deg, "{case3}");
+    assert!(
+        number("final_measured_translation_error_m") < 1e-3
+            && number("final_measured_rotation_error_rad") < 0.1f64.to_radians()
+    );
+    assert!(number("final_translation_error_m") < 1e-3 * mm, "{case3}");
+    assert!(number("final_rotation_error_rad") < deg.to_radians(), "{case3}");
 }
 
 /// Every number of every log line is finite, and the command is bounded.
@@ -70,8 +73,8 @@ fn assert_logs_finite(dir: &Path, cases: &[u8]) {
         assert!(!text.contains("NaN") && !text.contains("null"), "case {case}: a non-finite value in the log");
         for line in text.lines() {
             let record: Value = serde_json::from_str(line).expect("a JSON line");
-            let v = record["v"].as_array().expect("v");
-            assert!(v.iter().all(|x| x.as_f64().is_some_and(|x| x.is_finite() && x.abs() < 10.0)));
+            let q_dot = record["q_dot"].as_array().expect("q_dot");
+            assert!(q_dot.iter().all(|x| x.as_f64().is_some_and(|x| x.is_finite() && x.abs() < 10.0)));
             for weights in record["weights"].as_object().expect("weights").values() {
                 assert!(weights.as_array().expect("array").iter().all(|w| w.as_f64().is_some_and(f64::is_finite)));
             }
@@ -107,7 +110,7 @@ fn case_0_command_equals_visp_vpservo() {
     let dir = scratch("visp");
     let run = run_case(&experiment, &scenario, &scene, Case::Pbvs, &mut perception, Outputs::record(&dir), true)
         .expect("case 0");
-    let gap = run.facts.visp_pbvs_max_difference.expect("compared with vpServo");
+    let gap = run.facts.visp_pbvs_max_q_dot_difference.expect("compared with vpServo");
     assert!(run.facts.iterations >= 5, "compared over {} iterations", run.facts.iterations);
     assert!(gap < 1e-9, "|q̇ − q̇_vpServo| reached {gap:e}");
 }
@@ -130,7 +133,7 @@ fn the_four_cases_behave_as_in_the_paper_with_image_perception() {
     assert_logs_finite(&dir, &[0, 1, 2, 3]);
     let case1 = summary(&dir, 1);
     assert_eq!(case1["converged"], true, "case 1: {}", case1["stop_reason"]);
-    assert!(case1["final_translation_error_mm"].as_f64().unwrap_or(f64::NAN) < 2.0);
+    assert!(case1["final_translation_error_m"].as_f64().unwrap_or(f64::NAN) < 2e-3);
     assert!(runs.iter().all(|r| r.history.camera_velocity.iter().all(|v| v.iter().all(|x| x.is_finite()))));
     assert!(dir.join("case2").join("views.avi").is_file(), "the side-by-side video");
     assert!(dir.join("case2").join("frames").join("iter_0000.png").is_file(), "annotated frames");
@@ -161,7 +164,10 @@ fn case_3_holds_under_rough_calibration_and_noise() {
     for error in ["c_m_o2_calibration_error", "f_m_c2_calibration_error"] {
         let e: Vec<f64> = applied[error].as_array().expect(error).iter().filter_map(Value::as_f64).collect();
         let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        assert!((norm(&e[..3]) - 10.0).abs() < 1e-9 && (norm(&e[3..]) - 2.0).abs() < 1e-9, "{error}: {e:?}");
+        assert!(
+            (norm(&e[..3]) - 10e-3).abs() < 1e-12 && (norm(&e[3..]) - 2f64.to_radians()).abs() < 1e-12,
+            "{error}: {e:?}"
+        );
     }
     assert_case_3_holds(&case3, (1.0, 0.2));
     assert_logs_finite(&dir, &[3]);

@@ -6,7 +6,7 @@
 //! | the plant ([`Plant`]) | the gantry of §V on `vpAfma6` ([`Gantry`]), a free-flying camera ([`FreeFlying`]) |
 //! | the perception ([`Perception`]) | ideal (analytic), rendered images through ViSP's trackers, a caller's [`Measure`] |
 //! | the law ([`Law`], [`Method`]) | the weighted law (eq 17) on the features of a case 0–3, or a baseline of `cservo compare` |
-//! | observers ([`Observer`]) | [`observers::Records`], [`observers::Facts`], [`observers::History`], [`observers::Frames`], [`observers::VispPbvsCheck`] |
+//! | observers ([`Observer`]) | [`observers::Records`], [`observers::Facts`], [`observers::History`], [`observers::Frames`], [`observers::VispPbvsCheck`], [`observers::Progress`] |
 //!
 //! The stages of an iteration are named functions of [`ServoLoop`] (see [`run`]).
 

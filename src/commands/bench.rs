@@ -4,6 +4,7 @@
 //! campaign's rate. Wall-clock times on this machine, single thread except the campaign.
 
 use super::experiment::{ExperimentError, ExperimentRequest};
+use super::run_control;
 use crate::campaign::pairs::Shard;
 use crate::campaign::pose_set::PoseSet;
 use crate::campaign::poses::{random_poses, PoseSampling};
@@ -12,6 +13,7 @@ use crate::campaign::servoing::ServoingSetup;
 use crate::closed_loop::{Method, Perception, PerceptionMode};
 use crate::experiment::config::Experiment;
 use crate::experiment::run::{run_case, Outputs};
+use crate::record::RunEnd;
 use crate::tasks::Case;
 use crate::world::scene::Scene;
 use nalgebra::Point3;
@@ -25,13 +27,22 @@ pub struct Args {
     /// Experiment file (TOML) whose scenario is measured.
     #[arg(long, default_value_os_t = super::experiment::default_scenario())]
     pub scenario: PathBuf,
-    /// Output folder of the measured runs.
+    /// Output folder of the measured runs: DIR/case3/{log.jsonl,log_fields.json,summary.json}
+    /// (docs/formats.md). It must be new or empty: a folder holding anything is refused, so two
+    /// runs are never mixed (see --force).
     #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
+    /// Replace the output of an earlier run in --out: the folder is emptied first, and only when
+    /// cservo wrote it (it holds cservo's marker file); any other non-empty folder is refused.
+    #[arg(long)]
+    pub force: bool,
 }
 
-/// Runs `cservo bench` and prints its table.
+/// Runs `cservo bench` and prints its table; the files are checked before `--out` is touched.
 pub fn main(args: Args) -> Result<(), String> {
+    run_control::catch_signals();
+    Experiment::read(&args.scenario).map_err(|e| e.to_string())?;
+    run_control::prepare_out(&args.out, args.force)?;
     let request = ExperimentRequest {
         cases: vec![],
         scenario: args.scenario,
@@ -41,11 +52,12 @@ pub fn main(args: Args) -> Result<(), String> {
         conditions: crate::world::conditions::Conditions::default(),
     };
     let table = run(&request).map_err(|e| e.to_string())?;
-    print!("{table}");
+    super::print_report(&table);
     Ok(())
 }
 
-/// Runs the measurements and returns them as a markdown table.
+/// Runs the measurements and returns them as a markdown table. A signal stops the measurement
+/// running; what was measured before it is in the table, which says it was interrupted.
 pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
     let experiment = Experiment::read(&request.scenario)?;
     let (scenario, scene) = Scene::load(&experiment.world_path)?;
@@ -57,10 +69,14 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
         .map_err(failed)?;
     let dir = request.out.join("case3");
     let start = Instant::now();
+    let outputs = Outputs { interrupted: &run_control::interrupted_by, ..Outputs::record(&dir) };
     let run =
-        run_case(&experiment, &scenario, &scene, Case::JointLimits, &mut perception, Outputs::record(&dir), false)
-            .map_err(failed)?;
+        run_case(&experiment, &scenario, &scene, Case::JointLimits, &mut perception, outputs, false).map_err(failed)?;
     let wall = start.elapsed().as_secs_f64();
+    if let RunEnd::Interrupted(signal) = &run.facts.end {
+        let _ = writeln!(table, "| interrupted by {signal} after {} iterations | not measured |", run.facts.iterations);
+        return Ok(table);
+    }
     let iterations = run.facts.iterations.max(1) as f64;
     let _ = writeln!(
         table,
@@ -88,7 +104,7 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
         table,
         "| the law alone (weights + eq 17, m = {} rows) | {:.1} µs per step |",
         6 + 24 + 60 + 6,
-        run.facts.mean_law_us
+        1e6 * run.facts.mean_law_s.unwrap_or(f64::NAN)
     );
 
     // The campaign of §V-F: case 1, free-flying camera, ideal perception, every ordered pair of
@@ -116,9 +132,13 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
     let csv = dir.join("runs.csv");
     let start = Instant::now();
     let (rows, _) = campaign
-        .run(&csv, &|| false, &mut |_| {})
+        .run(&csv, &|| run_control::interrupted().is_some(), &mut |_| {})
         .map_err(|e| ExperimentError::Output { path: csv.display().to_string(), message: e.to_string() })?;
     let wall = start.elapsed().as_secs_f64();
+    if run_control::interrupted().is_some() {
+        let _ = writeln!(table, "| campaign interrupted after {} runs | not measured |", rows.len());
+        return Ok(table);
+    }
     let _ = writeln!(
         table,
         "| campaign, case 1, free-flying camera, ideal perception ({} runs, {threads} threads) | {wall:.2} s ({:.0} runs/s) |",

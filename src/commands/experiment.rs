@@ -1,11 +1,12 @@
 //! `cservo experiment`: the cases of §V in closed loop, with their records, figures and table.
 
 use super::run_control;
-use crate::closed_loop::{LoopError, Perception, PerceptionMode};
+use crate::closed_loop::{LoopError, Method, Perception, PerceptionMode};
 use crate::experiment::config::{Experiment, ExperimentConfigError};
 use crate::experiment::figures::{case_figures, trajectories};
-use crate::experiment::run::{run_case, CaseRun, Outputs};
+use crate::experiment::run::{record_failure, run_case, CaseRun, Outputs};
 use crate::plot::PlotError;
+use crate::record::{write_whole, RunEnd};
 use crate::render::frames::FrameWriter;
 use crate::tasks::Case;
 use crate::world::conditions::{parse_noise_sigma, CalibrationErrorSize, Conditions};
@@ -17,33 +18,48 @@ use std::path::{Path, PathBuf};
 /// `cservo experiment`: its command-line arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// 0, 1, 2, 3 or all.
+    /// The case to run: 0 (PBVS), 1 (+ eye-in-hand visibility), 2 (+ eye-to-hand visibility),
+    /// 3 (+ joint limits), or all.
     #[arg(long, default_value = "all", value_parser = parse_cases)]
     pub case: Cases,
-    /// Experiment file (TOML).
+    /// Experiment file (TOML): world, desired pose, controller and constraint settings.
     #[arg(long, default_value_os_t = default_scenario())]
     pub scenario: PathBuf,
     /// Rendered images with tracking, or the analytic (ideal) values; default: the file's.
     #[arg(long, value_enum)]
     pub perception: Option<PerceptionMode>,
-    /// Output folder: DIR/caseN/{log.jsonl,summary.json,*.png,frames/,views.avi}, DIR/trajectories.png,
-    /// DIR/cases.md.
+    /// Output folder: DIR/caseN/{log.jsonl,log_fields.json,summary.json,*.png,frames/,views.avi},
+    /// DIR/trajectories.png, DIR/cases.md (docs/formats.md describes every file). It must be new
+    /// or empty: a folder holding anything is refused, so two runs are never mixed (see --force).
     #[arg(long, default_value = "out/experiment")]
     pub out: PathBuf,
-    /// With image perception: an annotated PNG of both views every this many iterations.
-    #[arg(long, default_value_t = 20)]
-    pub frame_every: usize,
+    /// Replace the output of an earlier run in --out: the folder is emptied first, and only when
+    /// cservo wrote it (it holds cservo's marker file); any other non-empty folder is refused.
+    #[arg(long)]
+    pub force: bool,
+    /// With image perception: an annotated PNG of both views every this many iterations
+    /// (default 20; the video has every iteration).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub frame_every: Option<u64>,
     /// Rough calibration MM,DEG: the world file's calibration errors of cMo2 and fMc2,
-    /// rescaled to this size (the paper's is 10,2; at most 1000 mm and 180°).
+    /// rescaled to this size (the paper's is 10,2; at most 1000 mm and 180°). Only cases 2 and 3
+    /// use them.
     #[arg(long, value_name = "MM,DEG", allow_hyphen_values = true)]
     pub calibration_error: Option<CalibrationErrorSize>,
-    /// Image noise, standard deviation in gray levels, in [0, 255] (both cameras; the paper's σ = 2).
+    /// Image noise, standard deviation in gray levels, in [0, 255] (both cameras; the paper's
+    /// σ = 2); with image perception only.
     #[arg(long, value_name = "SIGMA", allow_hyphen_values = true, value_parser = parse_noise_sigma)]
     pub noise: Option<f64>,
-    /// Seed of the image noise.
-    #[arg(long)]
+    /// Seed of the image noise; with image perception and a noise above 0 only.
+    #[arg(long, value_name = "SEED")]
     pub noise_seed: Option<u64>,
+    /// No progress bar on stderr (it is drawn only when stderr is a terminal anyway).
+    #[arg(long)]
+    pub quiet: bool,
 }
+
+/// Annotated PNGs every this many iterations, unless told.
+const DEFAULT_FRAME_EVERY: usize = 20;
 
 /// The cases asked for on the command line.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -61,22 +77,56 @@ fn parse_cases(text: &str) -> Result<Cases, String> {
         .ok_or_else(|| format!("expected 0, 1, 2, 3 or all, not `{text}`"))
 }
 
-/// Runs `cservo experiment` and prints the table of the cases.
+/// Runs `cservo experiment` and prints the table of the cases. The files are checked before
+/// `--out` is touched, so a mistyped option never costs an earlier run's output.
 pub fn main(args: Args) -> Result<(), String> {
     run_control::catch_signals();
     let conditions =
         Conditions { calibration_error: args.calibration_error, noise_sigma: args.noise, seed: args.noise_seed };
     let request = ExperimentRequest {
-        cases: args.case.0,
-        scenario: args.scenario,
+        cases: args.case.0.clone(),
+        scenario: args.scenario.clone(),
         perception: args.perception,
-        out: args.out,
-        frame_every: args.frame_every,
+        out: args.out.clone(),
+        frame_every: args.frame_every.map_or(DEFAULT_FRAME_EVERY, |n| n as usize),
         conditions,
     };
-    let (_, table) = run(&request).map_err(|e| e.to_string())?;
-    print!("{table}");
+    let loaded = load(&request).map_err(|e| e.to_string())?;
+    for warning in ignored_options(&args, &loaded) {
+        run_control::warn(&warning);
+    }
+    run_control::prepare_out(&request.out, args.force)?;
+    let (_, table) = run_loaded(&request, &loaded, !args.quiet).map_err(|e| e.to_string())?;
+    super::print_report(&table);
     Ok(())
+}
+
+/// The options given that change nothing in this run, each with why (they are warned about,
+/// never silently dropped).
+pub fn ignored_options(args: &Args, loaded: &Loaded) -> Vec<String> {
+    let mut ignored = Vec::new();
+    let no_images = "under ideal perception: no image is rendered";
+    if loaded.mode == PerceptionMode::Ideal {
+        if args.frame_every.is_some() {
+            ignored.push(format!("--frame-every is ignored {no_images}, so no frames or video are written"));
+        }
+        if args.noise.is_some() {
+            ignored.push(format!("--noise is ignored {no_images}"));
+        }
+        if args.noise_seed.is_some() {
+            ignored.push(format!("--noise-seed is ignored {no_images}"));
+        }
+    } else if args.noise_seed.is_some() && loaded.scenario.render.noise_sigma == 0.0 {
+        ignored.push("--noise-seed has no effect: the image noise is 0 (give --noise SIGMA)".to_owned());
+    }
+    if args.calibration_error.is_some() && !args.case.0.iter().any(Case::uses_eye_to_hand) {
+        let cases: Vec<String> = args.case.0.iter().map(|c| c.number().to_string()).collect();
+        ignored.push(format!(
+            "--calibration-error has no effect on case {}: only cases 2 and 3 use the eye-to-hand camera and its landmark",
+            cases.join(", ")
+        ));
+    }
+    ignored
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -87,6 +137,8 @@ pub enum ExperimentError {
     World(#[from] ScenarioError),
     #[error("case {case}: {source}")]
     Loop { case: u8, source: LoopError },
+    #[error("{method}: {source}")]
+    Method { method: String, source: LoopError },
     #[error(transparent)]
     Plot(#[from] PlotError),
     #[error("output {path}: {message}")]
@@ -105,21 +157,92 @@ pub struct ExperimentRequest {
     pub conditions: Conditions,
 }
 
-/// Runs the cases, writes `DIR/caseN/` (log, summary, figures), `DIR/trajectories.png` and
-/// `DIR/cases.md`; returns the runs and the table.
-pub fn run(request: &ExperimentRequest) -> Result<(Vec<CaseRun>, String), ExperimentError> {
+/// The experiment and its world, read and checked, under the request's conditions.
+pub struct Loaded {
+    pub experiment: Experiment,
+    pub scenario: Scenario,
+    pub scene: Scene,
+    /// The request's perception, or the file's.
+    pub mode: PerceptionMode,
+}
+
+/// Reads and checks every file of the request (nothing is written).
+pub fn load(request: &ExperimentRequest) -> Result<Loaded, ExperimentError> {
     let experiment = Experiment::read(&request.scenario)?;
     let scenario = request
         .conditions
         .apply(&Scenario::read(&experiment.world_path)?, &experiment.world_path.display().to_string())?;
     let scene = Scene::from_scenario(&scenario)?;
     let mode = request.perception.unwrap_or(experiment.config.perception);
+    Ok(Loaded { experiment, scenario, scene, mode })
+}
+
+/// Runs the cases, writes `DIR/caseN/` (log, summary, figures), `DIR/trajectories.png` and
+/// `DIR/cases.md`; returns the runs and the table.
+pub fn run(request: &ExperimentRequest) -> Result<(Vec<CaseRun>, String), ExperimentError> {
+    run_loaded(request, &load(request)?, false)
+}
+
+/// [`run`] on what [`load`] read, with a progress bar on stderr when `progress`. A signal stops
+/// the case running (its summary says so) and the cases after it; a failure stops them too, and
+/// `cases.md` lists every case that ran with how it ended.
+pub fn run_loaded(
+    request: &ExperimentRequest,
+    loaded: &Loaded,
+    progress: bool,
+) -> Result<(Vec<CaseRun>, String), ExperimentError> {
+    let Loaded { scenario, scene, .. } = loaded;
     let mut runs = Vec::new();
+    let mut failure = None;
     for &case in &request.cases {
-        let dir = request.out.join(format!("case{}", case.number()));
-        let failed = |source| ExperimentError::Loop { case: case.number(), source };
-        let mut perception =
-            Perception::new(mode, &scenario, &scene, &experiment.perception_settings()).map_err(failed)?;
+        if run_control::interrupted().is_some() {
+            break;
+        }
+        match run_one(request, loaded, case, progress) {
+            Ok(run) => {
+                let stopped = run.facts.end != RunEnd::Completed;
+                let figures = case_figures(&run, &scenario.robot_settings().experiment_limits, &run_dir(request, case));
+                runs.push(run);
+                if let Err(e) = figures {
+                    failure = Some((FailedRow::case(case, e.to_string()), ExperimentError::from(e)));
+                    break;
+                }
+                if stopped {
+                    break;
+                }
+            }
+            Err(error) => {
+                failure = Some((FailedRow::case(case, error.to_string()), error));
+                break;
+            }
+        }
+    }
+    let table = table(&runs, failure.as_ref().map(|(row, _)| row));
+    let written =
+        write_table(&request.out.join("cases.md"), &table).and_then(|()| draw_trajectories(&runs, scene, &request.out));
+    match failure {
+        Some((_, error)) => Err(error),
+        None => written.map(|()| (runs, table)),
+    }
+}
+
+fn run_dir(request: &ExperimentRequest, case: Case) -> PathBuf {
+    request.out.join(format!("case{}", case.number()))
+}
+
+/// One case into `DIR/caseN/`; a failure before the loop starts still writes its summary.
+fn run_one(
+    request: &ExperimentRequest,
+    loaded: &Loaded,
+    case: Case,
+    progress: bool,
+) -> Result<CaseRun, ExperimentError> {
+    let Loaded { experiment, scenario, scene, mode } = loaded;
+    let dir = run_dir(request, case);
+    let method = Method::Weighted(case);
+    let failed = |source| ExperimentError::Loop { case: case.number(), source };
+    let setup = || -> Result<(Perception, Option<FrameWriter>), ExperimentError> {
+        let perception = Perception::new(*mode, scenario, scene, &experiment.perception_settings()).map_err(failed)?;
         // Annotated views exist only where images are rendered.
         let frames = match mode {
             PerceptionMode::Images => Some(
@@ -128,50 +251,93 @@ pub fn run(request: &ExperimentRequest) -> Result<(Vec<CaseRun>, String), Experi
             ),
             PerceptionMode::Ideal => None,
         };
-        let outputs = Outputs { dir: &dir, frames, interrupted: &|| run_control::interrupted().is_some() };
-        let run = run_case(&experiment, &scenario, &scene, case, &mut perception, outputs, case == Case::Pbvs)
-            .map_err(failed)?;
-        case_figures(&run, &scenario.robot_settings().experiment_limits, &dir)?;
-        runs.push(run);
+        Ok((perception, frames))
+    };
+    let (mut perception, frames) = match setup() {
+        Ok(ready) => ready,
+        Err(error) => {
+            record_failure(&dir, method, Some(*mode), scenario, &error.to_string()).map_err(failed)?;
+            return Err(error);
+        }
+    };
+    let outputs = Outputs { dir: &dir, frames, interrupted: &run_control::interrupted_by, progress };
+    run_case(experiment, scenario, scene, case, &mut perception, outputs, case == Case::Pbvs).map_err(failed)
+}
+
+/// Fig. 20 of the runs that went, into `DIR/trajectories.png`.
+pub(crate) fn draw_trajectories(runs: &[CaseRun], scene: &Scene, out: &Path) -> Result<(), ExperimentError> {
+    if runs.is_empty() {
+        return Ok(());
     }
-    trajectories(&runs, &scene, &request.out.join("trajectories.png"))?;
-    let table = table(&runs);
-    let path = request.out.join("cases.md");
-    std::fs::write(&path, &table)
-        .map_err(|e| ExperimentError::Output { path: path.display().to_string(), message: e.to_string() })?;
-    Ok((runs, table))
+    Ok(trajectories(runs, scene, &out.join("trajectories.png"))?)
 }
 
-fn optional(v: Option<usize>) -> String {
-    v.map_or("—".to_owned(), |i| format!("iter {i}"))
+/// Writes a table whole.
+pub(crate) fn write_table(path: &Path, text: &str) -> Result<(), ExperimentError> {
+    write_whole(path, text)
+        .map_err(|e| ExperimentError::Output { path: path.display().to_string(), message: e.to_string() })
 }
 
-/// The markdown table of the cases.
-pub fn table(runs: &[CaseRun]) -> String {
+/// A run that failed, as a table row: what it was and why it stopped.
+pub struct FailedRow {
+    pub label: String,
+    pub description: String,
+    pub cause: String,
+}
+
+impl FailedRow {
+    fn case(case: Case, cause: String) -> Self {
+        FailedRow { label: case.number().to_string(), description: case.description().to_owned(), cause }
+    }
+}
+
+/// "—" for nothing, else the value with `format`.
+pub(crate) fn or_dash<T>(value: Option<T>, format: impl Fn(T) -> String) -> String {
+    value.map_or("—".to_owned(), format)
+}
+
+/// A final error for people: mm and degrees.
+pub(crate) fn error_mm_deg(translation_m: Option<f64>, rotation_rad: Option<f64>) -> String {
+    match (translation_m, rotation_rad) {
+        (Some(t), Some(r)) => format!("{:.2} mm, {:.2}°", 1e3 * t, r.to_degrees()),
+        _ => "—".to_owned(),
+    }
+}
+
+/// The markdown table of the cases that ran, with how each ended; a failed one last.
+pub fn table(runs: &[CaseRun], failed: Option<&FailedRow>) -> String {
     let mut out = String::from(
-        "| case | features | converged | iterations | object left the eye-in-hand view | landmark left the eye-to-hand view | joint past its experiment limit | final error, true (measured) | max weights | stop reason |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "| case | features | status | converged | iterations | object left the eye-in-hand view | landmark left the eye-to-hand view | joint past its experiment limit | final error, true (measured) | max weights | stop reason |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for run in runs {
         let f = &run.facts;
-        let joint = f.joint_limit_passed.map_or("—".to_owned(), |j| format!("q{} at iter {}", j.joint, j.iteration));
+        let joint = or_dash(f.joint_limit_passed, |j| format!("q{} at iter {}", j.joint, j.iteration));
         let weights: Vec<String> =
             run.summary.constraints.iter().map(|(name, c)| format!("{name} {:.1}", c.max_weight)).collect();
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {:.2} mm, {:.2}° ({:.2} mm, {:.2}°) | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} ({}) | {} | {} |",
             f.case,
             f.description,
+            f.end.describe(),
             if f.converged { "yes" } else { "no" },
             f.iterations,
-            optional(f.object_left_view_at.or(f.object_lost_at)),
-            optional(f.landmark_left_view_at),
+            or_dash(f.object_left_view_at.or(f.object_lost_at), |i| format!("iter {i}")),
+            or_dash(f.landmark_left_view_at, |i| format!("iter {i}")),
             joint,
-            f.final_translation_error_mm,
-            f.final_rotation_error_deg,
-            f.final_measured_translation_error_mm,
-            f.final_measured_rotation_error_deg,
+            error_mm_deg(f.final_translation_error_m, f.final_rotation_error_rad),
+            error_mm_deg(f.final_measured_translation_error_m, f.final_measured_rotation_error_rad),
             if weights.is_empty() { "—".to_owned() } else { weights.join(", ") },
             f.stop_reason
+        );
+    }
+    if let Some(row) = failed {
+        let _ = writeln!(
+            out,
+            "| {} | {} | failed | no | — | — | — | — | — | — | {} |",
+            row.label,
+            row.description,
+            row.cause.replace('|', "\\|")
         );
     }
     out

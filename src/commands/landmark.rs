@@ -44,13 +44,13 @@ pub fn main(args: Args) -> Result<(), String> {
         quality: LandmarkQuality::default(),
     };
     let report = run(&request).map_err(|e| e.to_string())?;
-    println!(
-        "{} frames ({} lost); poses in {}, dots in {}",
+    super::print_report(&format!(
+        "{} frames ({} lost); poses in {}, dots in {}\n",
         report.frames.len(),
         report.lost_frames(),
         report.poses_csv.display(),
         report.dots_csv.display()
-    );
+    ));
     Ok(())
 }
 

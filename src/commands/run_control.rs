@@ -1,9 +1,11 @@
 //! What every command shares about how a run starts and ends: its output folder (never two runs
 //! mixed in one), SIGINT and SIGTERM (the run stops at the next iteration, keeps what it wrote
-//! and says so), and the exit status (0 completed, 130 interrupted by SIGINT, 143 by SIGTERM,
-//! 1 failed).
+//! and says so), its warnings and errors (never a panic on a closed stderr), and the exit
+//! status (0 completed, 130 interrupted by SIGINT, 143 by SIGTERM, 1 failed).
 
+pub use crate::record::RunEnd;
 use signal_hook::consts::{SIGINT, SIGTERM};
+use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -12,17 +14,6 @@ use std::sync::{Arc, OnceLock};
 /// The file that marks a folder as one written by `cservo`: only such a folder is emptied by
 /// `--force`, so a mistyped `--out` never deletes someone's data.
 pub const MARKER: &str = ".cservo-run";
-
-/// How a run ended, as `summary.json` states it.
-#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case", tag = "status", content = "detail")]
-pub enum RunEnd {
-    Completed,
-    /// Stopped by a signal (`SIGINT` or `SIGTERM`); what was finished is kept.
-    Interrupted(String),
-    /// Stopped by an error, with its message.
-    Failed(String),
-}
 
 /// The signal that stopped the process, when one did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -77,6 +68,16 @@ pub fn interrupted() -> Option<Signal> {
     }
 }
 
+/// The name of the signal caught so far, for a run's `interrupted` hook.
+pub fn interrupted_by() -> Option<&'static str> {
+    interrupted().map(|s| s.name())
+}
+
+/// `cservo: warning: …` on stderr; nothing when stderr is closed.
+pub fn warn(message: &str) {
+    let _ = writeln!(std::io::stderr(), "cservo: warning: {message}");
+}
+
 /// Readies `dir` for a new run: created when missing; refused when it holds anything unless
 /// `force`, and then emptied only when it is a folder `cservo` wrote (it holds [`MARKER`]).
 /// The marker is written first, so an interrupted run's folder can be reused with `--force`.
@@ -111,11 +112,12 @@ pub fn prepare_out(dir: &Path, force: bool) -> Result<(), String> {
 pub fn exit_status(result: Result<(), String>) -> ExitCode {
     match (result, interrupted()) {
         (Err(message), _) => {
-            eprintln!("cservo: {message}");
+            let _ = writeln!(std::io::stderr(), "cservo: {message}");
             ExitCode::FAILURE
         }
         (Ok(()), Some(signal)) => {
-            eprintln!("cservo: interrupted by {}; the results so far are kept", signal.name());
+            let _ =
+                writeln!(std::io::stderr(), "cservo: interrupted by {}; the results so far are kept", signal.name());
             ExitCode::from(signal.exit_code())
         }
         (Ok(()), None) => ExitCode::SUCCESS,

@@ -34,20 +34,20 @@ pub fn main(args: Args) -> Result<(), String> {
             report.plot_errors
         }
         ToyOutput::WeightCurve(report) => {
-            println!(
-                "weight curve: {} samples, h = {} at s^a⁺ = {} (C1) and {} at s^a⁻ = {} (C2), eq 12 beyond; {}",
+            super::print_report(&format!(
+                "weight curve: {} samples, h = {} at s^a⁺ = {} (C1) and {} at s^a⁻ = {} (C2), eq 12 beyond; {}\n",
                 report.samples,
                 report.at_activation_upper,
                 report.curve.limits.activation_upper,
                 report.at_activation_lower,
                 report.curve.limits.activation_lower,
                 report.csv.display()
-            );
+            ));
             report.plot_errors
         }
     };
     for e in &plot_errors {
-        eprintln!("cservo: plot skipped: {e}");
+        super::run_control::warn(&format!("plot skipped: {e}"));
     }
     Ok(())
 }
@@ -64,14 +64,14 @@ fn print_variant(v: &VariantReport) {
             )
         })
         .collect();
-    println!(
-        "{}: {} after {} iterations ({}); {}",
+    super::print_report(&format!(
+        "{}: {} after {} iterations ({}); {}\n",
         v.name,
         s.stop_reason,
         s.iterations,
         constraints.join("; "),
         v.dir.display()
-    );
+    ));
 }
 
 #[derive(Debug, thiserror::Error)]

@@ -71,6 +71,9 @@ pub struct Args {
     /// Frames whose projection error exceeds this (degrees, in (0, 90]) are marked lost.
     #[arg(long, allow_hyphen_values = true, default_value_t = TrackingHealth::default().max_projection_error_deg, value_parser = parse_projection_error)]
     pub max_projection_error: f64,
+    /// No progress bar on stderr (it is drawn only when stderr is a terminal anyway).
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// A projection-error bound in (0, 90] degrees: NaN or ∞ would turn the check off.
@@ -83,8 +86,10 @@ fn parse_projection_error(text: &str) -> Result<f64, String> {
     }
 }
 
-/// Runs `cservo track` and prints its one-line report.
+/// Runs `cservo track` and prints its one-line report; SIGINT or SIGTERM stops it after the
+/// frame being tracked, with the rows so far written.
 pub fn main(args: Args) -> Result<(), String> {
+    super::run_control::catch_signals();
     let health = TrackingHealth { max_projection_error_deg: args.max_projection_error, ..TrackingHealth::default() };
     let request = TrackRequest {
         images: args.images,
@@ -96,9 +101,12 @@ pub fn main(args: Args) -> Result<(), String> {
         overlay: args.overlay,
         health,
     };
-    let report = run(&request).map_err(|e| e.to_string())?;
-    println!(
-        "tracked {} frames of a {} ({} lost), {:.2} ms per frame; initial pose from {} as a {}; poses in {}",
+    let bar = crate::closed_loop::observers::progress_bar(None, "track", "frames", !args.quiet);
+    let report = run_watched(&request, &|done| bar.set_position(done as u64));
+    bar.finish_and_clear();
+    let report = report.map_err(|e| e.to_string())?;
+    super::print_report(&format!(
+        "tracked {} frames of a {} ({} lost), {:.2} ms per frame; initial pose from {} as a {}; poses in {}\n",
         report.rows.len(),
         report.stream_kind,
         report.lost_frames(),
@@ -106,7 +114,7 @@ pub fn main(args: Args) -> Result<(), String> {
         request.init.display(),
         report.init_format,
         report.csv.display()
-    );
+    ));
     Ok(())
 }
 
@@ -167,6 +175,11 @@ impl TrackReport {
 }
 
 pub fn run(request: &TrackRequest) -> Result<TrackReport, TrackError> {
+    run_watched(request, &|_| {})
+}
+
+/// [`run`], with `on_frame(frames done)` after each frame; a caught signal ends the stream.
+pub fn run_watched(request: &TrackRequest, on_frame: &dyn Fn(usize)) -> Result<TrackReport, TrackError> {
     let mut stream = open_stream(&request.images, request.frames)?;
     let (tracker, camera) = tracker_from_files(&request.model, &request.camera, None)?;
     let (init, init_format) = read_init_pose(&request.init, &camera)?;
@@ -195,6 +208,10 @@ pub fn run(request: &TrackRequest) -> Result<TrackReport, TrackError> {
             draw_overlay(&tracker, &frame.image, &tracked, &file).map_err(|m| output(&file, m))?;
         }
         rows.push(TrackRow { frame: frame.index, tracked });
+        on_frame(rows.len());
+        if super::run_control::interrupted().is_some() {
+            break;
+        }
     }
     let csv = request.out.join("poses.csv");
     write_csv(&csv, &rows).map_err(|e| output(&csv, e.to_string()))?;

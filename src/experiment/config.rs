@@ -100,6 +100,10 @@ fn default_inset() -> f64 {
     16.0
 }
 
+/// The largest `max_iterations` accepted: about an hour of the gantry at 30 Hz, and a log of
+/// about 400 MB in case 3 (4 kB a line).
+pub const MAX_ITERATIONS: usize = 100_000;
+
 fn default_iterations() -> usize {
     1500
 }
@@ -210,8 +214,14 @@ impl Experiment {
                 format!("tz = {} puts the object behind the camera", config.desired_c_m_o[2]),
             ));
         }
-        if config.max_iterations == 0 {
-            return Err(field("max_iterations", "0: at least one iteration is needed".to_owned()));
+        if !(1..=MAX_ITERATIONS).contains(&config.max_iterations) {
+            return Err(field(
+                "max_iterations",
+                format!(
+                    "{} is not in 1..={MAX_ITERATIONS} (the record holds one line per iteration)",
+                    config.max_iterations
+                ),
+            ));
         }
         let c = config.convergence;
         if !(c.translation > 0.0 && c.translation.is_finite()) {
@@ -296,6 +306,8 @@ mod tests {
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nstep_guard = 2.0\n"), "step_guard"),
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[controller.gain]\nat_zero = -1.0\n"), "controller.gain.at_zero"),
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nunknown_field = 1\n"), "unknown_field"),
+            (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nmax_iterations = 0\n"), "max_iterations"),
+            (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nmax_iterations = 100001\n"), "1..=100000"),
             (
                 format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[tracking]\nlandmark_dot_shape_precision = 1.5\n"),
                 "tracking.landmark_dot_shape_precision",

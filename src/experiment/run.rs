@@ -8,10 +8,12 @@
 //! view, a joint past its experiment limit) are taken from the true world state.
 
 use super::config::Experiment;
-use crate::closed_loop::observers::{Facts, Frames, History, JointPass, Records, VispPbvsCheck};
+use crate::closed_loop::observers::{Facts, Frames, History, JointPass, Progress, Records, VispPbvsCheck};
 use crate::closed_loop::PerceptionMode;
-use crate::closed_loop::{Gantry, Law, LoopError, Method, Observer, Perception, ServoLoop, Stop, Targets, Tasks};
-use crate::record::Summary;
+use crate::closed_loop::{
+    Gantry, Law, LoopError, Method, Observer, Outcome, Perception, ServoLoop, Stop, Targets, Tasks,
+};
+use crate::record::{RunEnd, Summary};
 use crate::render::frames::FrameWriter;
 use crate::tasks::Case;
 use crate::world::robot::Robot;
@@ -19,23 +21,36 @@ use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
 use serde_json::{Map, Value};
 use std::path::Path;
+use std::time::Instant;
 
-/// What the paper's figures show, as data (`summary.json`).
+/// What the paper's figures show, as data: the fields of `summary.json` beside the record's own
+/// (`status`, `converged`, `iterations`, `stop_reason`, `constraints`, which are not repeated).
+/// SI units: metres, radians, seconds; pixels where named `_px`.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct CaseFacts {
     pub case: u8,
     pub description: &'static str,
+    /// The law that drove the robot.
+    pub method: String,
     /// `None` for a caller's measurement function.
     pub perception: Option<PerceptionMode>,
+    /// How the run ended (`summary.json`'s `status`).
+    #[serde(skip)]
+    pub end: RunEnd,
+    #[serde(skip)]
     pub converged: bool,
+    /// Commands sent.
+    #[serde(skip)]
     pub iterations: usize,
+    #[serde(skip)]
     pub stop_reason: String,
-    /// True PBVS error at the end, mm and degrees.
-    pub final_translation_error_mm: f64,
-    pub final_rotation_error_deg: f64,
-    /// The PBVS error the controller saw last (the one `converged` tests), mm and degrees.
-    pub final_measured_translation_error_mm: f64,
-    pub final_measured_rotation_error_deg: f64,
+    /// True PBVS error at the end (`None`: the run failed before the robot was seen).
+    pub final_translation_error_m: Option<f64>,
+    pub final_rotation_error_rad: Option<f64>,
+    /// The PBVS error the controller saw last (the one `converged` tests); `None` when nothing
+    /// was measured.
+    pub final_measured_translation_error_m: Option<f64>,
+    pub final_measured_rotation_error_rad: Option<f64>,
     /// Calibration errors and image noise of the run.
     pub conditions: RunConditions,
     /// Iteration at which the eye-in-hand measurement was lost (case 0's tracker failure).
@@ -50,41 +65,50 @@ pub struct CaseFacts {
     /// Smallest distance of a node / dot to its image border over the run, pixels (truth).
     pub eye_in_hand_min_margin_px: f64,
     pub eye_to_hand_min_margin_px: f64,
-    /// Smallest distance of a joint to its experiment limit (m or rad; negative: passed).
+    /// Smallest distance of a joint to its experiment limit (m for q1–q3, rad for q4–q6;
+    /// negative: passed).
     pub joint_min_margin: f64,
-    /// Every constraint the case uses held (no feature beyond its bound, no sensor lost).
+    /// Every constraint the case uses held over the iterations that ran (no feature beyond its
+    /// bound, no sensor lost).
     pub constraints_held: bool,
-    /// The law that drove the robot.
-    pub method: String,
-    /// Mean time of the law alone (weights, Jacobian products and solve), microseconds.
-    pub mean_law_us: f64,
-    /// Largest |q̇_ours − q̇_vpServo| over the run, when compared (case 0).
-    pub visp_pbvs_max_difference: Option<f64>,
-    pub mean_iteration_ms: f64,
+    /// Mean time of the law alone (weights, Jacobian products and solve) per command, seconds
+    /// (`None` when the run failed).
+    pub mean_law_s: Option<f64>,
+    /// Mean wall time of an iteration (perception, law, observers, robot), seconds.
+    pub mean_iteration_s: f64,
+    /// Largest |q̇_ours − q̇_vpServo| over the run, when compared (case 0), m/s or rad/s.
+    pub visp_pbvs_max_q_dot_difference: Option<f64>,
 }
 
-/// The calibration errors ([mm, mm, mm, deg, deg, deg], calibrated = true ∘ offset) and the
-/// image noise a run had.
+/// The calibration errors (calibrated = true ∘ offset; tx, ty, tz in m, θux, θuy, θuz in rad)
+/// and the image noise a run had.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct RunConditions {
     pub c_m_o2_calibration_error: [f64; 6],
     pub f_m_c2_calibration_error: [f64; 6],
+    /// Standard deviation of the image noise applied, gray levels (0–255; 0 without images).
     pub noise_sigma: f64,
     pub noise_seed: u64,
 }
 
 impl RunConditions {
-    fn of(scenario: &Scenario) -> Self {
+    /// The conditions of a run on `scenario` with `perception` (noise only where images are).
+    fn of(scenario: &Scenario, perception: Option<PerceptionMode>) -> Self {
+        let images = perception == Some(PerceptionMode::Images);
+        // The world file gives them in mm and degrees.
+        let si = |e: &[f64; 6]| {
+            [1e-3 * e[0], 1e-3 * e[1], 1e-3 * e[2], e[3].to_radians(), e[4].to_radians(), e[5].to_radians()]
+        };
         RunConditions {
-            c_m_o2_calibration_error: scenario.landmark.calibration_error,
-            f_m_c2_calibration_error: scenario.eye_to_hand.calibration_error,
-            noise_sigma: scenario.render.noise_sigma,
+            c_m_o2_calibration_error: si(&scenario.landmark.calibration_error),
+            f_m_c2_calibration_error: si(&scenario.eye_to_hand.calibration_error),
+            noise_sigma: if images { scenario.render.noise_sigma } else { 0.0 },
             noise_seed: scenario.render.seed,
         }
     }
 }
 
-/// A finished case.
+/// A finished case (completed or interrupted; a failed one is an error, its summary written).
 #[derive(Debug, Clone)]
 pub struct CaseRun {
     pub facts: CaseFacts,
@@ -92,18 +116,20 @@ pub struct CaseRun {
     pub history: History,
 }
 
-/// Where a run writes: its record in `dir`, and the annotated views when given a writer;
-/// `interrupted` is polled once per iteration (a signal stops the run, its record kept).
+/// Where a run writes: its record in `dir`, the annotated views when given a writer, and a
+/// progress bar on stderr when asked (and stderr is a terminal). `interrupted` is polled once
+/// per iteration and names the signal that stops the run (its record kept).
 pub struct Outputs<'a> {
     pub dir: &'a Path,
     pub frames: Option<FrameWriter>,
-    pub interrupted: &'a dyn Fn() -> bool,
+    pub interrupted: &'a dyn Fn() -> Option<&'static str>,
+    pub progress: bool,
 }
 
 impl<'a> Outputs<'a> {
-    /// The record only, never interrupted.
+    /// The record only, never interrupted, no progress bar.
     pub fn record(dir: &'a Path) -> Self {
-        Outputs { dir, frames: None, interrupted: &|| false }
+        Outputs { dir, frames: None, interrupted: &|| None, progress: false }
     }
 }
 
@@ -121,7 +147,32 @@ pub fn run_case(
     run_method(experiment, scenario, scene, Method::Weighted(case), perception, outputs, compare_with_visp)
 }
 
-/// Runs the scenario with any law of [`Method`].
+/// What watches one run.
+struct Watchers {
+    records: Records,
+    facts: Facts,
+    history: History,
+    frames: Option<Frames>,
+    visp: Option<VispPbvsCheck>,
+    progress: Option<Progress>,
+}
+
+/// How a run ended, for its facts.
+struct CaseEnd {
+    end: RunEnd,
+    converged: bool,
+    iterations: usize,
+    stop_reason: String,
+    /// A sensor the case uses was lost.
+    sensor_lost: bool,
+    true_error: Option<(f64, f64)>,
+    measured_error: Option<(f64, f64)>,
+    law_seconds: Option<f64>,
+    loop_seconds: f64,
+}
+
+/// Runs the scenario with any law of [`Method`]. `summary.json` is written however the run ends:
+/// completed, interrupted, or failed (then with the error, which is also returned).
 pub fn run_method(
     experiment: &Experiment,
     scenario: &Scenario,
@@ -131,6 +182,86 @@ pub fn run_method(
     outputs: Outputs,
     compare_with_visp: bool,
 ) -> Result<CaseRun, LoopError> {
+    let clock = Instant::now();
+    let limits = scenario.robot_settings().experiment_limits;
+    let mut watchers = Watchers {
+        records: Records::create(outputs.dir)?,
+        facts: Facts::new(scene.eye_in_hand, scene.eye_to_hand, Some(limits)),
+        history: History::default(),
+        frames: outputs.frames.map(|writer| {
+            Frames::new(writer, scene, experiment.config.visibility.rho, experiment.config.eye_to_hand.rho)
+        }),
+        visp: None,
+        progress: outputs.progress.then(|| Progress::new(&method.slug(), experiment.config.max_iterations, true)),
+    };
+    let polled = || (outputs.interrupted)().is_some();
+    let driven = drive(experiment, scenario, scene, method, perception, &mut watchers, &polled, compare_with_visp);
+    let mode = perception.mode();
+    let Watchers { records, facts, history, visp, .. } = watchers;
+    let (ending, failure) = match driven {
+        Ok(outcome) => {
+            let end = match outcome.stop {
+                Stop::Interrupted => RunEnd::Interrupted((outputs.interrupted)().unwrap_or("a signal").to_owned()),
+                _ => RunEnd::Completed,
+            };
+            let ending = CaseEnd {
+                end,
+                converged: outcome.converged(),
+                iterations: outcome.iterations,
+                stop_reason: outcome.stop_reason(),
+                sensor_lost: matches!(outcome.stop, Stop::Lost(_)),
+                true_error: Some(outcome.true_error),
+                measured_error: outcome.measured_error,
+                law_seconds: Some(outcome.law_seconds),
+                loop_seconds: outcome.loop_seconds,
+            };
+            (ending, None)
+        }
+        Err(error) => {
+            let iterations = records.iterations();
+            let true_error =
+                history.pbvs_error.last().map(|e| (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm()));
+            let ending = CaseEnd {
+                end: RunEnd::Failed(error.to_string()),
+                converged: false,
+                iterations,
+                stop_reason: format!("failed at iteration {iterations}: {error}"),
+                sensor_lost: false,
+                true_error,
+                measured_error: None,
+                law_seconds: None,
+                loop_seconds: clock.elapsed().as_secs_f64(),
+            };
+            (ending, Some(error))
+        }
+    };
+    let case_facts = case_facts(method, scenario, mode, &facts, visp.as_ref(), ending);
+    let extra = match serde_json::to_value(&case_facts) {
+        Ok(Value::Object(map)) => map,
+        _ => Map::new(),
+    };
+    let written = records.finish_as(case_facts.end.clone(), case_facts.converged, &case_facts.stop_reason, extra);
+    match (failure, written) {
+        (None, Ok(summary)) => Ok(CaseRun { facts: case_facts, summary, history }),
+        (None, Err(e)) => Err(e),
+        (Some(error), Ok(_)) => Err(error),
+        (Some(error), Err(e)) => Err(LoopError::setup(format!("{error} (and its summary.json: {e})"))),
+    }
+}
+
+/// The loop of one run with its observers; the video is closed here on success, by its drop
+/// otherwise.
+#[allow(clippy::too_many_arguments)]
+fn drive(
+    experiment: &Experiment,
+    scenario: &Scenario,
+    scene: &Scene,
+    method: Method,
+    perception: &mut Perception,
+    watchers: &mut Watchers,
+    interrupted: &dyn Fn() -> bool,
+    compare_with_visp: bool,
+) -> Result<Outcome, LoopError> {
     let case = method.features();
     let mut plant = Gantry::new(Robot::new(scenario.q_start(), scenario.robot_settings())?)?;
     let tasks = experiment.task_settings();
@@ -140,24 +271,20 @@ pub fn run_method(
         controller.progress = None;
     }
     let mut law = Law::new(method, controller, targets.nodes.len())?;
-    let limits = scenario.robot_settings().experiment_limits;
-    let mut facts = Facts::new(scene.eye_in_hand, scene.eye_to_hand, Some(limits));
-    let mut history = History::default();
-    let mut records = Records::create(outputs.dir)?;
-    let mut frames = outputs
-        .frames
-        .map(|writer| Frames::new(writer, scene, experiment.config.visibility.rho, experiment.config.eye_to_hand.rho));
-    let mut visp = match (compare_with_visp, method) {
-        (true, Method::Weighted(Case::Pbvs)) => Some(VispPbvsCheck::new()?),
-        _ => None,
-    };
+    if compare_with_visp && method == Method::Weighted(Case::Pbvs) {
+        watchers.visp = Some(VispPbvsCheck::new()?);
+    }
     let outcome = {
-        let mut observers: Vec<&mut dyn Observer> = vec![&mut facts, &mut history, &mut records];
+        let Watchers { records, facts, history, frames, visp, progress } = watchers;
+        let mut observers: Vec<&mut dyn Observer> = vec![facts, history, records];
         if let Some(frames) = frames.as_mut() {
             observers.push(frames);
         }
         if let Some(visp) = visp.as_mut() {
             observers.push(visp);
+        }
+        if let Some(progress) = progress.as_mut() {
+            observers.push(progress);
         }
         let servo = ServoLoop {
             scene,
@@ -168,31 +295,44 @@ pub fn run_method(
             tasks: Tasks::new(case, &targets, &tasks),
             settings: experiment.loop_settings(),
         };
-        servo.run(&mut observers, outputs.interrupted)?
+        servo.run(&mut observers, interrupted)?
     };
-    if let Some(frames) = frames {
+    if let Some(frames) = watchers.frames.take() {
         frames.finish()?;
     }
+    Ok(outcome)
+}
+
+/// The facts of a run from its observers and its end.
+fn case_facts(
+    method: Method,
+    scenario: &Scenario,
+    perception: Option<PerceptionMode>,
+    facts: &Facts,
+    visp: Option<&VispPbvsCheck>,
+    ending: CaseEnd,
+) -> CaseFacts {
+    let case = method.features();
     let constraints_held = facts.object_lost_at.is_none()
         && !(case.uses_eye_in_hand_visibility() && facts.object_left_view_at.is_some())
         && !(case.uses_eye_to_hand() && facts.landmark_left_view_at.is_some())
         && !(case.uses_joints() && facts.joint_limit_passed().is_some())
-        && !matches!(outcome.stop, Stop::Lost(_));
-    let (measured_mm, measured_deg) =
-        outcome.measured_error.map_or((f64::NAN, f64::NAN), |(t, r)| (1e3 * t, r.to_degrees()));
-    let iterations = outcome.iterations.max(1) as f64;
-    let case_facts = CaseFacts {
+        && !ending.sensor_lost;
+    let per_command = |seconds: f64| seconds / ending.iterations.max(1) as f64;
+    CaseFacts {
         case: case.number(),
         description: case.description(),
-        perception: perception.mode(),
-        converged: outcome.converged(),
-        iterations: outcome.iterations,
-        stop_reason: outcome.stop_reason(),
-        final_translation_error_mm: 1e3 * outcome.true_error.0,
-        final_rotation_error_deg: outcome.true_error.1.to_degrees(),
-        final_measured_translation_error_mm: measured_mm,
-        final_measured_rotation_error_deg: measured_deg,
-        conditions: RunConditions::of(scenario),
+        method: method.name(),
+        perception,
+        end: ending.end,
+        converged: ending.converged,
+        iterations: ending.iterations,
+        stop_reason: ending.stop_reason,
+        final_translation_error_m: ending.true_error.map(|e| e.0),
+        final_rotation_error_rad: ending.true_error.map(|e| e.1),
+        final_measured_translation_error_m: ending.measured_error.map(|e| e.0),
+        final_measured_rotation_error_rad: ending.measured_error.map(|e| e.1),
+        conditions: RunConditions::of(scenario, perception),
         object_lost_at: facts.object_lost_at,
         object_left_view_at: facts.object_left_view_at,
         landmark_left_view_at: facts.landmark_left_view_at,
@@ -202,15 +342,36 @@ pub fn run_method(
         eye_to_hand_min_margin_px: facts.eye_to_hand_min_margin_px,
         joint_min_margin: facts.joint_min_margin,
         constraints_held,
-        method: method.name(),
-        mean_law_us: 1e6 * outcome.law_seconds / iterations,
-        visp_pbvs_max_difference: visp.map(|v| v.max_difference),
-        mean_iteration_ms: 1e3 * outcome.loop_seconds / iterations,
-    };
-    let extra = match serde_json::to_value(&case_facts) {
-        Ok(Value::Object(map)) => map,
-        _ => Map::new(),
-    };
-    let summary = records.finish(case_facts.converged, &case_facts.stop_reason, extra)?;
-    Ok(CaseRun { facts: case_facts, summary, history })
+        mean_law_s: ending.law_seconds.map(per_command),
+        mean_iteration_s: per_command(ending.loop_seconds),
+        visp_pbvs_max_q_dot_difference: visp.map(|v| v.max_difference),
+    }
+}
+
+/// The summary of a run that failed before its loop could start (its perception or its output
+/// folder): what it was, and the cause.
+pub fn record_failure(
+    dir: &Path,
+    method: Method,
+    perception: Option<PerceptionMode>,
+    scenario: &Scenario,
+    cause: &str,
+) -> Result<Summary, LoopError> {
+    let case = method.features();
+    let mut extra = Map::new();
+    extra.insert("case".into(), Value::from(case.number()));
+    extra.insert("description".into(), Value::from(case.description()));
+    extra.insert("method".into(), Value::from(method.name()));
+    extra.insert("perception".into(), serde_json::to_value(perception).unwrap_or(Value::Null));
+    extra.insert(
+        "conditions".into(),
+        serde_json::to_value(RunConditions::of(scenario, perception)).unwrap_or(Value::Null),
+    );
+    let records = Records::create(dir)?;
+    records.finish_as(
+        RunEnd::Failed(cause.to_owned()),
+        false,
+        &format!("failed before the first iteration: {cause}"),
+        extra,
+    )
 }

@@ -1,6 +1,8 @@
 //! Both camera views of a run for people: annotated side by side (tracked model, constrained
 //! points, active ones in orange as in Fig. 16/17, safe region in blue), as PNG frames every
 //! few iterations and as one video of every iteration (Motion-JPEG, OpenCV's own encoder).
+//! The video is closed (its RIFF sizes and index written) on every path: by [`FrameWriter::finish`],
+//! or when the writer is dropped after an error or an interruption.
 
 use crate::image::{write_mat, GrayImage};
 use crate::render::annotate::{annotate, Highlights};
@@ -66,11 +68,20 @@ impl FrameWriter {
         Ok(())
     }
 
-    /// Closes the video.
+    /// Closes the video, reporting OpenCV's error if it cannot.
     pub fn finish(mut self) -> Result<(), String> {
-        if let Some(video) = self.video.as_mut() {
-            video.release().map_err(cv)?;
+        match self.video.take() {
+            Some(mut video) => video.release().map_err(cv),
+            None => Ok(()),
         }
-        Ok(())
+    }
+}
+
+impl Drop for FrameWriter {
+    /// A run that stopped on an error still leaves a playable video of what it did.
+    fn drop(&mut self) {
+        if let Some(video) = self.video.as_mut() {
+            let _ = video.release();
+        }
     }
 }
