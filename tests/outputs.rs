@@ -355,21 +355,7 @@ fn a_closed_stdout_is_not_a_crash() {
             ],
             "poses.csv",
         ),
-        (
-            "campaign",
-            ["campaign", "--poses", "3", "--scenario"]
-                .map(String::from)
-                .into_iter()
-                .chain([
-                    Path::new(env!("CARGO_MANIFEST_DIR"))
-                        .join("data/scenarios/world_default.toml")
-                        .display()
-                        .to_string(),
-                    "--out".into(),
-                ])
-                .collect(),
-            "summary.json",
-        ),
+        ("campaign", ["campaign", "--poses", "3", "--out"].map(String::from).to_vec(), "summary.json"),
         (
             "toy",
             vec!["toy".into(), "--scenario".into(), toy.display().to_string(), "--out".into()],

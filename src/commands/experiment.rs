@@ -204,7 +204,8 @@ pub fn run_loaded(
                 let figures = case_figures(&run, &scenario.robot_settings().experiment_limits, &run_dir(request, case));
                 runs.push(run);
                 if let Err(e) = figures {
-                    failure = Some((FailedRow::case(case, e.to_string()), ExperimentError::from(e)));
+                    // The case itself ran: its row stays as it ended.
+                    failure = Some((None, ExperimentError::from(e)));
                     break;
                 }
                 if stopped {
@@ -212,12 +213,12 @@ pub fn run_loaded(
                 }
             }
             Err(error) => {
-                failure = Some((FailedRow::case(case, error.to_string()), error));
+                failure = Some((Some(FailedRow::case(case, error.to_string())), error));
                 break;
             }
         }
     }
-    let table = table(&runs, failure.as_ref().map(|(row, _)| row));
+    let table = table(&runs, failure.as_ref().and_then(|(row, _)| row.as_ref()));
     let written =
         write_table(&request.out.join("cases.md"), &table).and_then(|()| draw_trajectories(&runs, scene, &request.out));
     match failure {

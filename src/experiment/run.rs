@@ -195,7 +195,8 @@ pub fn run_method(
         progress: outputs.progress.then(|| Progress::new(&method.slug(), experiment.config.max_iterations, true)),
     };
     let polled = || (outputs.interrupted)().is_some();
-    let driven = drive(experiment, scenario, scene, method, perception, &mut watchers, &polled, compare_with_visp);
+    let world = (experiment, scenario, scene);
+    let driven = drive(world, method, perception, &mut watchers, &polled, compare_with_visp);
     let mode = perception.mode();
     let Watchers { records, facts, history, visp, .. } = watchers;
     let (ending, failure) = match driven {
@@ -251,11 +252,8 @@ pub fn run_method(
 
 /// The loop of one run with its observers; the video is closed here on success, by its drop
 /// otherwise.
-#[allow(clippy::too_many_arguments)]
 fn drive(
-    experiment: &Experiment,
-    scenario: &Scenario,
-    scene: &Scene,
+    (experiment, scenario, scene): (&Experiment, &Scenario, &Scene),
     method: Method,
     perception: &mut Perception,
     watchers: &mut Watchers,
