@@ -28,7 +28,8 @@ fn is_set(v: &Value, field: &str) -> bool {
     !v[field].is_null()
 }
 
-/// The facts of the four cases, as the paper reports them (Fig. 13a, 13b, 15c, 19). Case 3
+/// The facts of the four cases, as the paper reports them (Fig. 13a, 13b, 15c, 19); their
+/// timing is `tests/experiment_timeline.rs`'s. Case 3
 /// converges on the measured PBVS error (< 1 mm and 0.1°); the true one must be within
 /// `truth_bound` (mm, degrees), which leaves room for the tracker's own error with images.
 fn assert_paper_outcomes(dir: &Path, truth_bound: (f64, f64)) {
@@ -39,12 +40,13 @@ fn assert_paper_outcomes(dir: &Path, truth_bound: (f64, f64)) {
 
     let case1 = summary(dir, 1);
     assert_eq!(case1["object_left_view_at"], Value::Null, "case 1: the object stays in view");
-    assert!(is_set(&case1, "landmark_left_view_at"), "case 1: the landmark must leave the eye-to-hand view");
+    let left = case1["landmark_left_view_at"].as_u64().expect("case 1: the landmark must leave the eye-to-hand view");
+    assert!(left > 0, "case 1: the landmark leaves after the start, not at it");
 
     let case2 = summary(dir, 2);
     assert_eq!(case2["object_left_view_at"], Value::Null, "case 2: the object stays in view");
     assert_eq!(case2["landmark_left_view_at"], Value::Null, "case 2: the landmark stays in view");
-    assert!(is_set(&case2, "joint_limit_passed"), "case 2: a joint must pass its experiment limit");
+    assert_eq!(case2["joint_limit_passed"]["joint"], 2, "case 2: joint 2 passes its experiment limit: {case2}");
 
     assert_case_3_holds(&summary(dir, 3), truth_bound);
 }
