@@ -182,12 +182,13 @@ fn landmark_is_localized_through_image_noise() {
     assert!(worst_mm <= 6.0 && worst_deg <= 2.0 && worst_px <= 3.0);
 }
 
-/// Joints of iteration 1117 of case 3 in the experiment's world, where one dot (about 40 pixels)
-/// fails `vpDot2`'s default ellipse-shape test and a dot started on it jumps to its neighbour.
+/// Joints of iteration 1117 of case 3 in the experiment's previous world (kept as a fixture),
+/// where one dot (about 40 pixels) fails `vpDot2`'s default ellipse-shape test and a dot started
+/// on it jumps to its neighbour.
 /// With the tracker's shape precision every dot is found on its own disc.
 #[test]
 fn small_dots_are_found_on_their_own_disc() {
-    let (scenario, scene) = Scene::load(Path::new("data/scenarios/paper_world.toml")).expect("scenario");
+    let (scenario, scene) = Scene::load(Path::new("tests/fixtures/small_dots_world.toml")).expect("scenario");
     let q = [
         -0.2324721350917101,
         -0.28965297395603723,
