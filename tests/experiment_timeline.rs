@@ -4,10 +4,11 @@
 //! passes the limit of joint 2 only, and case 3 slows down while a joint is held by its minimal
 //! weight (eq 43) and both views are constrained, then recovers and converges.
 
+use constrained_servo::closed_loop::PerceptionMode;
 use constrained_servo::commands::experiment::{default_scenario, run, ExperimentRequest};
 use constrained_servo::control::Limits;
-use constrained_servo::experiment::case::Case;
-use constrained_servo::experiment::config::{Experiment, PerceptionMode};
+use constrained_servo::experiment::config::Experiment;
+use constrained_servo::tasks::Case;
 use constrained_servo::world::conditions::Conditions;
 use constrained_servo::world::scenario::Scenario;
 use serde_json::Value;
