@@ -22,7 +22,7 @@ pub struct Args {
     /// Rendered images with tracking, or the analytic (ideal) values; default: the file's.
     #[arg(long, value_enum)]
     pub perception: Option<PerceptionMode>,
-    /// Output folder: DIR/<method>/{log.jsonl,log_fields.json,summary.json}, DIR/compare.{md,csv},
+    /// Output folder: DIR/METHOD/{log.jsonl,log_fields.json,summary.json}, DIR/compare.{md,csv},
     /// DIR/trajectories.png (docs/formats.md describes every file). It must be new or empty: a
     /// folder holding anything is refused, so two runs are never mixed (see --force).
     #[arg(long, default_value = "out/compare")]
@@ -89,7 +89,7 @@ pub fn load(request: &CompareRequest) -> Result<Loaded, ExperimentError> {
     Ok(Loaded { experiment, scenario, scene, mode })
 }
 
-/// Runs every method; writes `DIR/<method>/`, `DIR/compare.md`, `DIR/compare.csv` and
+/// Runs every method; writes `DIR/METHOD/`, `DIR/compare.md`, `DIR/compare.csv` and
 /// `DIR/trajectories.png`.
 pub fn run(request: &CompareRequest) -> Result<(Vec<CaseRun>, String), ExperimentError> {
     run_loaded(request, &load(request)?, false)

@@ -308,16 +308,28 @@ pub(crate) fn error_mm_deg(translation_m: Option<f64>, rotation_rad: Option<f64>
 /// The markdown table of the cases that ran, with how each ended; a failed one last.
 pub fn table(runs: &[CaseRun], failed: Option<&FailedRow>) -> String {
     let mut out = String::from(
-        "| case | features | status | converged | iterations | object left the eye-in-hand view | landmark left the eye-to-hand view | joint past its experiment limit | final error, true (measured) | max weights | stop reason |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| case | features | status | converged | iterations | object left the eye-in-hand view | landmark left the eye-to-hand view | joint past its experiment limit | final error, true (measured) | max weights (at iteration) | the paper (§V, its iterations) | stop reason |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for run in runs {
         let f = &run.facts;
         let joint = or_dash(f.joint_limit_passed, |j| format!("q{} at iter {}", j.joint, j.iteration));
-        let weights: Vec<String> =
-            run.summary.constraints.iter().map(|(name, c)| format!("{name} {:.1}", c.max_weight)).collect();
+        let weights: Vec<String> = run
+            .history
+            .weights
+            .iter()
+            .filter(|(name, _)| run.summary.constraints.contains_key(*name))
+            .map(|(name, rows)| {
+                let (at, peak) = rows
+                    .iter()
+                    .enumerate()
+                    .map(|(k, w)| (k, w.iter().copied().fold(0.0, f64::max)))
+                    .fold((0, 0.0), |best, (k, w)| if w > best.1 { (k, w) } else { best });
+                format!("{name} {peak:.1} ({at})")
+            })
+            .collect();
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} ({}) | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} ({}) | {} | {} | {} |",
             f.case,
             f.description,
             f.end.describe(),
@@ -329,19 +341,31 @@ pub fn table(runs: &[CaseRun], failed: Option<&FailedRow>) -> String {
             error_mm_deg(f.final_translation_error_m, f.final_rotation_error_rad),
             error_mm_deg(f.final_measured_translation_error_m, f.final_measured_rotation_error_rad),
             if weights.is_empty() { "—".to_owned() } else { weights.join(", ") },
+            paper_events(f.case),
             f.stop_reason
         );
     }
     if let Some(row) = failed {
         let _ = writeln!(
             out,
-            "| {} | {} | failed | no | — | — | — | — | — | — | {} |",
+            "| {} | {} | failed | no | — | — | — | — | — | — | — | {} |",
             row.label,
             row.description,
             row.cause.replace('|', "\\|")
         );
     }
     out
+}
+
+/// What §V says happens in each case, and when (its iterations, on the real Afma6 at 30 Hz).
+fn paper_events(case: u8) -> &'static str {
+    match case {
+        0 => "the object leaves the view \"after few iterations\" (Fig. 13a)",
+        1 => "landmark leaves the eye-to-hand view ≈ 240; weights < 3, their maximum ≈ 600 (Figs 13b, 14)",
+        2 => "q2 passes its upper limit ≈ 240 while the views compete: eye-in-hand > 10, eye-to-hand 5; maximum ≈ 25 ≈ 600 (Fig. 15)",
+        3 => "every group endangered ≈ 240: eye-in-hand 20, eye-to-hand 5, joints 5, λ ÷ 10; second visibility peak < 10 ≈ 600; converges, all held (Figs 17–19)",
+        _ => "—",
+    }
 }
 
 /// The default experiment file, next to the binary's data.

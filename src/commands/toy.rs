@@ -1,5 +1,5 @@
 //! `cservo toy`: the 2D point robot of the paper. Each variant of a robot scenario runs into
-//! `DIR/<variant>/` (`log.jsonl`, `summary.json`, `weights.png`); `DIR/trajectory.png` shows
+//! `DIR/VARIANT/` (`log.jsonl`, `summary.json`, `weights.png`); `DIR/trajectory.png` shows
 //! all variants with the walls. A weight-curve scenario (Fig. 6) writes `DIR/weights.png` and
 //! `DIR/curve.csv`.
 
@@ -18,7 +18,7 @@ pub struct Args {
     /// Scenario TOML (see data/scenarios/toy_*.toml).
     #[arg(long)]
     pub scenario: PathBuf,
-    /// Output folder: DIR/<variant>/{log.jsonl,summary.json,weights.png}, DIR/trajectory.png;
+    /// Output folder: DIR/VARIANT/{log.jsonl,summary.json,weights.png}, DIR/trajectory.png;
     /// for a weight curve DIR/{weights.png,curve.csv}.
     #[arg(long, default_value = "out/toy")]
     pub out: PathBuf,

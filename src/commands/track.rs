@@ -53,7 +53,7 @@ pub struct Args {
     /// CAD model (.cao).
     #[arg(long)]
     pub model: PathBuf,
-    /// ViSP camera XML or tracker XML (with <camera> px, py, u0, v0).
+    /// ViSP camera XML or tracker XML (its camera element: px, py, u0, v0).
     #[arg(long)]
     pub camera: PathBuf,
     /// Initial pose cMo on the first frame used: a ViSP .pos (tx ty tz θux θuy θuz), a
