@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn world() -> (Experiment, Scenario, Scene) {
-    let experiment = Experiment::read(&default_scenario()).expect("experiment");
+    let experiment = Experiment::read(&default_scenario().expect("the default experiment")).expect("experiment");
     let (scenario, scene) = Scene::load(&experiment.world_path).expect("world");
     (experiment, scenario, scene)
 }

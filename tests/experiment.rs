@@ -89,7 +89,7 @@ fn the_four_cases_behave_as_in_the_paper_with_ideal_perception() {
     let dir = scratch("ideal");
     let request = ExperimentRequest {
         cases: Case::ALL.to_vec(),
-        scenario: default_scenario(),
+        scenario: default_scenario().expect("the default experiment"),
         perception: Some(PerceptionMode::Ideal),
         out: dir.clone(),
         frame_every: 50,
@@ -105,7 +105,7 @@ fn the_four_cases_behave_as_in_the_paper_with_ideal_perception() {
 
 #[test]
 fn case_0_command_equals_visp_vpservo() {
-    let experiment = Experiment::read(&default_scenario()).expect("experiment");
+    let experiment = Experiment::read(&default_scenario().expect("the default experiment")).expect("experiment");
     let (scenario, scene) = Scene::load(&experiment.world_path).expect("world");
     let mut perception = Perception::new(PerceptionMode::Ideal, &scenario, &scene, &experiment.perception_settings())
         .expect("perception");
@@ -124,7 +124,7 @@ fn the_four_cases_behave_as_in_the_paper_with_image_perception() {
     let dir = scratch("images");
     let request = ExperimentRequest {
         cases: Case::ALL.to_vec(),
-        scenario: default_scenario(),
+        scenario: default_scenario().expect("the default experiment"),
         perception: Some(PerceptionMode::Images),
         out: dir.clone(),
         frame_every: 100,
@@ -155,7 +155,7 @@ fn case_3_holds_under_rough_calibration_and_noise() {
     };
     let request = ExperimentRequest {
         cases: vec![Case::JointLimits],
-        scenario: default_scenario(),
+        scenario: default_scenario().expect("the default experiment"),
         perception: Some(PerceptionMode::Images),
         out: dir.clone(),
         frame_every: 500,

@@ -74,14 +74,14 @@ fn the_default_experiment_follows_the_timeline_of_section_v() {
     let dir = std::env::temp_dir().join(format!("cservo-timeline-{}", std::process::id()));
     let request = ExperimentRequest {
         cases: Case::ALL.to_vec(),
-        scenario: default_scenario(),
+        scenario: default_scenario().expect("the default experiment"),
         perception: Some(PerceptionMode::Ideal),
         out: dir.clone(),
         frame_every: 50,
         conditions: Conditions::default(),
     };
     run(&request).expect("experiment");
-    let experiment = Experiment::read(&default_scenario()).expect("experiment file");
+    let experiment = Experiment::read(&default_scenario().expect("the default experiment")).expect("experiment file");
     let scenario = Scenario::read(&experiment.world_path).expect("world");
     let bounds: Vec<(f64, f64)> =
         (0..6).map(|j| (scenario.robot.experiment_q_min[j], scenario.robot.experiment_q_max[j])).collect();

@@ -234,7 +234,7 @@ fn ignored(options: &[&str]) -> Vec<String> {
     let args = cli.args;
     let request = ExperimentRequest {
         cases: args.case.0.clone(),
-        scenario: args.scenario.clone(),
+        scenario: args.scenario.clone().map_or_else(experiment::default_scenario, Ok).expect("the default experiment"),
         perception: args.perception,
         out: args.out.clone(),
         frame_every: 20,

@@ -25,8 +25,10 @@ use std::time::Instant;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Experiment file (TOML) whose scenario is measured.
-    #[arg(long, default_value_os_t = super::experiment::default_scenario())]
-    pub scenario: PathBuf,
+    /// (Default: the default experiment, `data/scenarios/experiment_default.toml`, which the
+    /// binary carries.)
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
     /// Output folder of the measured runs: DIR/case3/{log.jsonl,log_fields.json,summary.json}
     /// (docs/formats.md). It must be new or empty: a folder holding anything is refused, so two
     /// runs are never mixed (see --force).
@@ -41,11 +43,12 @@ pub struct Args {
 /// Runs `cservo bench` and prints its table; the files are checked before `--out` is touched.
 pub fn main(args: Args) -> Result<(), String> {
     run_control::catch_signals();
-    Experiment::read(&args.scenario).map_err(|e| e.to_string())?;
+    let scenario = args.scenario.map_or_else(super::experiment::default_scenario, Ok)?;
+    Experiment::read(&scenario).map_err(|e| e.to_string())?;
     run_control::prepare_out(&args.out, args.force)?;
     let request = ExperimentRequest {
         cases: vec![],
-        scenario: args.scenario,
+        scenario,
         perception: None,
         out: args.out,
         frame_every: 1,

@@ -109,8 +109,10 @@ pub struct RunArgs {
     #[arg(long)]
     pub threads: Option<usize>,
     /// Experiment file whose world (object, cameras, gantry) and constraint settings are used.
-    #[arg(long, default_value_os_t = super::experiment::default_scenario())]
-    pub scenario: PathBuf,
+    /// (Default: the default experiment, `data/scenarios/experiment_default.toml`, which the
+    /// binary carries.)
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
     /// Output folder: DIR/runs.csv, DIR/poses.csv, DIR/summary.json, DIR/campaign.md,
     /// DIR/timing.json, histograms.
     #[arg(long, default_value = "out/campaign")]
@@ -184,7 +186,8 @@ pub fn main(args: Args) -> Result<(), String> {
 
 /// Runs the campaign into `args.out`; a signal stops it early, keeping the runs that ended.
 pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
-    let experiment = Experiment::read(&args.scenario).map_err(|e| e.to_string())?;
+    let scenario_path = args.scenario.clone().map_or_else(super::experiment::default_scenario, Ok)?;
+    let experiment = Experiment::read(&scenario_path).map_err(|e| e.to_string())?;
     let (scenario, scene) = Scene::load(&experiment.world_path).map_err(|e| e.to_string())?;
     if let Some(f) = args.step_guard {
         if !(f > 0.0 && f <= 1.0) {
@@ -254,7 +257,10 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
     };
     let gain = setups.first().map(|s| gain_text(&s.controller.gain)).unwrap_or_default();
     let spec = CampaignSpec {
-        scenario: args.scenario.display().to_string(),
+        scenario: match &args.scenario {
+            Some(path) => path.display().to_string(),
+            None => "the default experiment".to_owned(),
+        },
         laws: args.law.iter().map(Method::slug).collect(),
         gain,
         poses: poses.poses.len(),

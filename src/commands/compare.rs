@@ -17,8 +17,10 @@ use std::path::PathBuf;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Experiment file (TOML): world, desired pose, controller and constraint settings.
-    #[arg(long, default_value_os_t = super::experiment::default_scenario())]
-    pub scenario: PathBuf,
+    /// (Default: the default experiment, `data/scenarios/experiment_default.toml`, which the
+    /// binary carries.)
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
     /// Rendered images with tracking, or the analytic (ideal) values; default: the file's.
     #[arg(long, value_enum)]
     pub perception: Option<PerceptionMode>,
@@ -39,7 +41,8 @@ pub struct Args {
 /// Runs `cservo compare` and prints its table; the files are checked before `--out` is touched.
 pub fn main(args: Args) -> Result<(), String> {
     run_control::catch_signals();
-    let request = CompareRequest { scenario: args.scenario, perception: args.perception, out: args.out };
+    let scenario = args.scenario.map_or_else(super::experiment::default_scenario, Ok)?;
+    let request = CompareRequest { scenario, perception: args.perception, out: args.out };
     let loaded = load(&request).map_err(|e| e.to_string())?;
     run_control::prepare_out(&request.out, args.force)?;
     let (_, table) = run_loaded(&request, &loaded, !args.quiet).map_err(|e| e.to_string())?;

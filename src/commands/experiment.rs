@@ -23,8 +23,10 @@ pub struct Args {
     #[arg(long, default_value = "all", value_parser = parse_cases)]
     pub case: Cases,
     /// Experiment file (TOML): world, desired pose, controller and constraint settings.
-    #[arg(long, default_value_os_t = default_scenario())]
-    pub scenario: PathBuf,
+    /// (Default: the default experiment, `data/scenarios/experiment_default.toml`, which the
+    /// binary carries.)
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
     /// Rendered images with tracking, or the analytic (ideal) values; default: the file's.
     #[arg(long, value_enum)]
     pub perception: Option<PerceptionMode>,
@@ -85,7 +87,7 @@ pub fn main(args: Args) -> Result<(), String> {
         Conditions { calibration_error: args.calibration_error, noise_sigma: args.noise, seed: args.noise_seed };
     let request = ExperimentRequest {
         cases: args.case.0.clone(),
-        scenario: args.scenario.clone(),
+        scenario: args.scenario.clone().map_or_else(default_scenario, Ok)?,
         perception: args.perception,
         out: args.out.clone(),
         frame_every: args.frame_every.map_or(DEFAULT_FRAME_EVERY, |n| n as usize),
@@ -368,7 +370,7 @@ fn paper_events(case: u8) -> &'static str {
     }
 }
 
-/// The default experiment file, next to the binary's data.
-pub fn default_scenario() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenarios/experiment_default.toml")
+/// The default experiment file, as the binary carries it (see [`super::defaults`]).
+pub fn default_scenario() -> Result<PathBuf, String> {
+    super::defaults::experiment()
 }

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod campaign;
 pub mod compare;
+pub mod defaults;
 pub mod experiment;
 pub mod landmark;
 pub mod run_control;

@@ -1,0 +1,78 @@
+//! The default scenario files, inside the binary: an installed `cservo` (`cargo install --path .`)
+//! runs `cservo experiment --out x` from any folder. ViSP reads the model from a file, so the
+//! files are written once, as they are in `data/`, into a folder of the temporary directory named
+//! by their content: two versions never share it, and a changed file is never used.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// Every default file, by its path under `data/`.
+const FILES: [(&str, &str); 5] = [
+    ("scenarios/experiment_default.toml", include_str!("../../data/scenarios/experiment_default.toml")),
+    ("scenarios/paper_world.toml", include_str!("../../data/scenarios/paper_world.toml")),
+    ("scenarios/world_default.toml", include_str!("../../data/scenarios/world_default.toml")),
+    ("models/hex_prism.cao", include_str!("../../data/models/hex_prism.cao")),
+    ("models/hex_prism.xml", include_str!("../../data/models/hex_prism.xml")),
+];
+
+/// FNV-1a over every file: the folder's name.
+fn content_hash() -> u64 {
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for (name, text) in FILES {
+        for byte in name.bytes().chain([0]).chain(text.bytes()).chain([0]) {
+            hash ^= u64::from(byte);
+            hash = hash.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    hash
+}
+
+/// The folder holding the default files, written on first use.
+pub fn data_dir() -> Result<&'static Path, String> {
+    static DIR: OnceLock<Result<PathBuf, String>> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = std::env::temp_dir().join(format!("constrained-servo-data-{:016x}", content_hash()));
+        for (name, text) in FILES {
+            let path = dir.join(name);
+            if std::fs::read_to_string(&path).is_ok_and(|there| there == text) {
+                continue;
+            }
+            let parent = path.parent().unwrap_or(&dir);
+            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+            // Written beside, then renamed: another cservo starting at the same time never
+            // reads half a file.
+            let partial = path.with_extension(format!("partial-{}", std::process::id()));
+            std::fs::write(&partial, text).map_err(|e| format!("{}: {e}", partial.display()))?;
+            std::fs::rename(&partial, &path).map_err(|e| format!("{}: {e}", path.display()))?;
+        }
+        Ok(dir)
+    })
+    .as_deref()
+    .map_err(Clone::clone)
+}
+
+/// The default experiment file (`data/scenarios/experiment_default.toml`, world
+/// `paper_world.toml`).
+pub fn experiment() -> Result<PathBuf, String> {
+    Ok(data_dir()?.join("scenarios/experiment_default.toml"))
+}
+
+/// The default world of `cservo landmark` (`data/scenarios/world_default.toml`).
+pub fn landmark_world() -> Result<PathBuf, String> {
+    Ok(data_dir()?.join("scenarios/world_default.toml"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_defaults_are_the_repository_files() {
+        let dir = data_dir().expect("written");
+        for (name, _) in FILES {
+            let repository = Path::new(env!("CARGO_MANIFEST_DIR")).join("data").join(name);
+            let ours = std::fs::read(dir.join(name)).expect("default");
+            assert_eq!(ours, std::fs::read(&repository).expect("repository file"), "{name}");
+        }
+    }
+}
