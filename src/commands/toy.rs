@@ -22,11 +22,15 @@ pub struct Args {
     /// for a weight curve DIR/{weights.png,curve.csv}.
     #[arg(long, default_value = "out/toy")]
     pub out: PathBuf,
+    /// Replace an earlier output of cservo in --out (a folder cservo did not write is never
+    /// emptied; without it a non-empty --out is refused).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Runs `cservo toy` and prints one line per variant (or one for the weight curve).
 pub fn main(args: Args) -> Result<(), String> {
-    let plot_errors = match run_file(&args.scenario, &args.out).map_err(|e| e.to_string())? {
+    let plot_errors = match run_file_into(&args.scenario, &args.out, Some(args.force)).map_err(|e| e.to_string())? {
         ToyOutput::Robot(report) => {
             for v in &report.variants {
                 print_variant(v);
@@ -82,6 +86,8 @@ pub enum ToyCommandError {
     Run { variant: String, source: ToyError },
     #[error(transparent)]
     Record(#[from] RecordError),
+    #[error("{0}")]
+    Output(String),
 }
 
 /// One variant's outcome.
@@ -119,7 +125,16 @@ pub enum ToyOutput {
 
 /// Reads the scenario at `path` and runs it into `out`.
 pub fn run_file(path: &Path, out: &Path) -> Result<ToyOutput, ToyCommandError> {
-    Ok(match ToyScenario::read(path)? {
+    run_file_into(path, out, None)
+}
+
+/// [`run_file`], readying `out` with the `--out` policy once the scenario is read (`Some(force)`).
+fn run_file_into(path: &Path, out: &Path, force: Option<bool>) -> Result<ToyOutput, ToyCommandError> {
+    let scenario = ToyScenario::read(path)?;
+    if let Some(force) = force {
+        super::run_control::prepare_out(out, force).map_err(ToyCommandError::Output)?;
+    }
+    Ok(match scenario {
         ToyScenario::Robot(scenario) => {
             let title = path.file_stem().map_or_else(|| "toy".into(), |s| s.to_string_lossy().into_owned());
             ToyOutput::Robot(run_robot(&scenario, &title, out)?)
