@@ -134,7 +134,7 @@ impl Campaign<'_> {
 }
 
 /// `runs.csv`: the header, then one row per run (see docs/formats.md).
-pub const RUNS_HEADER: &str = "law,plant,i,j,converged,stop_reason,iterations,final_translation_error_m,final_rotation_error_deg,max_weight,min_margin_eye_in_hand_px,violations_eye_in_hand,violations_eye_to_hand,violations_joints,error";
+pub const RUNS_HEADER: &str = "law,plant,i,j,converged,stop_reason,iterations,final_translation_error_m,final_rotation_error_rad,max_weight,min_margin_eye_in_hand_px,violations_eye_in_hand,violations_eye_to_hand,violations_joints,error";
 
 fn row_text(row: &RunRow, laws: &[ServoingSetup]) -> String {
     let o = &row.outcome;
@@ -156,7 +156,7 @@ fn row_text(row: &RunRow, laws: &[ServoingSetup]) -> String {
         o.stop_reason.as_str(),
         o.iterations,
         number(o.translation_error, format!("{:.6e}", o.translation_error)),
-        number(o.rotation_error, format!("{:.6e}", o.rotation_error.to_degrees())),
+        number(o.rotation_error, format!("{:.6e}", o.rotation_error)),
         o.max_weight,
         number(o.min_margin_px, format!("{:.3}", o.min_margin_px)),
         o.violations,

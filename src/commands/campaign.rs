@@ -67,12 +67,13 @@ pub struct RunArgs {
     /// and visp_pbvs_points move a free-flying camera (§V-F); the others the gantry.
     #[arg(long, default_value = "case1", value_parser = parse_laws)]
     pub law: std::vec::Vec<Method>,
-    /// The gain of every law: a constant λ, or eq 50's λ0,λ∞,λ'0 (default 1,0.1,0.5, the paper's).
+    /// The gain of the weighted law (case0…case3): a constant λ, or eq 50's λ0,λ∞,λ'0 (default
+    /// 1,0.1,0.5, the paper's). vpServo's tasks and the QP keep λ = 1.
     #[arg(long, value_parser = parse_gain)]
     pub gain: Option<Gain>,
-    /// Number of random poses (N(N−1) runs per law), at most 1000.
-    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(2..=MAX_POSES as u64))]
-    pub poses: u64,
+    /// Number of random poses (N(N−1) runs per law), 2 to 1000 (default 100).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(2..=MAX_POSES as u64))]
+    pub poses: Option<u64>,
     /// A file of cMo poses instead of random ones: a campaign's own poses.csv, or one
     /// `tx,ty,tz,tux,tuy,tuz` (metres, radians) per line.
     #[arg(long)]
@@ -203,12 +204,13 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
+    warn_unused(args);
     let gantry = args.law.iter().any(|&m| plant_of(m) == PlantKind::Gantry);
     let poses_from = args.poses_from.unwrap_or(if gantry { PosesFrom::Gantry } else { PosesFrom::Object });
 
     let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
     let camera = scene.eye_in_hand;
-    let count = args.poses as usize;
+    let count = args.poses.unwrap_or(100) as usize;
     let poses = match (&args.poses_file, poses_from) {
         (Some(path), _) => read_pose_set(path, &nodes).map_err(|e| e.to_string())?,
         (None, PosesFrom::Object) => PoseSet {
@@ -329,6 +331,35 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
     Ok((summary, text))
 }
 
+/// A warning for each option given that has no effect in this run.
+fn warn_unused(args: &RunArgs) {
+    let warn = run_control::warn;
+    if args.poses_file.is_some() {
+        if args.poses.is_some() {
+            warn("--poses has no effect with --poses-file: the file gives the poses");
+        }
+        if args.seed != 1 {
+            warn("--seed has no effect with --poses-file: no pose is drawn");
+        }
+        if args.poses_from.is_some() {
+            warn("--poses-from has no effect with --poses-file: no pose is drawn");
+        }
+    }
+    if args.gain.is_some() && args.law.iter().all(|m| !matches!(m, Method::Weighted(_))) {
+        warn(
+            "--gain has no effect on vpServo's tasks and the QP (λ = 1): only the weighted law (case0…case3) takes it",
+        );
+    }
+    if args.pair.is_some() {
+        if args.shard.is_some() {
+            warn("--shard has no effect with --pair: one pair is run");
+        }
+        if args.threads.is_some() {
+            warn("--threads has no effect with --pair: one pair is run");
+        }
+    }
+}
+
 /// The pair's run again with its record (`DIR/<law>/log.jsonl`, `summary.json`), per law.
 fn record_pair(campaign: &Campaign, (i, j): (usize, usize), pairs: &Pairs, out: &Path) -> Result<(), String> {
     let (scenario, scene) = campaign.world;
@@ -351,7 +382,11 @@ fn record_pair(campaign: &Campaign, (i, j): (usize, usize), pairs: &Pairs, out: 
         let mut extra = serde_json::Map::new();
         extra.insert("pair".into(), serde_json::json!([i, j, pairs.index(i, j)]));
         extra.insert("law".into(), serde_json::json!(setup.method.slug()));
-        records.finish(outcome.converged(), outcome.stop_reason.as_str(), extra).map_err(|e| e.to_string())?;
+        let end = match run_control::interrupted() {
+            Some(signal) => RunEnd::Interrupted(signal.name().to_owned()),
+            None => RunEnd::Completed,
+        };
+        records.finish_as(end, outcome.converged(), outcome.stop_reason.as_str(), extra).map_err(|e| e.to_string())?;
     }
     Ok(())
 }
