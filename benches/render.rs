@@ -1,6 +1,8 @@
-//! Rendering both 640×480 views of the default scenario, per frame pair, single thread
-//! (target: under 3 ms).
+//! Rendering both 640×480 views per frame pair, single thread (target: at most 0.5 ms): on the
+//! experiment's world (`experiment_default.toml` names it) and on `world_default.toml`, whose
+//! figure stays comparable from version to version while the experiment's world is redesigned.
 
+use constrained_servo::experiment::config::Experiment;
 use constrained_servo::geometry::Pose;
 use constrained_servo::render::scene::SceneRenderer;
 use constrained_servo::world::robot::Robot;
@@ -8,19 +10,19 @@ use constrained_servo::world::scene::Scene;
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use std::hint::black_box;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-fn render_both_views(c: &mut Criterion) {
-    let Ok((scenario, scene)) = Scene::load(Path::new("data/scenarios/world_default.toml")) else {
-        panic!("data/scenarios/world_default.toml must load (run from the crate root)");
+/// Both views from the world's start pose, moved a little every frame so that frames differ.
+fn render_pair(c: &mut Criterion, name: &str, world: &Path) {
+    let Ok((scenario, scene)) = Scene::load(world) else {
+        panic!("{} must load (run from the crate root)", world.display());
     };
     let Ok(robot) = Robot::new(scenario.q_start(), scenario.robot_settings()) else { panic!("robot") };
     let Ok(f_m_c0) = robot.f_m_c() else { panic!("fMc") };
     let Ok(mut renderer) = SceneRenderer::new(&scene, scenario.render) else { panic!("renderer") };
     let mut frame = 0u32;
-    c.bench_function("render eye-in-hand + eye-to-hand 640x480", |b| {
+    c.bench_function(name, |b| {
         b.iter(|| {
-            // A small motion so that every frame pair differs.
             frame = (frame + 1) % 100;
             let angle = 0.002 * frame as f64;
             let f_m_c = f_m_c0
@@ -31,6 +33,19 @@ fn render_both_views(c: &mut Criterion) {
             black_box(renderer.render(&f_m_c).map(|(a, b)| (a.pixels()[0], b.pixels()[0])).ok())
         })
     });
+}
+
+fn experiment_world() -> PathBuf {
+    let file = Path::new("data/scenarios/experiment_default.toml");
+    match Experiment::read(file) {
+        Ok(experiment) => experiment.world_path,
+        Err(e) => panic!("{}: {e} (run from the crate root)", file.display()),
+    }
+}
+
+fn render_both_views(c: &mut Criterion) {
+    render_pair(c, "render eye-in-hand + eye-to-hand 640x480, experiment world", &experiment_world());
+    render_pair(c, "render eye-in-hand + eye-to-hand 640x480", Path::new("data/scenarios/world_default.toml"));
 }
 
 criterion_group!(benches, render_both_views);

@@ -1,25 +1,143 @@
 //! A small anti-aliased rasterizer for convex polygons, front to back with coverage saturation.
 //!
-//! Each pixel accumulates colour and coverage; a polygon only adds the coverage still free
+//! Each pixel accumulates colour and coverage; a shape only adds the coverage still free
 //! (OpenGL's "saturate" polygon antialiasing). Drawn nearest first, this removes hidden
 //! surfaces, and faces sharing an edge split its pixels exactly, without the background bleeding
 //! through the seam (which alpha blending would do). Pixel centres are at integer coordinates,
 //! as in ViSP (u = column, v = row).
+//!
+//! Shapes are queued, then [`Raster::resolve`] draws them row by row, each row through every
+//! shape in the order queued: the accumulators are one row long and stay in the processor's
+//! cache, and a pixel sees the same shapes in the same order as when drawing shape by shape.
 
 use crate::camera::{Intrinsics, IMAGE_SIDE_RANGE};
 use nalgebra::{Matrix3, Vector2, Vector3};
+use std::ops::Range;
 
 /// Points closer than this to the camera plane are clipped (metres).
 pub const NEAR: f64 = 0.01;
 
-/// Colour and coverage accumulators of one image, reset lazily over the region last drawn.
+/// Square cells on a plane, each opaque or not (an AprilTag's pattern): cell (column, row)
+/// covers `origin + cell · [column, column + 1) × [row, row + 1)`; outside the grid nothing is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellGrid {
+    origin: Vector2<f64>,
+    cell: f64,
+    columns: u32,
+    rows: u32,
+    /// Row by row, `columns × rows`.
+    opaque: Vec<bool>,
+    /// Opaque cells in columns `0..c` of rows `0..r`, at `r (columns + 1) + c`.
+    counts: Vec<u32>,
+}
+
+impl CellGrid {
+    pub fn new(origin: Vector2<f64>, cell: f64, columns: u32, rows: u32, opaque: impl Fn(u32, u32) -> bool) -> Self {
+        let opaque: Vec<bool> =
+            (0..rows).flat_map(|r| (0..columns).map(move |c| (c, r))).map(|(c, r)| opaque(c, r)).collect();
+        let stride = columns as usize + 1;
+        let mut counts = vec![0u32; stride * (rows as usize + 1)];
+        for r in 0..rows as usize {
+            for c in 0..columns as usize {
+                counts[(r + 1) * stride + c + 1] = counts[r * stride + c + 1] + counts[(r + 1) * stride + c]
+                    - counts[r * stride + c]
+                    + opaque[r * columns as usize + c] as u32;
+            }
+        }
+        CellGrid { origin, cell, columns, rows, opaque, counts }
+    }
+
+    pub fn origin(&self) -> Vector2<f64> {
+        self.origin
+    }
+
+    /// The grid's size on its plane: (columns, rows) × cell.
+    pub fn extent(&self) -> (f64, f64) {
+        (self.cell * self.columns as f64, self.cell * self.rows as f64)
+    }
+
+    /// Index (column, row) of the cell containing plane point (x, y), unbounded.
+    fn cell_of(&self, x: f64, y: f64) -> (f64, f64) {
+        (floor((x - self.origin.x) / self.cell), floor((y - self.origin.y) / self.cell))
+    }
+
+    /// Whether plane point (x, y) is on an opaque cell. The cell index is not floored: for a
+    /// non-negative q, ⌊q⌋ ≥ 0 and `q as u32` is ⌊q⌋ already.
+    #[inline]
+    fn is_opaque(&self, x: f64, y: f64) -> bool {
+        let (column, row) = ((x - self.origin.x) / self.cell, (y - self.origin.y) / self.cell);
+        column >= 0.0
+            && row >= 0.0
+            && (column as u32) < self.columns
+            && (row as u32) < self.rows
+            && self.opaque[(row as u32 * self.columns + column as u32) as usize]
+    }
+
+    /// Whether the cells of columns `c0..=c1` and rows `r0..=r1` (integers, any range) are all
+    /// opaque (`Some(true)`) or none is (`Some(false)`).
+    fn uniform(&self, (c0, c1): (f64, f64), (r0, r1): (f64, f64)) -> Option<bool> {
+        let clip = |a: f64, b: f64, n: u32| (a.max(0.0), b.min(n as f64 - 1.0));
+        let ((a0, a1), (b0, b1)) = (clip(c0, c1, self.columns), clip(r0, r1, self.rows));
+        let count = if a0 > a1 || b0 > b1 {
+            0
+        } else {
+            let stride = self.columns as usize + 1;
+            let (a0, a1, b0, b1) = (a0 as usize, a1 as usize + 1, b0 as usize, b1 as usize + 1);
+            self.counts[b1 * stride + a1] + self.counts[b0 * stride + a0]
+                - self.counts[b0 * stride + a1]
+                - self.counts[b1 * stride + a0]
+        };
+        if count == 0 {
+            Some(false)
+        } else {
+            (count as f64 == (c1 - c0 + 1.0) * (r1 - r0 + 1.0)).then_some(true)
+        }
+    }
+}
+
+/// Side in pixels of the tiles a decal is first tested by (see [`Sampler::fill`]).
+const DECAL_TILE: usize = 16;
+
+/// 2⁵²: adding and subtracting it rounds a smaller f64 to an integer (to nearest).
+const ROUND_F64: f64 = 4_503_599_627_370_496.0;
+/// 2²³, the same for f32.
+const ROUND_F32: f32 = 8_388_608.0;
+
+/// `q.floor()` without a call to the maths library (baseline x86-64 has no rounding
+/// instruction).
+#[inline]
+fn floor(q: f64) -> f64 {
+    if q.abs() < ROUND_F64 {
+        // Sums beyond 2⁵² in magnitude are spaced by 1: the rounding is to an integer.
+        let nearest = if q < 0.0 { (q - ROUND_F64) + ROUND_F64 } else { (q + ROUND_F64) - ROUND_F64 };
+        if nearest > q {
+            nearest - 1.0
+        } else {
+            nearest
+        }
+    } else {
+        q.floor()
+    }
+}
+
+#[inline]
+fn ceil(q: f64) -> f64 {
+    -floor(-q)
+}
+
+/// Colour and coverage accumulators of one image row, and the shapes queued for the image.
 pub struct Raster {
     width: usize,
     height: usize,
     colour: Vec<f32>,
     coverage: Vec<f32>,
-    /// Drawn region (u_min, v_min, u_max, v_max), inclusive.
-    dirty: Option<[usize; 4]>,
+    edges: Vec<Edge>,
+    shapes: Vec<Shape>,
+    /// Covered samples of the decals' pixels, box by box.
+    hits: Vec<u32>,
+    /// Scratch of [`Raster::polygon`], kept to draw without allocating.
+    clipped: Vec<Vector3<f64>>,
+    pixels: Vec<Vector2<f64>>,
 }
 
 /// A straight edge `a u + b v + c`, positive inside, (a, b) of unit norm: the signed distance.
@@ -28,6 +146,23 @@ struct Edge {
     a: f64,
     b: f64,
     c: f64,
+}
+
+enum Shape {
+    /// A convex polygon: its edges in [`Raster::edges`], rows `first..=last`.
+    Polygon { edges: Range<usize>, rows: (usize, usize), intensity: f32 },
+    /// A supersampled decal over the pixel box `columns × rows`.
+    Decal(Decal),
+}
+
+/// A decal's box, its pixels' covered samples in [`Raster::hits`] (row by row) and the share of
+/// one sample.
+struct Decal {
+    columns: (usize, usize),
+    rows: (usize, usize),
+    hits: Range<usize>,
+    weight: f32,
+    intensity: f32,
 }
 
 impl Raster {
@@ -43,13 +178,16 @@ impl Raster {
                 ));
             }
         }
-        let n = width as usize * height as usize;
         Ok(Raster {
             width: width as usize,
             height: height as usize,
-            colour: vec![0.0; n],
-            coverage: vec![0.0; n],
-            dirty: None,
+            colour: vec![0.0; width as usize],
+            coverage: vec![0.0; width as usize],
+            edges: Vec::new(),
+            shapes: Vec::new(),
+            hits: Vec::new(),
+            clipped: Vec::new(),
+            pixels: Vec::new(),
         })
     }
 
@@ -61,39 +199,34 @@ impl Raster {
         self.height
     }
 
-    /// Clears what the previous image drew.
+    /// Forgets the shapes of the previous image.
     pub fn clear(&mut self) {
-        if let Some([u0, v0, u1, v1]) = self.dirty.take() {
-            for v in v0..=v1 {
-                let row = v * self.width;
-                self.colour[row + u0..=row + u1].fill(0.0);
-                self.coverage[row + u0..=row + u1].fill(0.0);
-            }
-        }
-    }
-
-    fn mark(&mut self, u0: usize, v0: usize, u1: usize, v1: usize) {
-        self.dirty = Some(match self.dirty {
-            None => [u0, v0, u1, v1],
-            Some([a, b, c, d]) => [a.min(u0), b.min(v0), c.max(u1), d.max(v1)],
-        });
+        self.edges.clear();
+        self.shapes.clear();
+        self.hits.clear();
     }
 
     /// A convex polygon given by its vertices in the camera frame (any winding), clipped at the
     /// near plane, of uniform `intensity` (0–255).
     pub fn polygon(&mut self, camera: &Intrinsics, vertices: &[Vector3<f64>], intensity: f32) {
-        let clipped = clip_near(vertices);
-        if clipped.len() < 3 {
-            return;
+        let (mut clipped, mut pixels) = (std::mem::take(&mut self.clipped), std::mem::take(&mut self.pixels));
+        clipped.clear();
+        for_each_clipped(vertices, |p| clipped.push(p));
+        if clipped.len() >= 3 {
+            pixels.clear();
+            pixels.extend(clipped.iter().map(|p| camera.to_pixel(&Vector2::new(p.x / p.z, p.y / p.z))));
+            self.polygon_2d(&pixels, intensity);
         }
-        let pixels: Vec<Vector2<f64>> =
-            clipped.iter().map(|p| camera.to_pixel(&Vector2::new(p.x / p.z, p.y / p.z))).collect();
-        self.polygon_2d(&pixels, intensity);
+        (self.clipped, self.pixels) = (clipped, pixels);
     }
 
     /// A convex polygon in pixel coordinates.
     pub fn polygon_2d(&mut self, pixels: &[Vector2<f64>], intensity: f32) {
-        let Some(edges) = edges_of(pixels) else { return };
+        let start = self.edges.len();
+        if !push_edges(pixels, &mut self.edges) {
+            self.edges.truncate(start);
+            return;
+        }
         let (mut v_lo, mut v_hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for p in pixels {
             v_lo = v_lo.min(p.y);
@@ -102,36 +235,15 @@ impl Raster {
         let first_row = (v_lo - 1.0).ceil().max(0.0);
         let last_row = (v_hi + 1.0).floor().min(self.height as f64 - 1.0);
         if first_row > last_row {
+            self.edges.truncate(start);
             return;
         }
-        let (mut u_min, mut u_max) = (usize::MAX, 0);
-        let (first_row, last_row) = (first_row as usize, last_row as usize);
-        for v in first_row..=last_row {
-            let vf = v as f64;
-            let Some((lo, hi)) = span(&edges, vf, -0.5, self.width) else { continue };
-            let inner = span(&edges, vf, 0.5, self.width);
-            let row = v * self.width;
-            for u in lo..=hi {
-                let full = inner.is_some_and(|(a, b)| u >= a && u <= b);
-                let cover = if full {
-                    1.0
-                } else {
-                    let uf = u as f64;
-                    let d = edges.iter().map(|e| e.a * uf + e.b * vf + e.c).fold(f64::INFINITY, f64::min);
-                    (d + 0.5).clamp(0.0, 1.0) as f32
-                };
-                self.add(row + u, cover, intensity);
-            }
-            u_min = u_min.min(lo);
-            u_max = u_max.max(hi);
-        }
-        if u_min <= u_max {
-            self.mark(u_min, first_row, u_max, last_row);
-        }
+        let rows = (first_row as usize, last_row as usize);
+        self.shapes.push(Shape::Polygon { edges: start..self.edges.len(), rows, intensity });
     }
 
     /// A planar decal: for every pixel of the box (u_min, v_min, u_max, v_max), `n × n` samples
-    /// are mapped to plane coordinates by `image_to_plane` (a homography) and `opaque` says which
+    /// are mapped to plane coordinates by `image_to_plane` (a homography) and `grid` says which
     /// are covered; the covered share is drawn with `intensity`.
     pub fn textured(
         &mut self,
@@ -139,7 +251,7 @@ impl Raster {
         image_to_plane: &Matrix3<f64>,
         samples: usize,
         intensity: f32,
-        opaque: impl Fn(f64, f64) -> bool,
+        grid: &CellGrid,
     ) {
         let u0 = bbox[0].floor().max(0.0);
         let v0 = bbox[1].floor().max(0.0);
@@ -149,90 +261,300 @@ impl Raster {
             return;
         }
         let (u0, v0, u1, v1) = (u0 as usize, v0 as usize, u1 as usize, v1 as usize);
-        let step = 1.0 / samples as f64;
-        let weight = 1.0 / (samples * samples) as f32;
-        let h = image_to_plane;
-        for v in v0..=v1 {
-            for u in u0..=u1 {
-                let mut hits = 0u32;
-                for i in 0..samples {
-                    let sv = v as f64 - 0.5 + (i as f64 + 0.5) * step;
-                    for j in 0..samples {
-                        let su = u as f64 - 0.5 + (j as f64 + 0.5) * step;
-                        let w = h[(2, 0)] * su + h[(2, 1)] * sv + h[(2, 2)];
-                        let x = (h[(0, 0)] * su + h[(0, 1)] * sv + h[(0, 2)]) / w;
-                        let y = (h[(1, 0)] * su + h[(1, 1)] * sv + h[(1, 2)]) / w;
-                        if opaque(x, y) {
-                            hits += 1;
-                        }
-                    }
-                }
-                if hits > 0 {
-                    self.add(v * self.width + u, hits as f32 * weight, intensity);
-                }
+        let (width, height) = (u1 - u0 + 1, v1 - v0 + 1);
+        let start = self.hits.len();
+        self.hits.resize(start + width * height, 0);
+        let sampler =
+            Sampler { h: image_to_plane, n: samples, step: 1.0 / samples as f64, grid, origin: (u0, v0), width };
+        let hits = &mut self.hits[start..];
+        for va in (v0..=v1).step_by(DECAL_TILE) {
+            for ua in (u0..=u1).step_by(DECAL_TILE) {
+                sampler.fill(hits, (ua, (ua + DECAL_TILE - 1).min(u1)), (va, (va + DECAL_TILE - 1).min(v1)));
             }
         }
-        self.mark(u0, v0, u1, v1);
+        self.shapes.push(Shape::Decal(Decal {
+            columns: (u0, u1),
+            rows: (v0, v1),
+            hits: start..self.hits.len(),
+            weight: 1.0 / (samples * samples) as f32,
+            intensity,
+        }));
     }
 
-    #[inline]
-    fn add(&mut self, index: usize, cover: f32, intensity: f32) {
-        let free = 1.0 - self.coverage[index];
-        let taken = cover.min(free);
-        if taken > 0.0 {
-            self.coverage[index] += taken;
-            self.colour[index] += taken * intensity;
+    /// Draws the queued shapes over `image` (width × height, holding the background).
+    pub fn resolve(&mut self, image: &mut [u8]) {
+        let rows = self.shapes.iter().map(Shape::rows).fold(None, |all: Option<(usize, usize)>, (a, b)| {
+            Some(all.map_or((a, b), |(lo, hi)| (lo.min(a), hi.max(b))))
+        });
+        let Some((first, last)) = rows else { return };
+        for v in first..=last {
+            let Some((lo, hi)) = self.draw_row(v) else { continue };
+            let row = &mut image[v * self.width..(v + 1) * self.width];
+            let (colour, coverage) = (&mut self.colour[lo..=hi], &mut self.coverage[lo..=hi]);
+            for ((out, colour), coverage) in row[lo..=hi].iter_mut().zip(colour.iter_mut()).zip(coverage.iter_mut()) {
+                // Uncovered pixels keep the background: 0 + 1 · background.
+                *out = round_to_u8(*colour + (1.0 - *coverage) * *out as f32);
+                *colour = 0.0;
+                *coverage = 0.0;
+            }
         }
     }
 
-    /// Composites the drawn pixels over `background` into `out` (both width × height).
-    pub fn resolve(&self, background: &[u8], out: &mut [u8]) {
-        out.copy_from_slice(background);
-        let Some([u0, v0, u1, v1]) = self.dirty else { return };
-        for v in v0..=v1 {
-            let row = v * self.width;
-            for i in row + u0..=row + u1 {
-                let c = self.coverage[i];
-                if c > 0.0 {
-                    let value = self.colour[i] + (1.0 - c) * background[i] as f32;
-                    out[i] = value.round().clamp(0.0, 255.0) as u8;
-                }
+    /// Accumulates row `v` of every shape; the columns touched.
+    fn draw_row(&mut self, v: usize) -> Option<(usize, usize)> {
+        let mut touched: Option<(usize, usize)> = None;
+        for shape in &self.shapes {
+            let (first, last) = shape.rows();
+            if v < first || v > last {
+                continue;
             }
+            let drawn = match shape {
+                Shape::Polygon { edges, intensity, .. } => polygon_row(
+                    &self.edges[edges.clone()],
+                    v,
+                    *intensity,
+                    self.width,
+                    &mut self.colour,
+                    &mut self.coverage,
+                ),
+                Shape::Decal(decal) => {
+                    decal.row(v, &self.hits[decal.hits.clone()], &mut self.colour, &mut self.coverage)
+                }
+            };
+            if let Some((lo, hi)) = drawn {
+                touched = Some(touched.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
+            }
+        }
+        touched
+    }
+}
+
+impl Shape {
+    fn rows(&self) -> (usize, usize) {
+        match self {
+            Shape::Polygon { rows, .. } => *rows,
+            Shape::Decal(decal) => decal.rows,
         }
     }
 }
 
-/// Columns `lo..=hi` of row `v` where every edge distance exceeds `threshold`.
-fn span(edges: &[Edge], v: f64, threshold: f64, width: usize) -> Option<(usize, usize)> {
-    let (mut lo, mut hi) = (0.0f64, width as f64 - 1.0);
-    for e in edges {
-        let k = e.b * v + e.c;
-        if e.a.abs() < 1e-12 {
-            if k <= threshold {
+/// Adds `cover` of `intensity`, within the coverage still free.
+#[inline]
+fn add(colour: &mut f32, coverage: &mut f32, cover: f32, intensity: f32) {
+    let free = 1.0 - *coverage;
+    let taken = cover.min(free);
+    if taken > 0.0 {
+        *coverage += taken;
+        *colour += taken * intensity;
+    }
+}
+
+/// Row `v` of a convex polygon; the columns it spans.
+fn polygon_row(
+    edges: &[Edge],
+    v: usize,
+    intensity: f32,
+    width: usize,
+    colour: &mut [f32],
+    coverage: &mut [f32],
+) -> Option<(usize, usize)> {
+    let vf = v as f64;
+    let [outer, inner] = spans(edges, vf, width);
+    let (lo, hi) = outer?;
+    // Pixels at least half a pixel inside every edge are fully covered; the inner span lies
+    // within the outer one, clamped to it all the same.
+    let (full_lo, full_hi) = match inner {
+        Some((a, b)) if a.max(lo) <= b.min(hi) => (a.max(lo), b.min(hi)),
+        _ => (hi + 1, hi),
+    };
+    let partial = |u: usize| {
+        let uf = u as f64;
+        (nearest_edge(edges, uf, vf) + 0.5).clamp(0.0, 1.0) as f32
+    };
+    for u in lo..full_lo {
+        add(&mut colour[u], &mut coverage[u], partial(u), intensity);
+    }
+    if full_lo <= full_hi {
+        for (colour, coverage) in colour[full_lo..=full_hi].iter_mut().zip(&mut coverage[full_lo..=full_hi]) {
+            // `add` with cover 1, without the branch: adding 0 changes nothing.
+            let taken = 1.0 - *coverage;
+            let taken = if taken > 0.0 { taken } else { 0.0 };
+            *coverage += taken;
+            *colour += taken * intensity;
+        }
+    }
+    for u in full_hi + 1..=hi {
+        add(&mut colour[u], &mut coverage[u], partial(u), intensity);
+    }
+    Some((lo, hi))
+}
+
+impl Decal {
+    /// Row `v` of the decal; the columns it spans.
+    fn row(&self, v: usize, hits: &[u32], colour: &mut [f32], coverage: &mut [f32]) -> Option<(usize, usize)> {
+        let (u0, u1) = self.columns;
+        let row = &hits[(v - self.rows.0) * (u1 - u0 + 1)..][..u1 - u0 + 1];
+        for ((&hits, colour), coverage) in row.iter().zip(&mut colour[u0..=u1]).zip(&mut coverage[u0..=u1]) {
+            if hits > 0 {
+                add(colour, coverage, hits as f32 * self.weight, self.intensity);
+            }
+        }
+        Some((u0, u1))
+    }
+}
+
+/// Counts the covered samples of a decal's pixels: `n × n` per pixel, mapped to the plane by
+/// the homography `h`.
+struct Sampler<'a> {
+    h: &'a Matrix3<f64>,
+    n: usize,
+    step: f64,
+    grid: &'a CellGrid,
+    /// The box's first pixel and its width, for indexing the counts.
+    origin: (usize, usize),
+    width: usize,
+}
+
+impl Sampler<'_> {
+    /// Sample `j` of pixel coordinate `u` (the same along v).
+    #[inline]
+    fn sample(&self, u: usize, j: usize) -> f64 {
+        u as f64 - 0.5 + (j as f64 + 0.5) * self.step
+    }
+
+    /// Plane point (x, y) of image point (u, v), with the homography's denominator w.
+    #[inline]
+    fn to_plane(&self, u: f64, v: f64) -> (f64, f64, f64) {
+        let h = self.h;
+        let w = h[(2, 0)] * u + h[(2, 1)] * v + h[(2, 2)];
+        let x = (h[(0, 0)] * u + h[(0, 1)] * v + h[(0, 2)]) / w;
+        let y = (h[(1, 0)] * u + h[(1, 1)] * v + h[(1, 2)]) / w;
+        (x, y, w)
+    }
+
+    /// Covered samples of pixel (u, v), each sample mapped.
+    fn pixel(&self, u: usize, v: usize) -> u32 {
+        let mut hits = 0;
+        for i in 0..self.n {
+            let sv = self.sample(v, i);
+            for j in 0..self.n {
+                let (x, y, _) = self.to_plane(self.sample(u, j), sv);
+                hits += self.grid.is_opaque(x, y) as u32;
+            }
+        }
+        hits
+    }
+
+    /// Whether every sample of the pixels `us × vs` (inclusive ranges) is covered
+    /// (`Some(true)`) or none is (`Some(false)`); `None` when the corners do not tell. With w
+    /// positive over the rectangle of samples the homography maps it onto the convex hull of
+    /// its corners' images; the cells spanned by these form a rectangle (convex) holding that
+    /// hull, so when those cells agree every sample does.
+    fn uniform(&self, us: (usize, usize), vs: (usize, usize)) -> Option<bool> {
+        let last = self.n - 1;
+        let (u_a, u_b, v_a, v_b) =
+            (self.sample(us.0, 0), self.sample(us.1, last), self.sample(vs.0, 0), self.sample(vs.1, last));
+        let (mut columns, mut rows) = ((f64::INFINITY, f64::NEG_INFINITY), (f64::INFINITY, f64::NEG_INFINITY));
+        for (u, v) in [(u_a, v_a), (u_b, v_a), (u_a, v_b), (u_b, v_b)] {
+            let (x, y, w) = self.to_plane(u, v);
+            let (column, row) = self.grid.cell_of(x, y);
+            if !(w > 0.0 && column.is_finite() && row.is_finite()) {
                 return None;
             }
+            columns = (columns.0.min(column), columns.1.max(column));
+            rows = (rows.0.min(row), rows.1.max(row));
+        }
+        self.grid.uniform(columns, rows)
+    }
+
+    /// Counts the pixels `us × vs`: a tile whose corners tell is filled at once, the others are
+    /// split in four down to single pixels, whose samples are then mapped one by one.
+    fn fill(&self, hits: &mut [u32], us: (usize, usize), vs: (usize, usize)) {
+        let index = |u: usize, v: usize| (v - self.origin.1) * self.width + (u - self.origin.0);
+        if let Some(covered) = self.uniform(us, vs) {
+            let value = covered as u32 * (self.n * self.n) as u32;
+            for v in vs.0..=vs.1 {
+                hits[index(us.0, v)..=index(us.1, v)].fill(value);
+            }
+        } else if us.0 == us.1 && vs.0 == vs.1 {
+            hits[index(us.0, vs.0)] = self.pixel(us.0, vs.0);
         } else {
-            let bound = (threshold - k) / e.a;
-            if e.a > 0.0 {
-                lo = lo.max(bound);
-            } else {
-                hi = hi.min(bound);
+            let (u_mid, v_mid) = ((us.0 + us.1) / 2, (vs.0 + vs.1) / 2);
+            for u_half in [(us.0, u_mid), (u_mid + 1, us.1)] {
+                for v_half in [(vs.0, v_mid), (v_mid + 1, vs.1)] {
+                    if u_half.0 <= u_half.1 && v_half.0 <= v_half.1 {
+                        self.fill(hits, u_half, v_half);
+                    }
+                }
             }
         }
     }
-    let (lo, hi) = (lo.ceil(), hi.floor());
-    (lo <= hi).then_some((lo as usize, hi as usize))
 }
 
-/// Inward edge lines of a convex polygon; `None` when it is degenerate.
-fn edges_of(pixels: &[Vector2<f64>]) -> Option<Vec<Edge>> {
+/// `value.round().clamp(0.0, 255.0) as u8` (NaN gives 0), in operations that vectorize.
+#[inline]
+fn round_to_u8(value: f32) -> u8 {
+    let value = value.max(0.0).min(255.0);
+    let nearest = (value + ROUND_F32) - ROUND_F32;
+    let whole = if nearest > value { nearest - 1.0 } else { nearest };
+    // Half away from zero; value − ⌊value⌋ is exact.
+    let rounded = if value - whole >= 0.5 { whole + 1.0 } else { whole };
+    // An integer below 2²³ plus 2²³ holds that integer in its low mantissa bits.
+    ((rounded + ROUND_F32).to_bits() & 0xff) as u8
+}
+
+/// Columns `lo..=hi` of row `v` where every edge distance exceeds -0.5 (the pixels touched)
+/// and where it exceeds 0.5 (the pixels covered).
+fn spans(edges: &[Edge], v: f64, width: usize) -> [Option<(usize, usize)>; 2] {
+    const THRESHOLDS: [f64; 2] = [-0.5, 0.5];
+    let mut lo = [0.0f64; 2];
+    let mut hi = [width as f64 - 1.0; 2];
+    let mut empty = [false; 2];
+    for e in edges {
+        let k = e.b * v + e.c;
+        for (t, threshold) in THRESHOLDS.into_iter().enumerate() {
+            if e.a.abs() < 1e-12 {
+                empty[t] |= k <= threshold;
+            } else {
+                let bound = (threshold - k) / e.a;
+                if e.a > 0.0 {
+                    lo[t] = lo[t].max(bound);
+                } else {
+                    hi[t] = hi[t].min(bound);
+                }
+            }
+        }
+    }
+    std::array::from_fn(|t| {
+        let (lo, hi) = (ceil(lo[t]), floor(hi[t]));
+        (!empty[t] && lo <= hi).then_some((lo as usize, hi as usize))
+    })
+}
+
+/// The smallest of the edges' signed distances at (u, v); min is exact, so four running
+/// minima (shorter chains of dependent operations) give the same value as one.
+#[inline]
+fn nearest_edge(edges: &[Edge], u: f64, v: f64) -> f64 {
+    let mut least = [f64::INFINITY; 4];
+    let mut chunks = edges.chunks_exact(4);
+    for chunk in &mut chunks {
+        for (least, e) in least.iter_mut().zip(chunk) {
+            *least = least.min(e.a * u + e.b * v + e.c);
+        }
+    }
+    let rest = chunks.remainder().iter().map(|e| e.a * u + e.b * v + e.c).fold(f64::INFINITY, f64::min);
+    least[0].min(least[1]).min(least[2].min(least[3])).min(rest)
+}
+
+/// Appends the inward edge lines of a convex polygon; false when it is degenerate.
+fn push_edges(pixels: &[Vector2<f64>], edges: &mut Vec<Edge>) -> bool {
     let n = pixels.len();
     let area: f64 = (0..n).map(|i| pixels[i].perp(&pixels[(i + 1) % n])).sum::<f64>() * 0.5;
     if !area.is_finite() || area.abs() < 1e-9 {
-        return None;
+        return false;
     }
     let sign = area.signum();
-    let mut edges = Vec::with_capacity(n);
+    let start = edges.len();
     for i in 0..n {
         let (p, q) = (pixels[i], pixels[(i + 1) % n]);
         let d = q - p;
@@ -244,30 +566,47 @@ fn edges_of(pixels: &[Vector2<f64>]) -> Option<Vec<Edge>> {
         let (a, b) = (-d.y * sign / length, d.x * sign / length);
         edges.push(Edge { a, b, c: -(a * p.x + b * p.y) });
     }
-    (edges.len() >= 3).then_some(edges)
+    edges.len() - start >= 3
 }
 
 /// Sutherland–Hodgman clipping against the plane z = [`NEAR`].
 pub fn clip_near(vertices: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+    let mut out = Vec::with_capacity(vertices.len() + 2);
+    for_each_clipped(vertices, |p| out.push(p));
+    out
+}
+
+fn for_each_clipped(vertices: &[Vector3<f64>], mut emit: impl FnMut(Vector3<f64>)) {
     let n = vertices.len();
-    let mut out = Vec::with_capacity(n + 2);
     for i in 0..n {
         let (p, q) = (vertices[i], vertices[(i + 1) % n]);
         let (p_in, q_in) = (p.z >= NEAR, q.z >= NEAR);
         if p_in {
-            out.push(p);
+            emit(p);
         }
         if p_in != q_in {
             let t = (NEAR - p.z) / (q.z - p.z);
-            out.push(p + t * (q - p));
+            emit(p + t * (q - p));
         }
     }
-    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Coverage of every pixel after drawing the queued shapes.
+    fn coverage(raster: &mut Raster) -> Vec<f32> {
+        let mut all = vec![0.0; raster.width * raster.height];
+        for v in 0..raster.height {
+            if let Some((lo, hi)) = raster.draw_row(v) {
+                all[v * raster.width + lo..=v * raster.width + hi].copy_from_slice(&raster.coverage[lo..=hi]);
+                raster.coverage.fill(0.0);
+                raster.colour.fill(0.0);
+            }
+        }
+        all
+    }
 
     #[test]
     fn a_square_covers_its_area() {
@@ -275,7 +614,7 @@ mod tests {
         let square =
             [Vector2::new(10.3, 5.2), Vector2::new(20.3, 5.2), Vector2::new(20.3, 15.2), Vector2::new(10.3, 15.2)];
         raster.polygon_2d(&square, 200.0);
-        let area: f32 = raster.coverage.iter().sum();
+        let area: f32 = coverage(&mut raster).iter().sum();
         // Coverage from the nearest edge is exact along edges and slightly generous at corners
         // (about 0.1 px² each).
         assert!((area - 100.0).abs() < 0.5, "area {area}");
@@ -289,7 +628,7 @@ mod tests {
             [Vector2::new(17.4, 5.0), Vector2::new(30.0, 5.0), Vector2::new(30.0, 20.0), Vector2::new(17.4, 20.0)];
         raster.polygon_2d(&left, 100.0);
         raster.polygon_2d(&right, 200.0);
-        let seam = raster.coverage[10 * 40 + 17];
+        let seam = coverage(&mut raster)[10 * 40 + 17];
         assert!((seam - 1.0).abs() < 1e-6, "coverage on the shared edge {seam}");
     }
 
@@ -310,5 +649,33 @@ mod tests {
         let clipped = clip_near(&quad);
         assert_eq!(clipped.len(), 4);
         assert!(clipped.iter().all(|p| p.z >= NEAR - 1e-12));
+    }
+
+    #[test]
+    fn rounding_matches_the_library_round() {
+        for value in
+            [-3.0f32, -0.5, -0.49, 0.0, 0.49999997, 0.5, 1.5, 2.5, 127.49, 254.5, 254.99, 255.2, 300.0, f32::NAN]
+        {
+            assert_eq!(round_to_u8(value), value.round().clamp(0.0, 255.0) as u8, "{value}");
+        }
+        let mut value = -2.0f32;
+        while value < 258.0 {
+            assert_eq!(round_to_u8(value), value.round().clamp(0.0, 255.0) as u8, "{value}");
+            value += 0.001;
+        }
+    }
+
+    #[test]
+    fn a_decal_cell_inside_a_pixel_box_is_found_by_the_samples() {
+        // One opaque cell of 3 px at (10, 10) on an identity homography: the uniform test must
+        // not call a pixel uniform when the cell's border crosses it.
+        let grid = CellGrid::new(Vector2::new(10.2, 10.2), 3.0, 1, 1, |_, _| true);
+        let mut raster = Raster::new(20, 20).expect("raster");
+        raster.textured([5.0, 5.0, 15.0, 15.0], &Matrix3::identity(), 4, 100.0, &grid);
+        let covered = coverage(&mut raster);
+        let area: f32 = covered.iter().sum();
+        assert!((area - 9.0).abs() < 0.3, "area {area}");
+        assert_eq!(covered[11 * 20 + 11], 1.0);
+        assert!(covered[10 * 20 + 10] > 0.0 && covered[10 * 20 + 10] < 1.0);
     }
 }

@@ -10,7 +10,7 @@
 use crate::camera::Intrinsics;
 use crate::geometry::Pose;
 use crate::image::GrayImage;
-use crate::render::raster::{clip_near, Raster, NEAR};
+use crate::render::raster::{clip_near, CellGrid, Raster, NEAR};
 use crate::visp::{AprilTagError, TagFamily, TagPattern};
 use crate::world::scenario::{CameraModel, RenderSection};
 use crate::world::scene::Scene;
@@ -47,6 +47,8 @@ struct View {
     camera: CameraModel,
     raster: Raster,
     background: Vec<u8>,
+    /// Scratch: the object's nodes in this view.
+    nodes: Vec<Vector3<f64>>,
 }
 
 impl View {
@@ -55,6 +57,7 @@ impl View {
             camera,
             raster: Raster::new(camera.width, camera.height).map_err(RenderError::Invalid)?,
             background: backdrop(camera.width, camera.height, phase),
+            nodes: Vec::new(),
         })
     }
 }
@@ -65,7 +68,11 @@ pub struct SceneRenderer {
     settings: RenderSection,
     eye_in_hand: View,
     eye_to_hand: View,
-    tag: TagPattern,
+    /// The tag's cells on the plate (plate frame, metres), for [`Raster::textured`].
+    tag_cells: CellGrid,
+    /// The dots' centres and a dot's outline around its centre (plate frame, metres).
+    dots: Vec<Vector3<f64>>,
+    dot_outline: [Vector3<f64>; DOT_SIDES],
     /// Direction towards the light, base frame.
     light: Vector3<f64>,
     rng: ChaCha8Rng,
@@ -80,12 +87,19 @@ impl SceneRenderer {
             )));
         }
         let tag = TagFamily::tag36h11()?.pattern(scene.landmark.tag_id)?;
+        let tag_cells = tag_cells(&scene.landmark, &tag);
+        let dot_outline = std::array::from_fn(|k| {
+            let a = std::f64::consts::TAU * k as f64 / DOT_SIDES as f64;
+            scene.landmark.dot_radius * Vector3::new(a.cos(), a.sin(), 0.0)
+        });
         Ok(SceneRenderer {
             scene: scene.clone(),
             settings,
             eye_in_hand: View::new(scene.eye_in_hand, 0.0)?,
             eye_to_hand: View::new(scene.eye_to_hand, 1.7)?,
-            tag,
+            tag_cells,
+            dots: scene.landmark.dots(),
+            dot_outline,
             light: Vector3::new(0.3, -0.2, -1.0).normalize(),
             rng: ChaCha8Rng::seed_from_u64(settings.seed),
         })
@@ -123,15 +137,17 @@ impl SceneRenderer {
         let object_depth = nearest_depth(self.scene.object.nodes.iter().map(|n| x_m_o * nalgebra::Point3::from(*n)));
         let landmark_depth =
             nearest_depth(self.scene.landmark.plate_corners().iter().map(|p| x_m_o2 * nalgebra::Point3::from(*p)));
+        let landmark =
+            Landmark { scene: &self.scene, cells: &self.tag_cells, dots: &self.dots, dot_outline: &self.dot_outline };
         if landmark_depth < object_depth {
-            draw_landmark(&mut view.raster, &intrinsics, &self.scene, &self.tag, x_m_o2);
-            draw_object(&mut view.raster, &intrinsics, &self.scene, &x_m_o, &light);
+            landmark.draw(&mut view.raster, &intrinsics, x_m_o2);
+            draw_object(&mut view.raster, &intrinsics, &self.scene, &x_m_o, &light, &mut view.nodes);
         } else {
-            draw_object(&mut view.raster, &intrinsics, &self.scene, &x_m_o, &light);
-            draw_landmark(&mut view.raster, &intrinsics, &self.scene, &self.tag, x_m_o2);
+            draw_object(&mut view.raster, &intrinsics, &self.scene, &x_m_o, &light, &mut view.nodes);
+            landmark.draw(&mut view.raster, &intrinsics, x_m_o2);
         }
-        let mut pixels = vec![0u8; view.background.len()];
-        view.raster.resolve(&view.background, &mut pixels);
+        let mut pixels = view.background.clone();
+        view.raster.resolve(&mut pixels);
         let (width, height) = (view.camera.width, view.camera.height);
         let mut image =
             GrayImage::from_pixels(width, height, pixels).map_err(|e| RenderError::Invalid(e.to_string()))?;
@@ -163,66 +179,81 @@ fn face_intensity(scene: &Scene, face: usize, normal_in_view: &Vector3<f64>, lig
     (255.0 * albedo * (0.85 + 0.15 * lambert)) as f32
 }
 
-fn draw_object(raster: &mut Raster, intrinsics: &Intrinsics, scene: &Scene, x_m_o: &Pose, light: &Vector3<f64>) {
-    let nodes: Vec<Vector3<f64>> =
-        scene.object.nodes.iter().map(|n| (x_m_o * nalgebra::Point3::from(*n)).coords).collect();
+/// The object's faces seen from the front; `nodes` is scratch for its nodes in the view.
+fn draw_object(
+    raster: &mut Raster,
+    intrinsics: &Intrinsics,
+    scene: &Scene,
+    x_m_o: &Pose,
+    light: &Vector3<f64>,
+    nodes: &mut Vec<Vector3<f64>>,
+) {
+    nodes.clear();
+    nodes.extend(scene.object.nodes.iter().map(|n| (x_m_o * nalgebra::Point3::from(*n)).coords));
+    let mut vertices = Vec::new();
     for (f, face) in scene.object.faces.iter().enumerate() {
         let normal = x_m_o.rotation * scene.object.face_normal(f);
         // Back faces: the camera (the origin) is behind the face's plane.
         if normal.dot(&nodes[face[0]]) >= 0.0 {
             continue;
         }
-        let vertices: Vec<Vector3<f64>> = face.iter().map(|&i| nodes[i]).collect();
+        vertices.clear();
+        vertices.extend(face.iter().map(|&i| nodes[i]));
         raster.polygon(intrinsics, &vertices, face_intensity(scene, f, &normal, light));
     }
 }
 
-/// Dots and tag first (they lie on the plate, in front of it), then the plate.
-fn draw_landmark(raster: &mut Raster, intrinsics: &Intrinsics, scene: &Scene, tag: &TagPattern, x_m_o2: &Pose) {
-    let layout = &scene.landmark;
-    let to_view = |p: &Vector3<f64>| (x_m_o2 * nalgebra::Point3::from(*p)).coords;
-    let plate: Vec<Vector3<f64>> = layout.plate_corners().iter().map(to_view).collect();
-    let normal = x_m_o2.rotation * Vector3::new(0.0, 0.0, -1.0);
-    if normal.dot(&plate[0]) >= 0.0 {
-        return;
-    }
-    for dot in layout.dots() {
-        let outline: Vec<Vector3<f64>> = (0..DOT_SIDES)
-            .map(|k| {
-                let a = std::f64::consts::TAU * k as f64 / DOT_SIDES as f64;
-                to_view(&(dot + layout.dot_radius * Vector3::new(a.cos(), a.sin(), 0.0)))
-            })
-            .collect();
-        raster.polygon(intrinsics, &outline, shade::DOT);
-    }
-    draw_tag(raster, intrinsics, scene, tag, x_m_o2);
-    raster.polygon(intrinsics, &plate, shade::PLATE);
+/// What the landmark is drawn from.
+struct Landmark<'a> {
+    scene: &'a Scene,
+    cells: &'a CellGrid,
+    dots: &'a [Vector3<f64>],
+    dot_outline: &'a [Vector3<f64>; DOT_SIDES],
 }
 
-/// The tag as a supersampled decal; skipped when any of its corners is behind the near plane
-/// (its homography would fold the image).
-fn draw_tag(raster: &mut Raster, intrinsics: &Intrinsics, scene: &Scene, tag: &TagPattern, x_m_o2: &Pose) {
-    let layout = &scene.landmark;
+impl Landmark<'_> {
+    /// Dots and tag first (they lie on the plate, in front of it), then the plate.
+    fn draw(&self, raster: &mut Raster, intrinsics: &Intrinsics, x_m_o2: &Pose) {
+        let layout = &self.scene.landmark;
+        let to_view = |p: &Vector3<f64>| (x_m_o2 * nalgebra::Point3::from(*p)).coords;
+        let plate = layout.plate_corners().map(|p| to_view(&p));
+        let normal = x_m_o2.rotation * Vector3::new(0.0, 0.0, -1.0);
+        if normal.dot(&plate[0]) >= 0.0 {
+            return;
+        }
+        for dot in self.dots {
+            let outline = self.dot_outline.map(|offset| to_view(&(dot + offset)));
+            raster.polygon(intrinsics, &outline, shade::DOT);
+        }
+        self.draw_tag(raster, intrinsics, x_m_o2);
+        raster.polygon(intrinsics, &plate, shade::PLATE);
+    }
+
+    /// The tag as a supersampled decal; skipped when any of its corners is behind the near plane
+    /// (its homography would fold the image).
+    fn draw_tag(&self, raster: &mut Raster, intrinsics: &Intrinsics, x_m_o2: &Pose) {
+        let grid = self.cells;
+        let (origin, (extent_x, extent_y)) = (grid.origin(), grid.extent());
+        let corners = [(0.0, 0.0), (extent_x, 0.0), (extent_x, extent_y), (0.0, extent_y)]
+            .map(|(dx, dy)| (x_m_o2 * nalgebra::Point3::new(origin.x + dx, origin.y + dy, 0.0)).coords);
+        if corners.iter().any(|c| c.z < NEAR) || clip_near(&corners).len() < 4 {
+            return;
+        }
+        let pixels = corners.map(|c| intrinsics.to_pixel(&Vector2::new(c.x / c.z, c.y / c.z)));
+        let bbox = pixels.iter().fold([f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY], |b, p| {
+            [b[0].min(p.x), b[1].min(p.y), b[2].max(p.x), b[3].max(p.y)]
+        });
+        let Some(image_to_plane) = plane_to_image(intrinsics, x_m_o2).try_inverse() else { return };
+        raster.textured(bbox, &image_to_plane, TAG_SAMPLES, shade::TAG, grid);
+    }
+}
+
+/// The tag's cells where the layout puts them on the plate.
+fn tag_cells(layout: &crate::world::landmark::LandmarkLayout, tag: &TagPattern) -> CellGrid {
     let (total, at_border) = (tag.total_width, tag.width_at_border);
     let origin = layout.tag_cell_origin(total, at_border, 0, 0);
     let cell = layout.tag_size / at_border as f64;
-    let extent = cell * total as f64;
-    let corners = [(0.0, 0.0), (extent, 0.0), (extent, extent), (0.0, extent)]
-        .map(|(dx, dy)| (x_m_o2 * nalgebra::Point3::new(origin.x + dx, origin.y + dy, 0.0)).coords);
-    if corners.iter().any(|c| c.z < NEAR) || clip_near(&corners).len() < 4 {
-        return;
-    }
-    let pixels: Vec<Vector2<f64>> =
-        corners.iter().map(|c| intrinsics.to_pixel(&Vector2::new(c.x / c.z, c.y / c.z))).collect();
-    let bbox = pixels.iter().fold([f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY], |b, p| {
-        [b[0].min(p.x), b[1].min(p.y), b[2].max(p.x), b[3].max(p.y)]
-    });
-    let Some(image_to_plane) = plane_to_image(intrinsics, x_m_o2).try_inverse() else { return };
-    raster.textured(bbox, &image_to_plane, TAG_SAMPLES, shade::TAG, |x, y| {
-        let column = ((x - origin.x) / cell).floor();
-        let row = ((y - origin.y) / cell).floor();
-        column >= 0.0 && row >= 0.0 && tag.is_black(column as u32, row as u32)
-    });
+    CellGrid::new(Vector2::new(origin.x, origin.y), cell, total, total, |column, row| tag.is_black(column, row))
 }
 
 /// Homography from the plane z = 0 of frame o2 to pixels: K [r1 r2 t].
