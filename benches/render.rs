@@ -2,17 +2,17 @@
 //! experiment's world (`experiment_default.toml` names it) and on `world_default.toml`, whose
 //! figure stays comparable from version to version while the experiment's world is redesigned.
 
+use constrained_servo::commands::bench::nudged;
 use constrained_servo::experiment::config::Experiment;
-use constrained_servo::geometry::Pose;
 use constrained_servo::render::scene::SceneRenderer;
 use constrained_servo::world::robot::Robot;
 use constrained_servo::world::scene::Scene;
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
-/// Both views from the world's start pose, moved a little every frame so that frames differ.
+/// Both views from the world's start pose, moved a little every frame so that frames differ
+/// (the poses of `cservo bench`'s rendering alone).
 fn render_pair(c: &mut Criterion, name: &str, world: &Path) {
     let Ok((scenario, scene)) = Scene::load(world) else {
         panic!("{} must load (run from the crate root)", world.display());
@@ -23,14 +23,8 @@ fn render_pair(c: &mut Criterion, name: &str, world: &Path) {
     let mut frame = 0u32;
     c.bench_function(name, |b| {
         b.iter(|| {
-            frame = (frame + 1) % 100;
-            let angle = 0.002 * frame as f64;
-            let f_m_c = f_m_c0
-                * Pose::from_parts(
-                    Translation3::new(0.0005 * frame as f64, 0.0, 0.0),
-                    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle),
-                );
-            black_box(renderer.render(&f_m_c).map(|(a, b)| (a.pixels()[0], b.pixels()[0])).ok())
+            frame = frame.wrapping_add(1);
+            black_box(renderer.render(&nudged(&f_m_c0, frame)).map(|(a, b)| (a.pixels()[0], b.pixels()[0])).ok())
         })
     });
 }

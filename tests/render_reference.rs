@@ -12,10 +12,6 @@ use constrained_servo::world::scene::Scene;
 use nalgebra::{Translation3, UnitQuaternion};
 use std::path::{Path, PathBuf};
 
-/// Largest and mean absolute difference allowed per image, gray levels.
-const MAX_ABS_DIFF: u8 = 0;
-const MEAN_ABS_DIFF: f64 = 0.0;
-
 /// `fMc` of the eye-in-hand camera: along case 3 of the experiment (start, iterations 150, 500
 /// and the goal), case 0 as the object leaves the view, case 1 as the landmark leaves the
 /// eye-to-hand view, and two poses of the default world.
@@ -140,12 +136,10 @@ fn check(image: &GrayImage, name: &str) -> (u8, f64) {
     (max, sum as f64 / image.pixels().len() as f64)
 }
 
+/// The optimized renderer is held to the reference exactly: no pixel may differ.
 fn assert_close(image: &GrayImage, name: &str) {
     let (max, mean) = check(image, name);
-    assert!(
-        max <= MAX_ABS_DIFF && mean <= MEAN_ABS_DIFF,
-        "{name}: differs from its reference by up to {max} gray levels, {mean:.4} on average"
-    );
+    assert!(max == 0, "{name}: differs from its reference by up to {max} gray levels, {mean:.4} on average");
 }
 
 #[test]

@@ -10,13 +10,17 @@ use crate::campaign::pose_set::PoseSet;
 use crate::campaign::poses::{random_poses, PoseSampling};
 use crate::campaign::run::{campaign_perception, Campaign};
 use crate::campaign::servoing::ServoingSetup;
-use crate::closed_loop::{Method, Perception, PerceptionMode};
+use crate::closed_loop::{LoopError, Method, Perception, PerceptionMode};
 use crate::experiment::config::Experiment;
 use crate::experiment::run::{run_case, Outputs};
+use crate::geometry::Pose;
 use crate::record::RunEnd;
+use crate::render::scene::SceneRenderer;
 use crate::tasks::Case;
+use crate::world::robot::Robot;
+use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
-use nalgebra::Point3;
+use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -71,7 +75,7 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
     let mut perception = Perception::new(PerceptionMode::Images, &scenario, &scene, &experiment.perception_settings())
         .map_err(failed)?;
     let dir = request.out.join("case3");
-    let start = Instant::now();
+    let (start, cpu_start) = (Instant::now(), thread_cpu_seconds());
     let outputs = Outputs { interrupted: &run_control::interrupted_by, ..Outputs::record(&dir) };
     let run =
         run_case(&experiment, &scenario, &scene, Case::JointLimits, &mut perception, outputs, false).map_err(failed)?;
@@ -80,6 +84,7 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
         let _ = writeln!(table, "| interrupted by {signal} after {} iterations | not measured |", run.facts.iterations);
         return Ok(table);
     }
+    let cpu = cpu_start.zip(thread_cpu_seconds()).map(|(a, b)| b - a);
     let iterations = run.facts.iterations.max(1) as f64;
     let _ = writeln!(
         table,
@@ -88,19 +93,45 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
         iterations / wall,
         1e3 * wall / iterations
     );
+    if let Some(cpu) = cpu {
+        let _ = writeln!(
+            table,
+            "| the same, on-CPU time of its thread (what a shared machine does not slow down) | {:.0} iterations/s ({:.2} ms per iteration) |",
+            iterations / cpu,
+            1e3 * cpu / iterations
+        );
+    }
     if let Some(t) = perception.timings() {
         let per = |s: f64, n: usize| 1e3 * s / n.max(1) as f64;
-        let _ = writeln!(table, "| rendering both 640×480 views | {:.2} ms per frame pair |", per(t.render, t.frames));
+        let law = run.facts.mean_law_s.unwrap_or(f64::NAN) * iterations;
+        let rest = wall - t.render - t.object - t.landmark - law;
+        let _ = writeln!(
+            table,
+            "| rendering both 640×480 views, inside the loop | {:.2} ms per frame pair ({} pairs) |",
+            per(t.render, t.frames),
+            t.frames
+        );
         let _ = writeln!(
             table,
             "| perception per frame pair (edge tracker + landmark) | {:.2} ms |",
             per(t.object, t.frames) + per(t.landmark, t.landmark_frames)
         );
-        let _ = writeln!(table, "| edge tracker alone (eye-in-hand) | {:.2} ms per frame |", per(t.object, t.frames));
         let _ = writeln!(
             table,
-            "| landmark alone (dots + pose) | {:.2} ms per frame |",
-            per(t.landmark, t.landmark_frames)
+            "| edge tracker alone (eye-in-hand) | {:.2} ms per frame ({} frames) |",
+            per(t.object, t.frames),
+            t.frames
+        );
+        let _ = writeln!(
+            table,
+            "| landmark alone (dots + pose) | {:.2} ms per frame ({} frames) |",
+            per(t.landmark, t.landmark_frames),
+            t.landmark_frames
+        );
+        let _ = writeln!(
+            table,
+            "| the rest of an iteration (robot, true state, records) | {:.2} ms |",
+            1e3 * rest / iterations
         );
     }
     let _ = writeln!(
@@ -108,6 +139,12 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
         "| the law alone (weights + eq 17, m = {} rows) | {:.1} µs per step |",
         6 + 24 + 60 + 6,
         1e6 * run.facts.mean_law_s.unwrap_or(f64::NAN)
+    );
+    let (median, pairs) = render_alone(&scenario, &scene).map_err(failed)?;
+    let _ = writeln!(
+        table,
+        "| rendering both 640×480 views alone (start pose, nudged; median of {RENDER_ROUNDS} rounds) | {:.2} ms per frame pair ({pairs} pairs) |",
+        1e3 * median
     );
 
     // The campaign of §V-F: case 1, free-flying camera, ideal perception, every ordered pair of
@@ -149,4 +186,46 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
         rows.len() as f64 / wall
     );
     Ok(table)
+}
+
+/// Rounds and frame pairs per round of the rendering measured alone.
+const RENDER_ROUNDS: usize = 5;
+const RENDER_PAIRS: u32 = 40;
+
+/// The start pose moved a little at frame `frame`, so that frames differ (the render benchmark's
+/// poses too).
+pub fn nudged(f_m_c0: &Pose, frame: u32) -> Pose {
+    let frame = (frame % 100) as f64;
+    f_m_c0
+        * Pose::from_parts(
+            Translation3::new(0.0005 * frame, 0.0, 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.002 * frame),
+        )
+}
+
+/// Both views rendered at the scenario's start pose, nudged: the median over rounds of the
+/// seconds per frame pair, and the pairs rendered.
+fn render_alone(scenario: &Scenario, scene: &Scene) -> Result<(f64, u32), LoopError> {
+    let robot = Robot::new(scenario.q_start(), scenario.robot_settings()).map_err(LoopError::setup)?;
+    let f_m_c0 = robot.f_m_c().map_err(LoopError::setup)?;
+    let mut renderer = SceneRenderer::new(scene, scenario.render).map_err(LoopError::setup)?;
+    let mut rounds = Vec::with_capacity(RENDER_ROUNDS);
+    for round in 0..RENDER_ROUNDS as u32 {
+        let start = Instant::now();
+        for frame in 0..RENDER_PAIRS {
+            let images = renderer.render(&nudged(&f_m_c0, round * RENDER_PAIRS + frame)).map_err(LoopError::setup)?;
+            std::hint::black_box(images);
+        }
+        rounds.push(start.elapsed().as_secs_f64() / RENDER_PAIRS as f64);
+    }
+    rounds.sort_by(f64::total_cmp);
+    Ok((rounds[RENDER_ROUNDS / 2], RENDER_ROUNDS as u32 * RENDER_PAIRS))
+}
+
+/// Time the calling thread has spent on a processor, in seconds (Linux's scheduler statistics;
+/// `None` elsewhere).
+fn thread_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let nanoseconds: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(nanoseconds as f64 * 1e-9)
 }

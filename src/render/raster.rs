@@ -56,11 +56,6 @@ impl CellGrid {
         (self.cell * self.columns as f64, self.cell * self.rows as f64)
     }
 
-    /// Index (column, row) of the cell containing plane point (x, y), unbounded.
-    fn cell_of(&self, x: f64, y: f64) -> (f64, f64) {
-        (floor((x - self.origin.x) / self.cell), floor((y - self.origin.y) / self.cell))
-    }
-
     /// Whether plane point (x, y) is on an opaque cell. The cell index is not floored: for a
     /// non-negative q, ⌊q⌋ ≥ 0 and `q as u32` is ⌊q⌋ already.
     #[inline]
@@ -452,19 +447,24 @@ impl Sampler<'_> {
     /// hull, so when those cells agree every sample does.
     fn uniform(&self, us: (usize, usize), vs: (usize, usize)) -> Option<bool> {
         let last = self.n - 1;
-        let (u_a, u_b, v_a, v_b) =
-            (self.sample(us.0, 0), self.sample(us.1, last), self.sample(vs.0, 0), self.sample(vs.1, last));
+        let (u_a, u_b) = (self.sample(us.0, 0), self.sample(us.1, last));
+        let (v_a, v_b) = (self.sample(vs.0, 0), self.sample(vs.1, last));
+        let grid = self.grid;
+        // Cell coordinates, floored once at the end: ⌊min q⌋ = min ⌊q⌋.
         let (mut columns, mut rows) = ((f64::INFINITY, f64::NEG_INFINITY), (f64::INFINITY, f64::NEG_INFINITY));
         for (u, v) in [(u_a, v_a), (u_b, v_a), (u_a, v_b), (u_b, v_b)] {
             let (x, y, w) = self.to_plane(u, v);
-            let (column, row) = self.grid.cell_of(x, y);
+            let (column, row) = ((x - grid.origin.x) / grid.cell, (y - grid.origin.y) / grid.cell);
             if !(w > 0.0 && column.is_finite() && row.is_finite()) {
                 return None;
             }
-            columns = (columns.0.min(column), columns.1.max(column));
-            rows = (rows.0.min(row), rows.1.max(row));
+            columns = (
+                if column < columns.0 { column } else { columns.0 },
+                if column > columns.1 { column } else { columns.1 },
+            );
+            rows = (if row < rows.0 { row } else { rows.0 }, if row > rows.1 { row } else { rows.1 });
         }
-        self.grid.uniform(columns, rows)
+        grid.uniform((floor(columns.0), floor(columns.1)), (floor(rows.0), floor(rows.1)))
     }
 
     /// Counts the pixels `us × vs`: a tile whose corners tell is filled at once, the others are
@@ -494,7 +494,8 @@ impl Sampler<'_> {
 /// `value.round().clamp(0.0, 255.0) as u8` (NaN gives 0), in operations that vectorize.
 #[inline]
 fn round_to_u8(value: f32) -> u8 {
-    let value = value.max(0.0).min(255.0);
+    // NaN fails the comparison and gives 0, as `NaN as u8` does.
+    let value = if value >= 0.0 { value.min(255.0) } else { 0.0 };
     let nearest = (value + ROUND_F32) - ROUND_F32;
     let whole = if nearest > value { nearest - 1.0 } else { nearest };
     // Half away from zero; value − ⌊value⌋ is exact.
