@@ -1,7 +1,8 @@
 //! `cservo bench`: the speed figures of the README, measured in one run on the default scenario:
 //! rendering, perception per frame pair (and the edge tracker alone), the law against ViSP's
 //! `vpServo::computeControlLaw`, closed-loop iterations per second with images, and the
-//! campaign's rate. Wall-clock times on this machine, single thread except the campaign.
+//! campaign's rate. Wall-clock times on this machine, single thread except the campaign; the loop
+//! also as its thread's on-CPU time, which other work on a shared machine does not inflate.
 
 use super::experiment::{ExperimentError, ExperimentRequest};
 use super::run_control;
