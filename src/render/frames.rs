@@ -59,7 +59,10 @@ impl FrameWriter {
                 let fourcc = VideoWriter::fourcc('M', 'J', 'P', 'G').map_err(cv)?;
                 let size = Size::new(both.cols(), both.rows());
                 let path = self.video_path.to_string_lossy().into_owned();
-                if !video.open(&path, fourcc, 30.0, size, true).map_err(cv)? {
+                // OpenCV's own Motion-JPEG writer: FFmpeg's would first convert every frame's colour
+                // space, which took more than the whole servo loop.
+                let own = opencv::videoio::CAP_OPENCV_MJPEG;
+                if !video.open_with_backend(&path, own, fourcc, 30.0, size, true).map_err(cv)? {
                     return Err(format!("{}: OpenCV cannot open a Motion-JPEG video", self.video_path.display()));
                 }
             }
