@@ -7,12 +7,13 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 /// Every default file, by its path under `data/`.
-const FILES: [(&str, &str); 5] = [
+const FILES: [(&str, &str); 6] = [
     ("scenarios/experiment_default.toml", include_str!("../../data/scenarios/experiment_default.toml")),
     ("scenarios/paper_world.toml", include_str!("../../data/scenarios/paper_world.toml")),
     ("scenarios/world_default.toml", include_str!("../../data/scenarios/world_default.toml")),
     ("models/hex_prism.cao", include_str!("../../data/models/hex_prism.cao")),
     ("models/hex_prism.xml", include_str!("../../data/models/hex_prism.xml")),
+    ("targets/paper_landmark.toml", include_str!("../../data/targets/paper_landmark.toml")),
 ];
 
 /// FNV-1a over every file: the folder's name.
@@ -57,9 +58,10 @@ pub fn experiment() -> Result<PathBuf, String> {
     Ok(data_dir()?.join("scenarios/experiment_default.toml"))
 }
 
-/// The default world of `cservo landmark` (`data/scenarios/world_default.toml`).
-pub fn landmark_world() -> Result<PathBuf, String> {
-    Ok(data_dir()?.join("scenarios/world_default.toml"))
+/// The default target of `cservo landmark` (`data/targets/paper_landmark.toml`, the landmark
+/// of `paper_world.toml`).
+pub fn landmark_target() -> Result<PathBuf, String> {
+    Ok(data_dir()?.join("targets/paper_landmark.toml"))
 }
 
 #[cfg(test)]

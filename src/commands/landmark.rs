@@ -1,18 +1,28 @@
-//! `cservo landmark`: the landmark localized in a recorded eye-to-hand stream.
+//! `cservo landmark`: a landmark target localized in a recorded eye-to-hand stream.
 //!
-//! Writes `DIR/landmark.csv` (`frame,tx,ty,tz,tux,tuy,tuz,rms_px,from_tag,status`: c2Mo2 of each
-//! frame, θu in radians; pose fields empty when the frame is lost) and `DIR/dots.csv`
-//! (`frame,dot,u,v`: every dot found, pixels). The landmark geometry comes from a scenario file.
+//! The target (tag family, id and size, optional dot grid) comes from `--target`, a scenario's
+//! `[landmark.layout]` (`--scenario`) or, by default, the experiment's landmark carried by the
+//! binary. Writes, row by row as the frames are processed, `DIR/landmark.csv`
+//! (`frame,tx,ty,tz,tux,tuy,tuz,rms_px,from_tag,status,reason`: c2Mo2 of each frame, θu in
+//! radians; pose fields empty and the reason given when the frame is lost) and `DIR/dots.csv`
+//! (`frame,dot,u,v`: every dot found, pixels); `DIR/summary.json` on every ending; with
+//! `--overlay`, one PNG per frame.
 
+use super::run_control::{self, RunEnd};
 use crate::camera::{read_camera_xml, CameraFileError};
 use crate::commands::track::{FrameArgs, IMAGES_HELP};
-use crate::geometry::pose_to_vector;
-use crate::perception::landmark::{
-    LandmarkError, LandmarkFrame, LandmarkModel, LandmarkQuality, LandmarkStatus, LandmarkTracker,
-};
+use crate::geometry::{pose_to_vector, Pose};
+use crate::image::GrayImage;
+use crate::perception::landmark::{LandmarkError, LandmarkFrame, LandmarkModel, LandmarkQuality, LandmarkTracker};
+use crate::perception::landmark_target::{LandmarkTarget, TargetError, TargetSource};
 use crate::perception::stream::{open_stream, FrameRange, StreamError};
+use crate::record::write_whole;
+use crate::render::annotate::{colour, Canvas};
 use crate::world::scenario::{CameraModel, Scenario, ScenarioError};
-use std::io::Write;
+use nalgebra::{Point3, Vector2, Vector3};
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 /// `cservo landmark`: its command-line arguments.
@@ -22,32 +32,64 @@ pub struct Args {
     pub images: String,
     #[command(flatten)]
     pub frames: FrameArgs,
-    /// ViSP camera XML with the eye-to-hand intrinsics.
+    /// ViSP camera XML with the eye-to-hand intrinsics (the image size is taken from the images).
     #[arg(long)]
     pub camera: PathBuf,
-    /// Scenario holding the landmark layout.
-    #[arg(long, default_value = "data/scenarios/world_default.toml")]
-    pub scenario: PathBuf,
-    /// Output folder.
+    /// Target file (TOML): the tag's family, id, size and centre, and optionally a dot grid; a
+    /// tag alone is localized from its corners. See docs/formats.md. (Default: the experiment's
+    /// landmark, data/targets/paper_landmark.toml, which the binary carries.)
+    #[arg(long, conflicts_with = "scenario")]
+    pub target: Option<PathBuf>,
+    /// Take the target from a scenario's [landmark.layout] instead of --target.
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Output folder: DIR/landmark.csv, DIR/dots.csv, DIR/summary.json, DIR/overlay/. It must be
+    /// new or empty: a folder holding anything is refused, so two runs are never mixed (see
+    /// --force).
     #[arg(long, default_value = "out/landmark")]
     pub out: PathBuf,
+    /// Replace an earlier output of cservo in --out (a folder cservo did not write is never
+    /// emptied).
+    #[arg(long)]
+    pub force: bool,
+    /// Write DIR/overlay/frame_NNNN.png per frame: the tag's detected corners (blue), the dots
+    /// found (green), the target projected at the estimated pose (orange), and the reason when
+    /// the frame is lost.
+    #[arg(long)]
+    pub overlay: bool,
 }
 
-/// Runs `cservo landmark` and prints its one-line report.
+/// Runs `cservo landmark`: each lost frame's reason on stdout as it comes, then a one-line
+/// report; SIGINT or SIGTERM stops it after the frame being processed, with the rows so far
+/// written.
 pub fn main(args: Args) -> Result<(), String> {
+    run_control::catch_signals();
+    let target = match (args.target, args.scenario) {
+        (Some(path), _) => TargetSource::File(path),
+        (None, Some(path)) => TargetSource::Scenario(path),
+        (None, None) => TargetSource::Default,
+    };
     let request = LandmarkRequest {
         images: args.images,
         frames: args.frames.range(),
         camera: args.camera,
-        scenario: args.scenario,
+        target,
         out: args.out,
+        force: args.force,
+        overlay: args.overlay,
         quality: LandmarkQuality::default(),
     };
-    let report = run(&request).map_err(|e| e.to_string())?;
+    let report = run_watched(&request, &mut |index, frame| {
+        if let Some(reason) = frame.reason() {
+            super::print_report(&format!("frame {index}: lost: {reason}\n"));
+        }
+    })
+    .map_err(|e| e.to_string())?;
     super::print_report(&format!(
-        "{} frames ({} lost); poses in {}, dots in {}\n",
+        "{} frames ({} lost) of {}; poses in {}, dots in {}\n",
         report.frames.len(),
         report.lost_frames(),
+        request.target,
         report.poses_csv.display(),
         report.dots_csv.display()
     ));
@@ -62,9 +104,11 @@ pub struct LandmarkRequest {
     pub frames: FrameRange,
     /// ViSP camera XML (intrinsics; the image size is taken from the images).
     pub camera: PathBuf,
-    /// Scenario holding the landmark layout.
-    pub scenario: PathBuf,
+    pub target: TargetSource,
     pub out: PathBuf,
+    /// Replace an earlier output of cservo in `out`.
+    pub force: bool,
+    pub overlay: bool,
     pub quality: LandmarkQuality,
 }
 
@@ -76,10 +120,16 @@ pub enum LandmarkCommandError {
     Camera(#[from] CameraFileError),
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    #[error(transparent)]
+    Target(#[from] TargetError),
+    #[error("{0}")]
+    Defaults(String),
     #[error("frame {frame} ({path}): {source}")]
     Frame { frame: usize, path: String, source: LandmarkError },
     #[error("stream {stream}: no frame in the range asked")]
     NoFrame { stream: String },
+    #[error("{0}")]
+    Out(String),
     #[error("output {path}: {message}")]
     Output { path: String, message: String },
 }
@@ -90,6 +140,7 @@ pub struct LandmarkReport {
     pub frames: Vec<(usize, LandmarkFrame)>,
     pub poses_csv: PathBuf,
     pub dots_csv: PathBuf,
+    pub end: RunEnd,
 }
 
 impl LandmarkReport {
@@ -98,64 +149,224 @@ impl LandmarkReport {
     }
 }
 
+/// The target a request names, read and checked.
+pub fn load_target(source: &TargetSource) -> Result<LandmarkTarget, LandmarkCommandError> {
+    Ok(match source {
+        TargetSource::Default => {
+            LandmarkTarget::read(&super::defaults::landmark_target().map_err(LandmarkCommandError::Defaults)?)?
+        }
+        TargetSource::File(path) => LandmarkTarget::read(path)?,
+        TargetSource::Scenario(path) => LandmarkTarget::from_layout(&Scenario::read(path)?.landmark.layout),
+    })
+}
+
 pub fn run(request: &LandmarkRequest) -> Result<LandmarkReport, LandmarkCommandError> {
+    run_watched(request, &mut |_, _| {})
+}
+
+/// [`run`], with `on_frame(index, frame)` after each frame is written; a caught signal ends the
+/// stream. Every input is read and checked before anything is written.
+pub fn run_watched(
+    request: &LandmarkRequest,
+    on_frame: &mut dyn FnMut(usize, &LandmarkFrame),
+) -> Result<LandmarkReport, LandmarkCommandError> {
     let mut stream = open_stream(&request.images, request.frames)?;
     let camera = read_camera_xml(&request.camera)?;
-    let scenario = Scenario::read(&request.scenario)?;
-    let output =
-        |path: &Path, message: String| LandmarkCommandError::Output { path: path.display().to_string(), message };
-    std::fs::create_dir_all(&request.out).map_err(|e| output(&request.out, e.to_string()))?;
-
+    let target = load_target(&request.target)?;
     let first = stream.next().ok_or_else(|| LandmarkCommandError::NoFrame { stream: request.images.clone() })??;
     let model = CameraModel { intrinsics: camera.intrinsics, width: first.image.width(), height: first.image.height() };
-    let landmark = LandmarkModel::from_layout(&scenario.landmark.layout);
     let frame_error = |frame: usize, name: &str, source: LandmarkError| LandmarkCommandError::Frame {
         frame,
         path: name.to_owned(),
         source,
     };
-    let mut tracker =
-        LandmarkTracker::new(landmark, model, request.quality).map_err(|e| frame_error(first.index, &first.name, e))?;
-    let mut frames = Vec::new();
-    for frame in std::iter::once(Ok(first)).chain(&mut stream) {
-        let frame = frame?;
-        let measured = tracker.process(&frame.image).map_err(|e| frame_error(frame.index, &frame.name, e))?;
-        frames.push((frame.index, measured));
+    let mut tracker = LandmarkTracker::new(LandmarkModel::from_target(&target), model, request.quality)
+        .map_err(|e| frame_error(first.index, &first.name, e))?;
+
+    run_control::prepare_out(&request.out, request.force).map_err(LandmarkCommandError::Out)?;
+    let mut rows = Rows::create(&request.out)?;
+    let overlay_dir = request.out.join("overlay");
+    if request.overlay {
+        std::fs::create_dir_all(&overlay_dir).map_err(|e| output(&overlay_dir, e.to_string()))?;
     }
-    let poses_csv = request.out.join("landmark.csv");
-    write_poses(&poses_csv, &frames).map_err(|e| output(&poses_csv, e.to_string()))?;
-    let dots_csv = request.out.join("dots.csv");
-    write_dots(&dots_csv, &frames).map_err(|e| output(&dots_csv, e.to_string()))?;
-    Ok(LandmarkReport { frames, poses_csv, dots_csv })
+    let mut frames = Vec::new();
+    let mut failure = None;
+    for frame in std::iter::once(Ok(first)).chain(&mut stream) {
+        let step = frame.map_err(LandmarkCommandError::from).and_then(|frame| {
+            let measured = tracker.process(&frame.image).map_err(|e| frame_error(frame.index, &frame.name, e))?;
+            rows.write(frame.index, &measured)?;
+            if request.overlay {
+                let file = overlay_dir.join(format!("frame_{:04}.png", frame.index));
+                draw_overlay(tracker.model(), &model, &frame.image, &measured, &file).map_err(|m| output(&file, m))?;
+            }
+            Ok((frame.index, measured))
+        });
+        match step {
+            Ok((index, measured)) => {
+                on_frame(index, &measured);
+                frames.push((index, measured));
+            }
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        }
+        if run_control::interrupted().is_some() {
+            break;
+        }
+    }
+    let end = match (&failure, run_control::interrupted()) {
+        (Some(e), _) => RunEnd::Failed(e.to_string()),
+        (None, Some(signal)) => RunEnd::Interrupted(signal.name().to_owned()),
+        (None, None) => RunEnd::Completed,
+    };
+    let summary_path = request.out.join("summary.json");
+    let summary = summary(&end, request, &target, &frames);
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| output(&summary_path, e.to_string()))?;
+    write_whole(&summary_path, &(text + "\n")).map_err(|e| output(&summary_path, e.to_string()))?;
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    Ok(LandmarkReport { frames, poses_csv: rows.poses_path, dots_csv: rows.dots_path, end })
 }
 
-fn write_poses(path: &Path, frames: &[(usize, LandmarkFrame)]) -> std::io::Result<()> {
-    let mut file = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(file, "frame,tx,ty,tz,tux,tuy,tuz,rms_px,from_tag,status")?;
-    for (index, frame) in frames {
+fn output(path: &Path, message: String) -> LandmarkCommandError {
+    LandmarkCommandError::Output { path: path.display().to_string(), message }
+}
+
+/// `summary.json`: how the run ended, what it looked for, and why frames were lost.
+fn summary(
+    end: &RunEnd,
+    request: &LandmarkRequest,
+    target: &LandmarkTarget,
+    frames: &[(usize, LandmarkFrame)],
+) -> serde_json::Value {
+    let mut lost_reasons: BTreeMap<&str, usize> = BTreeMap::new();
+    for reason in frames.iter().filter_map(|(_, f)| f.reason()) {
+        *lost_reasons.entry(reason).or_default() += 1;
+    }
+    let rms: Vec<f64> = frames.iter().filter_map(|(_, f)| f.rms_px).collect();
+    let mut value = serde_json::json!({
+        "images": request.images,
+        "camera": request.camera.display().to_string(),
+        "target_source": request.target.to_string(),
+        "target": target,
+        "frames": frames.len(),
+        "frames_ok": frames.iter().filter(|(_, f)| f.is_ok()).count(),
+        "frames_lost": frames.iter().filter(|(_, f)| !f.is_ok()).count(),
+        "max_rms_px": rms.iter().copied().fold(None, |m: Option<f64>, r| Some(m.map_or(r, |m| m.max(r)))),
+        "lost_reasons": lost_reasons,
+    });
+    if let (serde_json::Value::Object(map), Ok(serde_json::Value::Object(status))) =
+        (&mut value, serde_json::to_value(end))
+    {
+        map.extend(status);
+    }
+    value
+}
+
+/// `landmark.csv` and `dots.csv`, each row written and flushed as its frame is processed.
+struct Rows {
+    poses: BufWriter<File>,
+    dots: BufWriter<File>,
+    poses_path: PathBuf,
+    dots_path: PathBuf,
+}
+
+impl Rows {
+    fn create(out: &Path) -> Result<Self, LandmarkCommandError> {
+        let open = |name: &str, header: &str| -> Result<(BufWriter<File>, PathBuf), LandmarkCommandError> {
+            let path = out.join(name);
+            let mut file = BufWriter::new(File::create(&path).map_err(|e| output(&path, e.to_string()))?);
+            writeln!(file, "{header}").and_then(|()| file.flush()).map_err(|e| output(&path, e.to_string()))?;
+            Ok((file, path))
+        };
+        let (poses, poses_path) = open("landmark.csv", "frame,tx,ty,tz,tux,tuy,tuz,rms_px,from_tag,status,reason")?;
+        let (dots, dots_path) = open("dots.csv", "frame,dot,u,v")?;
+        Ok(Rows { poses, dots, poses_path, dots_path })
+    }
+
+    fn write(&mut self, index: usize, frame: &LandmarkFrame) -> Result<(), LandmarkCommandError> {
         let pose = frame
             .c2_m_o2
             .map(|p| pose_to_vector(&p).map(|v| format!("{v:.9}")).join(","))
             .unwrap_or_else(|| ",,,,,".to_owned());
         let rms = frame.rms_px.map(|r| format!("{r:.6}")).unwrap_or_default();
-        let status = match frame.status {
-            LandmarkStatus::Ok => "ok",
-            LandmarkStatus::Lost(_) => "lost",
+        let (status, reason) = match frame.reason() {
+            None => ("ok", String::new()),
+            Some(reason) => ("lost", csv_text(reason)),
         };
-        writeln!(file, "{index},{pose},{rms},{},{status}", frame.from_tag)?;
-    }
-    file.flush()
-}
-
-fn write_dots(path: &Path, frames: &[(usize, LandmarkFrame)]) -> std::io::Result<()> {
-    let mut file = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(file, "frame,dot,u,v")?;
-    for (index, frame) in frames {
+        writeln!(self.poses, "{index},{pose},{rms},{},{status},{reason}", frame.from_tag)
+            .and_then(|()| self.poses.flush())
+            .map_err(|e| output(&self.poses_path, e.to_string()))?;
         for (dot, pixel) in frame.dots.iter().enumerate() {
             if let Some(p) = pixel {
-                writeln!(file, "{index},{dot},{:.4},{:.4}", p.x, p.y)?;
+                writeln!(self.dots, "{index},{dot},{:.4},{:.4}", p.x, p.y)
+                    .map_err(|e| output(&self.dots_path, e.to_string()))?;
             }
         }
+        self.dots.flush().map_err(|e| output(&self.dots_path, e.to_string()))
     }
-    file.flush()
+}
+
+/// A reason as one CSV field: quoted, inner quotes doubled, on one line.
+fn csv_text(text: &str) -> String {
+    format!("\"{}\"", text.replace(['\n', '\r'], " ").replace('"', "\"\""))
+}
+
+/// The frame with the tag's detected corners, the dots found and the target projected at the
+/// estimated pose.
+fn draw_overlay(
+    model: &LandmarkModel,
+    camera: &CameraModel,
+    image: &GrayImage,
+    frame: &LandmarkFrame,
+    file: &Path,
+) -> Result<(), String> {
+    let mut canvas = Canvas::from_gray(image)?;
+    if let Some(corners) = &frame.tag_corners {
+        for k in 0..4 {
+            let (a, b) = (corners[k], corners[(k + 1) % 4]);
+            canvas.segment(&[a.x, a.y, b.x, b.y], colour::blue(), 2)?;
+        }
+        canvas.disc(corners[0].x, corners[0].y, 4, colour::blue())?;
+    }
+    for dot in frame.dots.iter().flatten() {
+        canvas.disc(dot.x, dot.y, 3, colour::green())?;
+    }
+    if let Some(pose) = &frame.c2_m_o2 {
+        let project = |p: &Vector3<f64>| -> Option<Vector2<f64>> {
+            camera.intrinsics.project(&pose.transform_point(&Point3::from(*p)).coords)
+        };
+        let square: Vec<Option<Vector2<f64>>> = model.tag_corners.iter().map(project).collect();
+        for k in 0..4 {
+            if let (Some(a), Some(b)) = (square[k], square[(k + 1) % 4]) {
+                canvas.segment(&[a.x, a.y, b.x, b.y], colour::orange(), 1)?;
+            }
+        }
+        for centre in model.dots.iter().filter_map(project) {
+            canvas.segment(&[centre.x - 4.0, centre.y, centre.x + 4.0, centre.y], colour::orange(), 1)?;
+            canvas.segment(&[centre.x, centre.y - 4.0, centre.x, centre.y + 4.0], colour::orange(), 1)?;
+        }
+        draw_axes(&mut canvas, camera, pose, model)?;
+    }
+    let (text, tint) = match frame.reason() {
+        None => (format!("ok, {:.2} px RMS", frame.rms_px.unwrap_or(f64::NAN)), colour::green()),
+        Some(reason) => (format!("LOST: {reason}"), colour::red()),
+    };
+    canvas.label(&text, 10, 20, tint)?;
+    canvas.write(file).map_err(|e| e.to_string())
+}
+
+/// The target frame's x (red) and y (green) axes, half a tag long, from its origin.
+fn draw_axes(canvas: &mut Canvas, camera: &CameraModel, pose: &Pose, model: &LandmarkModel) -> Result<(), String> {
+    let length = 0.5 * (model.tag_corners[1] - model.tag_corners[0]).norm();
+    let project = |p: Vector3<f64>| camera.intrinsics.project(&pose.transform_point(&Point3::from(p)).coords);
+    let Some(origin) = project(Vector3::zeros()) else { return Ok(()) };
+    for (axis, tint) in [(Vector3::x(), colour::red()), (Vector3::y(), colour::green())] {
+        if let Some(end) = project(axis * length) {
+            canvas.segment(&[origin.x, origin.y, end.x, end.y], tint, 2)?;
+        }
+    }
+    Ok(())
 }

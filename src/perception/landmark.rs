@@ -1,13 +1,15 @@
 //! The landmark in the eye-to-hand image (§V-C): its AprilTag identifies it and gives a first
 //! pose, from which the 30 dots are found (ViSP's `vpDot2`) and then tracked frame to frame; the
 //! pose `c2Mo2` comes from the dots through `vpPose`. A frame whose dots are missing, too close to
-//! the border or inconsistent with the pose is marked lost, and the next frame starts again from
-//! the tag.
+//! the border or inconsistent with the pose is marked lost, with what was not found, and the
+//! next frame starts again from the tag. A target without dots (a tag alone) is localized from
+//! the tag's corners in every frame.
 
 use crate::camera::Intrinsics;
 use crate::geometry::Pose;
 use crate::image::GrayImage;
-use crate::visp::{pose_from_points, AprilTagError, DetectorSettings, Dot2, TagDetector, VispError};
+use crate::perception::landmark_target::LandmarkTarget;
+use crate::visp::{pose_from_points, AprilTagError, AprilTagFamily, DetectorSettings, Dot2, TagDetector, VispError};
 use crate::world::landmark::LandmarkLayout;
 use crate::world::scenario::CameraModel;
 use nalgebra::{Point3, Vector2, Vector3};
@@ -15,8 +17,10 @@ use nalgebra::{Point3, Vector2, Vector3};
 /// What perception knows of the landmark: its geometry in its own frame o2.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LandmarkModel {
+    /// Dot centres; empty for a tag alone, whose pose then comes from its corners.
     pub dots: Vec<Vector3<f64>>,
     pub dot_radius: f64,
+    pub tag_family: AprilTagFamily,
     pub tag_id: u32,
     /// Tag corners in libapriltag's detection order.
     pub tag_corners: [Vector3<f64>; 4],
@@ -24,11 +28,17 @@ pub struct LandmarkModel {
 
 impl LandmarkModel {
     pub fn from_layout(layout: &LandmarkLayout) -> Self {
+        Self::from_target(&LandmarkTarget::from_layout(layout))
+    }
+
+    pub fn from_target(target: &LandmarkTarget) -> Self {
+        let grid = target.dots.as_ref();
         LandmarkModel {
-            dots: layout.dots(),
-            dot_radius: layout.dot_radius,
-            tag_id: layout.tag_id,
-            tag_corners: layout.tag_corners(),
+            dots: grid.map(|g| g.centres()).unwrap_or_default(),
+            dot_radius: grid.map_or(0.0, |g| 0.5 * g.diameter),
+            tag_family: target.tag.family,
+            tag_id: target.tag.id,
+            tag_corners: target.tag_corners(),
         }
     }
 }
@@ -81,6 +91,10 @@ pub struct LandmarkFrame {
     pub dots: Vec<Option<Vector2<f64>>>,
     /// True when this frame (re)started from the tag.
     pub from_tag: bool,
+    /// The tag's corners in pixels (detection order) when it was detected in this frame.
+    pub tag_corners: Option<[Vector2<f64>; 4]>,
+    /// RMS distance between the points found (dots, or the tag's corners for a tag alone) and
+    /// their reprojection at the pose, pixels.
     pub rms_px: Option<f64>,
     pub status: LandmarkStatus,
 }
@@ -90,8 +104,12 @@ impl LandmarkFrame {
         self.status == LandmarkStatus::Ok
     }
 
-    fn lost(dots: Vec<Option<Vector2<f64>>>, from_tag: bool, reason: String) -> Self {
-        LandmarkFrame { c2_m_o2: None, dots, from_tag, rms_px: None, status: LandmarkStatus::Lost(reason) }
+    /// Why the frame is lost (`None` when it is not).
+    pub fn reason(&self) -> Option<&str> {
+        match &self.status {
+            LandmarkStatus::Ok => None,
+            LandmarkStatus::Lost(reason) => Some(reason),
+        }
     }
 }
 
@@ -99,6 +117,11 @@ impl LandmarkFrame {
 type Failure = (Vec<Option<Vector2<f64>>>, String);
 /// Dots started at initialization with their first centres.
 type Started = (Vec<Dot2>, Vec<Vector2<f64>>);
+
+/// `n of N dots found`, the start of every reason given at the dots.
+fn dots_found(found: &[Option<Vector2<f64>>]) -> String {
+    format!("{} of {} dots found", found.iter().flatten().count(), found.len())
+}
 
 /// Localizes the landmark frame after frame.
 pub struct LandmarkTracker {
@@ -112,7 +135,7 @@ pub struct LandmarkTracker {
 
 impl LandmarkTracker {
     pub fn new(model: LandmarkModel, camera: CameraModel, quality: LandmarkQuality) -> Result<Self, LandmarkError> {
-        let detector = TagDetector::new(&DetectorSettings::default())?;
+        let detector = TagDetector::new(&DetectorSettings { family: model.tag_family, ..DetectorSettings::default() })?;
         Ok(LandmarkTracker { model, camera, quality, detector, tracked: None })
     }
 
@@ -126,65 +149,141 @@ impl LandmarkTracker {
         if (image.width(), image.height()) != expected {
             return Err(LandmarkError::ImageSize { expected, actual: (image.width(), image.height()) });
         }
-        let (from_tag, found) = match self.tracked.take() {
-            Some((mut dots, pose)) => (false, self.track(image, &mut dots, &pose).map(|found| (dots, found))),
-            None => (true, self.initialize(image)?),
+        let lost = |dots, from_tag, tag_corners, reason| LandmarkFrame {
+            c2_m_o2: None,
+            dots,
+            from_tag,
+            tag_corners,
+            rms_px: None,
+            status: LandmarkStatus::Lost(reason),
+        };
+        let (from_tag, tag_corners, found) = match self.tracked.take() {
+            Some((mut dots, pose)) => (false, None, self.track(image, &mut dots, &pose).map(|found| (dots, found))),
+            None => {
+                let none = vec![None; self.model.dots.len()];
+                let (corners, prediction) = match self.detect_tag(image)? {
+                    Ok(tag) => tag,
+                    Err((corners, reason)) => return Ok(lost(none, true, corners, reason)),
+                };
+                if self.model.dots.is_empty() {
+                    return Ok(self.tag_alone(corners, prediction));
+                }
+                (true, Some(corners), self.initialize(image, &prediction)?)
+            }
         };
         let (dots, found) = match found {
             Ok(ok) => ok,
-            Err((found, reason)) => return Ok(LandmarkFrame::lost(found, from_tag, reason)),
+            Err((found, reason)) => return Ok(lost(found, from_tag, tag_corners, reason)),
         };
-        match self.localize(&found)? {
+        let all = found.iter().copied().map(Some).collect::<Vec<_>>();
+        match self.localize(&self.model.dots, &found)? {
             Ok((pose, rms)) => {
                 self.tracked = Some((dots, pose));
                 Ok(LandmarkFrame {
                     c2_m_o2: Some(pose),
-                    dots: found.into_iter().map(Some).collect(),
+                    dots: all,
                     from_tag,
+                    tag_corners,
                     rms_px: Some(rms),
                     status: LandmarkStatus::Ok,
                 })
             }
-            Err(reason) => Ok(LandmarkFrame::lost(found.into_iter().map(Some).collect(), from_tag, reason)),
+            Err(reason) => Ok(lost(all.clone(), from_tag, tag_corners, format!("{}, but {reason}", dots_found(&all)))),
         }
     }
 
-    /// Tag detection, pose from its corners, dots started at their predicted pixels.
-    fn initialize(&mut self, image: &GrayImage) -> Result<Result<Started, Failure>, LandmarkError> {
-        let none = vec![None; self.model.dots.len()];
+    /// The target's tag and the pose its corners give; `Err` with the corners (when the tag
+    /// was found) and what was not found.
+    #[allow(clippy::type_complexity)]
+    fn detect_tag(
+        &mut self,
+        image: &GrayImage,
+    ) -> Result<Result<([Vector2<f64>; 4], Pose), (Option<[Vector2<f64>; 4]>, String)>, LandmarkError> {
         let detections = self.detector.detect(image)?;
         let Some(tag) = detections.iter().find(|d| d.id == self.model.tag_id) else {
-            return Ok(Err((none, format!("tag {} not found", self.model.tag_id))));
+            let mut ids: Vec<u32> = detections.iter().map(|d| d.id).collect();
+            ids.sort_unstable();
+            ids.dedup();
+            let found = match ids.is_empty() {
+                true => "no tag of the family".to_owned(),
+                false => format!("ids {}", ids.iter().map(u32::to_string).collect::<Vec<_>>().join(" ")),
+            };
+            let reason = format!("tag {} of {} not found (found: {found})", self.model.tag_id, self.model.tag_family);
+            return Ok(Err((None, reason)));
         };
         let intrinsics = self.camera.intrinsics;
         let normalized: Vec<Vector2<f64>> = tag.corners.iter().map(|c| intrinsics.to_normalized(c)).collect();
-        let prediction = match pose_from_points(&self.model.tag_corners, &normalized) {
-            Ok(estimate) => estimate.c_m_o,
-            Err(e) => return Ok(Err((none, format!("no pose from the tag corners: {}", e.message.trim())))),
-        };
-        let mut dots = Vec::with_capacity(self.model.dots.len());
-        let mut found = Vec::with_capacity(self.model.dots.len());
-        for (i, point) in self.model.dots.iter().enumerate() {
-            let Some((pixel, radius)) = self.predict(&prediction, point) else {
-                return Ok(Err((none, format!("dot {i} is predicted behind the camera"))));
-            };
-            if !self.clear_of_border(&pixel, radius) {
-                return Ok(Err((none, format!("dot {i} is predicted at the image border"))));
-            }
-            let mut dot = Dot2::new()?;
-            dot.set_ellipsoid_shape_precision(self.quality.dot_shape_precision)?;
-            if let Err(e) = dot.init(image, pixel.x, pixel.y) {
-                return Ok(Err((none, format!("dot {i} not found: {}", e.message.trim()))));
-            }
-            let (u, v) = dot.cog()?;
-            let cog = Vector2::new(u, v);
-            if (cog - pixel).norm() > self.quality.max_init_offset * radius {
-                return Ok(Err((none, format!("dot {i} found {:.1} px from its prediction", (cog - pixel).norm()))));
-            }
-            dots.push(dot);
-            found.push(cog);
+        match pose_from_points(&self.model.tag_corners, &normalized) {
+            Ok(estimate) => Ok(Ok((tag.corners, estimate.c_m_o))),
+            Err(e) => Ok(Err((
+                Some(tag.corners),
+                format!("tag {} found, but no pose from its corners: {}", self.model.tag_id, e.message.trim()),
+            ))),
         }
-        Ok(Ok((dots, found)))
+    }
+
+    /// A target without dots: the pose from the tag's corners, trusted under the same RMS bound.
+    fn tag_alone(&self, corners: [Vector2<f64>; 4], pose: Pose) -> LandmarkFrame {
+        let mut frame = LandmarkFrame {
+            c2_m_o2: None,
+            dots: Vec::new(),
+            from_tag: true,
+            tag_corners: Some(corners),
+            rms_px: None,
+            status: LandmarkStatus::Ok,
+        };
+        match self.reprojection_rms(&pose, &self.model.tag_corners, &corners) {
+            Ok(rms) => {
+                frame.c2_m_o2 = Some(pose);
+                frame.rms_px = Some(rms);
+            }
+            Err(reason) => {
+                frame.status = LandmarkStatus::Lost(format!("tag {} found, but {reason}", self.model.tag_id))
+            }
+        }
+        frame
+    }
+
+    /// The dots started at their pixels predicted from the tag's pose; every dot is tried, so
+    /// that a failure says how many were found.
+    fn initialize(&self, image: &GrayImage, prediction: &Pose) -> Result<Result<Started, Failure>, LandmarkError> {
+        let count = self.model.dots.len();
+        let mut dots = Vec::with_capacity(count);
+        let mut found = vec![None; count];
+        let mut first_failure = None;
+        for (i, point) in self.model.dots.iter().enumerate() {
+            let failure = match self.predict(prediction, point) {
+                None => Some(format!("dot {i} is predicted behind the camera")),
+                Some((pixel, radius)) if !self.clear_of_border(&pixel, radius) => {
+                    Some(format!("dot {i} is predicted at the image border"))
+                }
+                Some((pixel, radius)) => {
+                    let mut dot = Dot2::new()?;
+                    dot.set_ellipsoid_shape_precision(self.quality.dot_shape_precision)?;
+                    match dot.init(image, pixel.x, pixel.y).and_then(|_| dot.cog()) {
+                        Err(e) => Some(format!("dot {i} not found: {}", e.message.trim())),
+                        Ok((u, v)) => {
+                            let cog = Vector2::new(u, v);
+                            let offset = (cog - pixel).norm();
+                            if offset > self.quality.max_init_offset * radius {
+                                Some(format!("dot {i} found {offset:.1} px from its prediction"))
+                            } else {
+                                found[i] = Some(cog);
+                                dots.push(dot);
+                                None
+                            }
+                        }
+                    }
+                }
+            };
+            if first_failure.is_none() {
+                first_failure = failure;
+            }
+        }
+        Ok(match first_failure {
+            Some(reason) => Err((found.clone(), format!("{} ({reason})", dots_found(&found)))),
+            None => Ok((dots, found.into_iter().flatten().collect())),
+        })
     }
 
     /// Tracks the dots; fails when one is lost or comes too close to the border.
@@ -213,7 +312,10 @@ impl LandmarkTracker {
             failure = self.separate(image, dots, &mut found, last);
         }
         match failure {
-            Some(reason) => Err((found, reason)),
+            Some(reason) => {
+                let summary = dots_found(&found);
+                Err((found, format!("{summary} ({reason})")))
+            }
             None => Ok(found.into_iter().flatten().collect()),
         }
     }
@@ -257,26 +359,37 @@ impl LandmarkTracker {
     }
 
     /// Pose from all dots and its RMS reprojection error; `Err` with the reason when untrusted.
-    fn localize(&self, found: &[Vector2<f64>]) -> Result<Result<(Pose, f64), String>, LandmarkError> {
+    fn localize(
+        &self,
+        points: &[Vector3<f64>],
+        found: &[Vector2<f64>],
+    ) -> Result<Result<(Pose, f64), String>, LandmarkError> {
         let intrinsics = self.camera.intrinsics;
         let normalized: Vec<Vector2<f64>> = found.iter().map(|p| intrinsics.to_normalized(p)).collect();
-        let estimate = match pose_from_points(&self.model.dots, &normalized) {
+        let estimate = match pose_from_points(points, &normalized) {
             Ok(estimate) => estimate,
             Err(e) => return Ok(Err(format!("no pose from the dots: {}", e.message.trim()))),
         };
         let pose = estimate.c_m_o;
+        Ok(self.reprojection_rms(&pose, points, found).map(|rms| (pose, rms)))
+    }
+
+    /// RMS distance, pixels, between `found` and `points` reprojected at `pose`; `Err` above
+    /// the quality bound or when a point falls behind the camera.
+    fn reprojection_rms(&self, pose: &Pose, points: &[Vector3<f64>], found: &[Vector2<f64>]) -> Result<f64, String> {
+        let intrinsics = self.camera.intrinsics;
         let mut sum = 0.0;
-        for (point, pixel) in self.model.dots.iter().zip(found) {
+        for (point, pixel) in points.iter().zip(found) {
             let Some(projected) = intrinsics.project(&pose.transform_point(&Point3::from(*point)).coords) else {
-                return Ok(Err("pose puts a dot behind the camera".to_owned()));
+                return Err("the pose puts a point behind the camera".to_owned());
             };
             sum += (projected - pixel).norm_squared();
         }
-        let rms = (sum / found.len() as f64).sqrt();
+        let rms = (sum / found.len().max(1) as f64).sqrt();
         if !rms.is_finite() || rms > self.quality.max_rms_px {
-            return Ok(Err(format!("dots {rms:.2} px RMS from the pose, above {} px", self.quality.max_rms_px)));
+            return Err(format!("the points are {rms:.2} px RMS from the pose, above {} px", self.quality.max_rms_px));
         }
-        Ok(Ok((pose, rms)))
+        Ok(rms)
     }
 
     /// Pixel of a model dot at pose `c2_m_o2` and its radius in the image.

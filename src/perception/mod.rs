@@ -4,10 +4,12 @@
 //! - [`init_pose`]: the initial pose of a stream (ViSP's .pos, YAML matrix or initFromPoints file);
 //! - [`model_tracking`]: the eye-in-hand object, tracked with ViSP's edge tracker;
 //! - [`tracker_config`]: ViSP's tracker XML, checked in Rust;
-//! - [`landmark`]: the landmark in the eye-to-hand image (tag, dots, pose).
+//! - [`landmark`]: the landmark in the eye-to-hand image (tag, dots, pose);
+//! - [`landmark_target`]: the landmark target file (tag family, id and size, dot grid).
 
 pub mod init_pose;
 pub mod landmark;
+pub mod landmark_target;
 pub mod measurement;
 pub mod model_tracking;
 pub mod stream;

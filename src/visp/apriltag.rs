@@ -1,5 +1,5 @@
-//! AprilTag (tag36h11) over Debian's libapriltag 3.3 through `apriltag-sys`: an owned detector
-//! and the family's code bits (for rendering tags).
+//! AprilTag over Debian's libapriltag 3.3 through `apriltag-sys`: an owned detector of one of
+//! the eight families the library ships, and a family's code bits (for rendering tags).
 //!
 //! Only fields whose layout is the same in the crate's 3.4.5 headers and Debian's 3.3 are read
 //! (detection id, hamming, margin, corners, centre; family codes and bit positions). The
@@ -21,14 +21,113 @@ pub enum AprilTagError {
     ImageSize { width: u32, height: u32 },
 }
 
-/// The tag36h11 family, owned.
+/// The tag families libapriltag ships (`tag36h10` aside: `apriltag-sys` does not bind it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum AprilTagFamily {
+    #[serde(rename = "tag16h5")]
+    Tag16h5,
+    #[serde(rename = "tag25h9")]
+    Tag25h9,
+    #[serde(rename = "tag36h11")]
+    Tag36h11,
+    #[serde(rename = "tagCircle21h7")]
+    TagCircle21h7,
+    #[serde(rename = "tagCircle49h12")]
+    TagCircle49h12,
+    #[serde(rename = "tagCustom48h12")]
+    TagCustom48h12,
+    #[serde(rename = "tagStandard41h12")]
+    TagStandard41h12,
+    #[serde(rename = "tagStandard52h13")]
+    TagStandard52h13,
+}
+
+impl AprilTagFamily {
+    pub const ALL: [AprilTagFamily; 8] = [
+        AprilTagFamily::Tag16h5,
+        AprilTagFamily::Tag25h9,
+        AprilTagFamily::Tag36h11,
+        AprilTagFamily::TagCircle21h7,
+        AprilTagFamily::TagCircle49h12,
+        AprilTagFamily::TagCustom48h12,
+        AprilTagFamily::TagStandard41h12,
+        AprilTagFamily::TagStandard52h13,
+    ];
+
+    /// libapriltag's name of the family.
+    pub fn name(self) -> &'static str {
+        match self {
+            AprilTagFamily::Tag16h5 => "tag16h5",
+            AprilTagFamily::Tag25h9 => "tag25h9",
+            AprilTagFamily::Tag36h11 => "tag36h11",
+            AprilTagFamily::TagCircle21h7 => "tagCircle21h7",
+            AprilTagFamily::TagCircle49h12 => "tagCircle49h12",
+            AprilTagFamily::TagCustom48h12 => "tagCustom48h12",
+            AprilTagFamily::TagStandard41h12 => "tagStandard41h12",
+            AprilTagFamily::TagStandard52h13 => "tagStandard52h13",
+        }
+    }
+
+    /// How many codes (ids 0..count) the family has, as libapriltag 3.3 defines them: known
+    /// here so that an id is checked before any call into the library.
+    pub fn code_count(self) -> u32 {
+        match self {
+            AprilTagFamily::Tag16h5 => 30,
+            AprilTagFamily::Tag25h9 => 35,
+            AprilTagFamily::Tag36h11 => 587,
+            AprilTagFamily::TagCircle21h7 => 38,
+            AprilTagFamily::TagCircle49h12 => 65535,
+            AprilTagFamily::TagCustom48h12 => 42211,
+            AprilTagFamily::TagStandard41h12 => 2115,
+            AprilTagFamily::TagStandard52h13 => 48714,
+        }
+    }
+
+    /// (cells across the square whose corners are detected, cells across the whole tag): the
+    /// tag size is the first, the tag with its white margin spans the second.
+    pub fn cells(self) -> (u32, u32) {
+        match self {
+            AprilTagFamily::Tag16h5 => (6, 8),
+            AprilTagFamily::Tag25h9 => (7, 9),
+            AprilTagFamily::Tag36h11 => (8, 10),
+            AprilTagFamily::TagCircle21h7 => (5, 9),
+            AprilTagFamily::TagCircle49h12 => (5, 11),
+            AprilTagFamily::TagCustom48h12 => (6, 10),
+            AprilTagFamily::TagStandard41h12 => (5, 9),
+            AprilTagFamily::TagStandard52h13 => (6, 10),
+        }
+    }
+
+    /// The family named `name` (libapriltag's spelling).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|f| f.name() == name)
+    }
+
+    /// Bit errors the detector's decode table covers: 2, as libapriltag's example does, but 1
+    /// for the families of tens of thousands of codes, whose 2-bit table takes gigabytes.
+    fn decode_bits(self) -> i32 {
+        if self.code_count() > 10_000 {
+            1
+        } else {
+            2
+        }
+    }
+}
+
+impl std::fmt::Display for AprilTagFamily {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One AprilTag family, owned.
 pub struct TagFamily {
     raw: NonNull<sys::apriltag_family_t>,
+    kind: AprilTagFamily,
 }
 
 // The family is read-only once created.
 unsafe impl Send for TagFamily {}
-
 /// One tag's pattern: `total_width²` cells, row by row, `true` where the cell is black.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TagPattern {
@@ -46,9 +145,28 @@ impl TagPattern {
 
 impl TagFamily {
     pub fn tag36h11() -> Result<Self, AprilTagError> {
-        // SAFETY: a constructor without arguments; null is checked.
-        let raw = unsafe { sys::tag36h11_create() };
-        NonNull::new(raw).map(|raw| TagFamily { raw }).ok_or(AprilTagError::Null { call: "tag36h11_create" })
+        Self::new(AprilTagFamily::Tag36h11)
+    }
+
+    pub fn new(kind: AprilTagFamily) -> Result<Self, AprilTagError> {
+        // SAFETY: constructors without arguments; null is checked.
+        let raw = unsafe {
+            match kind {
+                AprilTagFamily::Tag16h5 => sys::tag16h5_create(),
+                AprilTagFamily::Tag25h9 => sys::tag25h9_create(),
+                AprilTagFamily::Tag36h11 => sys::tag36h11_create(),
+                AprilTagFamily::TagCircle21h7 => sys::tagCircle21h7_create(),
+                AprilTagFamily::TagCircle49h12 => sys::tagCircle49h12_create(),
+                AprilTagFamily::TagCustom48h12 => sys::tagCustom48h12_create(),
+                AprilTagFamily::TagStandard41h12 => sys::tagStandard41h12_create(),
+                AprilTagFamily::TagStandard52h13 => sys::tagStandard52h13_create(),
+            }
+        };
+        NonNull::new(raw).map(|raw| TagFamily { raw, kind }).ok_or(AprilTagError::Null { call: "tag family create" })
+    }
+
+    pub fn kind(&self) -> AprilTagFamily {
+        self.kind
     }
 
     fn family(&self) -> &sys::apriltag_family_t {
@@ -66,7 +184,7 @@ impl TagFamily {
     pub fn pattern(&self, id: u32) -> Result<TagPattern, AprilTagError> {
         let f = self.family();
         if id >= f.ncodes {
-            return Err(AprilTagError::NoSuchTag { family: "tag36h11", id, count: f.ncodes });
+            return Err(AprilTagError::NoSuchTag { family: self.kind.name(), id, count: f.ncodes });
         }
         let total = f.total_width.max(0) as u32;
         let at_border = f.width_at_border.max(0) as u32;
@@ -105,8 +223,20 @@ impl TagFamily {
 
 impl Drop for TagFamily {
     fn drop(&mut self) {
-        // SAFETY: created by tag36h11_create, freed once.
-        unsafe { sys::tag36h11_destroy(self.raw.as_ptr()) }
+        let raw = self.raw.as_ptr();
+        // SAFETY: created by the same family's create function, freed once.
+        unsafe {
+            match self.kind {
+                AprilTagFamily::Tag16h5 => sys::tag16h5_destroy(raw),
+                AprilTagFamily::Tag25h9 => sys::tag25h9_destroy(raw),
+                AprilTagFamily::Tag36h11 => sys::tag36h11_destroy(raw),
+                AprilTagFamily::TagCircle21h7 => sys::tagCircle21h7_destroy(raw),
+                AprilTagFamily::TagCircle49h12 => sys::tagCircle49h12_destroy(raw),
+                AprilTagFamily::TagCustom48h12 => sys::tagCustom48h12_destroy(raw),
+                AprilTagFamily::TagStandard41h12 => sys::tagStandard41h12_destroy(raw),
+                AprilTagFamily::TagStandard52h13 => sys::tagStandard52h13_destroy(raw),
+            }
+        }
     }
 }
 
@@ -121,11 +251,19 @@ pub struct DetectorSettings {
     pub threads: i32,
     /// Largest number of corrected bits accepted.
     pub max_hamming: u32,
+    pub family: AprilTagFamily,
 }
 
 impl Default for DetectorSettings {
     fn default() -> Self {
-        DetectorSettings { quad_decimate: 1.0, quad_sigma: 0.0, refine_edges: true, threads: 1, max_hamming: 0 }
+        DetectorSettings {
+            quad_decimate: 1.0,
+            quad_sigma: 0.0,
+            refine_edges: true,
+            threads: 1,
+            max_hamming: 0,
+            family: AprilTagFamily::Tag36h11,
+        }
     }
 }
 
@@ -141,7 +279,7 @@ pub struct TagDetection {
     pub centre: Vector2<f64>,
 }
 
-/// A tag36h11 detector. Field order matters: the detector is dropped before its family.
+/// A detector of one tag family. Field order matters: the detector is dropped before its family.
 pub struct TagDetector {
     raw: NonNull<sys::apriltag_detector_t>,
     family: TagFamily,
@@ -152,19 +290,19 @@ unsafe impl Send for TagDetector {}
 
 impl TagDetector {
     pub fn new(settings: &DetectorSettings) -> Result<Self, AprilTagError> {
-        let family = TagFamily::tag36h11()?;
+        let family = TagFamily::new(settings.family)?;
         // SAFETY: constructor; null checked below.
         let raw = NonNull::new(unsafe { sys::apriltag_detector_create() })
             .ok_or(AprilTagError::Null { call: "apriltag_detector_create" })?;
-        // SAFETY: both handles are valid; `add_family` (inline in the header) is
-        // `add_family_bits(td, fam, 2)`; the detector does not take ownership of the family.
+        let bits = settings.family.decode_bits();
+        // SAFETY: both handles are valid; the detector does not take ownership of the family.
         unsafe {
             let td = &mut *raw.as_ptr();
             td.quad_decimate = settings.quad_decimate;
             td.quad_sigma = settings.quad_sigma;
             td.refine_edges = settings.refine_edges;
             td.nthreads = settings.threads.max(1);
-            sys::apriltag_detector_add_family_bits(raw.as_ptr(), family.raw.as_ptr(), 2);
+            sys::apriltag_detector_add_family_bits(raw.as_ptr(), family.raw.as_ptr(), bits);
         }
         Ok(TagDetector { raw, family, max_hamming: settings.max_hamming })
     }
@@ -220,5 +358,22 @@ impl Drop for TagDetector {
     fn drop(&mut self) {
         // SAFETY: created by apriltag_detector_create, freed once; the family outlives it.
         unsafe { sys::apriltag_detector_destroy(self.raw.as_ptr()) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The table checked before the library is called agrees with the library.
+    #[test]
+    fn family_tables_agree_with_libapriltag() {
+        for kind in AprilTagFamily::ALL {
+            let family = TagFamily::new(kind).expect("family");
+            let raw = family.family();
+            assert_eq!(family.code_count(), kind.code_count(), "{kind}");
+            assert_eq!((raw.width_at_border as u32, raw.total_width as u32), kind.cells(), "{kind}");
+            assert_eq!(AprilTagFamily::from_name(kind.name()), Some(kind));
+        }
     }
 }

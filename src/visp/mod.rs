@@ -12,7 +12,7 @@ mod servo;
 mod tracker;
 
 pub use afma6::Afma6;
-pub use apriltag::{AprilTagError, DetectorSettings, TagDetection, TagDetector, TagFamily, TagPattern};
+pub use apriltag::{AprilTagError, AprilTagFamily, DetectorSettings, TagDetection, TagDetector, TagFamily, TagPattern};
 pub use dot::Dot2;
 pub use error::{ErrorKind, Result, VispError};
 pub use pose::{pose_from_points, PoseEstimate};
