@@ -1,12 +1,17 @@
-//! Issues 4 and 5: the landmark in the eye-to-hand image (tag, 30 dots, pose), the tag detector
-//! on ViSP's own benchmark image, and a landmark leaving the view being flagged lost in time.
+//! Issues 4, 5 and 13: the landmark in the eye-to-hand image (tag, 30 dots, pose), the tag
+//! detector on ViSP's own benchmark image, a landmark leaving the view being flagged lost in time
+//! with what was not found, the target file (the default is the experiment's landmark, wrong
+//! fields are named), and targets of a tag alone localized on ViSP's AprilTag images in every
+//! family libapriltag ships.
 
 use constrained_servo::geometry::Pose;
 use constrained_servo::image::GrayImage;
 use constrained_servo::perception::landmark::{LandmarkModel, LandmarkQuality, LandmarkStatus, LandmarkTracker};
+use constrained_servo::perception::landmark_target::LandmarkTarget;
 use constrained_servo::render::scene::SceneRenderer;
-use constrained_servo::visp::{DetectorSettings, TagDetector};
+use constrained_servo::visp::{AprilTagFamily, DetectorSettings, TagDetector};
 use constrained_servo::world::robot::Robot;
+use constrained_servo::world::scenario::{CameraModel, Scenario};
 use constrained_servo::world::scene::Scene;
 use nalgebra::{Translation3, UnitQuaternion, Vector2, Vector3};
 use std::path::Path;
@@ -136,6 +141,10 @@ fn landmark_leaving_the_view_is_flagged_lost_in_time() {
                 }
                 None => {
                     lost_at.get_or_insert(frame);
+                    // What was not found: the tag, or how many of the 30 dots.
+                    let reason = measured.reason().expect("a reason");
+                    let dots = reason.split_once(" of 30 dots found").is_some_and(|(n, _)| n.parse::<usize>().is_ok());
+                    assert!(dots || reason.starts_with("tag 3 of tag36h11 not found (found: "), "{reason}");
                 }
             }
         }
@@ -213,7 +222,8 @@ fn small_dots_are_found_on_their_own_disc() {
         .expect("tracker")
         .process(&image)
         .expect("process");
-    let jumped = matches!(&frame.status, LandmarkStatus::Lost(reason) if reason.starts_with("dot 5 found"));
+    let jumped =
+        matches!(&frame.status, LandmarkStatus::Lost(reason) if reason.starts_with("29 of 30 dots found (dot 5 found"));
     assert!(jumped, "with ViSP's 0.65, dot 5 is expected to jump to a neighbour here: {:?}", frame.status);
     let frame = LandmarkTracker::new(model, scene.eye_to_hand, LandmarkQuality::default())
         .expect("tracker")
@@ -223,4 +233,160 @@ fn small_dots_are_found_on_their_own_disc() {
     for (k, (found, truth)) in frame.dots.iter().flatten().zip(&truth).enumerate() {
         assert!((found - truth).norm() < 0.5, "dot {k} at {found:?}, projects to {truth:?}");
     }
+}
+
+const VISP_APRILTAG: &str = "/usr/share/visp-images-data/ViSP-images/AprilTag";
+
+/// A target of one tag alone.
+fn tag_alone(family: AprilTagFamily, id: u32, size: f64) -> LandmarkTarget {
+    let text = format!("[tag]\nfamily = \"{family}\"\nid = {id}\nsize = {size}\n");
+    LandmarkTarget::parse(&text, "test").expect("target")
+}
+
+/// ViSP's tag frame (z out of the tag) turned to ours (z into it, y down): about x by π.
+fn from_visp_tag_frame(c_m_o: &Pose) -> Pose {
+    c_m_o
+        * Pose::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+        )
+}
+
+fn pose_from_visp_vector(v: &[f64]) -> Pose {
+    let axis_angle = Vector3::new(v[3], v[4], v[5]);
+    Pose::from_parts(Translation3::new(v[0], v[1], v[2]), UnitQuaternion::from_scaled_axis(axis_angle))
+}
+
+/// `AprilTag.pgm` with the camera and tag size of ViSP's regression test: each of its 12 tags,
+/// as a target alone, gets the pose of `ground_truth_pose.txt` to ViSP's own tolerance there
+/// (5 mm per component; 0.005 rad, here on the angle between the rotations).
+#[test]
+fn tags_alone_get_visps_ground_truth_poses() {
+    let image = GrayImage::read(&Path::new(VISP_APRILTAG).join("AprilTag.pgm")).expect("ViSP's AprilTag image");
+    let truth_text = std::fs::read_to_string(Path::new(VISP_APRILTAG).join("ground_truth_pose.txt")).expect("truth");
+    let words: Vec<&str> = truth_text.split_whitespace().collect();
+    let camera = CameraModel {
+        intrinsics: constrained_servo::camera::Intrinsics {
+            px: 615.1674805,
+            py: 615.1675415,
+            u0: 312.1889954,
+            v0: 243.4373779,
+        },
+        width: image.width(),
+        height: image.height(),
+    };
+    let mut checked = 0;
+    let (mut worst_m, mut worst_rad) = (0.0f64, 0.0f64);
+    for block in words.chunks(7) {
+        let id: u32 = block[0].trim_start_matches("36h11_id:_").parse().expect("tag id");
+        let values: Vec<f64> = block[1..].iter().map(|v| v.parse().expect("number")).collect();
+        let truth = from_visp_tag_frame(&pose_from_visp_vector(&values));
+        let model = LandmarkModel::from_target(&tag_alone(AprilTagFamily::Tag36h11, id, 0.053));
+        let frame = LandmarkTracker::new(model, camera, LandmarkQuality::default())
+            .expect("tracker")
+            .process(&image)
+            .expect("process");
+        assert!(frame.is_ok() && frame.from_tag, "tag {id}: {:?}", frame.status);
+        let pose = frame.c2_m_o2.expect("pose");
+        let dt = (pose.translation.vector - truth.translation.vector).amax();
+        let dr = (truth.rotation.inverse() * pose.rotation).angle();
+        println!("tag {id}: {:.2} mm, {dr:.5} rad, rms {:.3} px", 1e3 * dt, frame.rms_px.unwrap_or(f64::NAN));
+        assert!(dt < 0.005 && dr < 0.005, "tag {id}: {dt} m, {dr} rad from ViSP's pose");
+        worst_m = worst_m.max(dt);
+        worst_rad = worst_rad.max(dr);
+        checked += 1;
+    }
+    assert_eq!(checked, 12);
+    println!("12 tags: worst {:.2} mm per component, {worst_rad:.5} rad", 1e3 * worst_m);
+}
+
+/// ViSP's benchmark images, one per family, 5 tags each: every tag, as a target alone, gets the
+/// pose of `cMo_K.txt` within ViSP's thresholds per tag (RMS over the translation's components;
+/// for the rotation, the angle between the rotations, √3 times stricter than ViSP's RMS over θu).
+#[test]
+fn every_family_is_localized_on_visps_benchmark() {
+    let dir = Path::new(VISP_APRILTAG).join("benchmark/640x480");
+    let files = [
+        (AprilTagFamily::Tag16h5, "tag16_05"),
+        (AprilTagFamily::Tag25h9, "tag25_09"),
+        (AprilTagFamily::Tag36h11, "tag36_11"),
+        (AprilTagFamily::TagCircle21h7, "tag21_07"),
+        (AprilTagFamily::TagCircle49h12, "tag49_12"),
+        (AprilTagFamily::TagCustom48h12, "tag48_12"),
+        (AprilTagFamily::TagStandard41h12, "tag41_12"),
+        (AprilTagFamily::TagStandard52h13, "tag52_13"),
+    ];
+    let translation_limit = [0.025, 0.09, 0.05, 0.13, 0.09];
+    let rotation_limit = [0.04, 0.075, 0.07, 0.18, 0.13];
+    let truth: Vec<Pose> = (0..5)
+        .map(|k| {
+            let text = std::fs::read_to_string(dir.join(format!("cMo_{k}.txt"))).expect("cMo");
+            let m: Vec<f64> = text.split_whitespace().map(|v| v.parse().expect("number")).collect();
+            constrained_servo::geometry::from_row_major(&m[..16].try_into().expect("16 numbers"))
+        })
+        .collect();
+    let camera = CameraModel {
+        intrinsics: constrained_servo::camera::Intrinsics { px: 700.0, py: 700.0, u0: 320.0, v0: 240.0 },
+        width: 640,
+        height: 480,
+    };
+    for (family, name) in files {
+        let image = GrayImage::read(&dir.join(format!("{name}_640x480.png"))).expect("benchmark image");
+        let (detected, whole) = family.cells();
+        for (id, truth) in truth.iter().enumerate() {
+            // ViSP's sizes: 0.25 m across the whole tag for ids 0–2, half that for 3 and 4.
+            let across = if id < 3 { 0.25 } else { 0.125 };
+            let size = across * f64::from(detected) / f64::from(whole);
+            let model = LandmarkModel::from_target(&tag_alone(family, id as u32, size));
+            let frame = LandmarkTracker::new(model, camera, LandmarkQuality { max_rms_px: 1.0, ..Default::default() })
+                .expect("tracker")
+                .process(&image)
+                .expect("process");
+            assert!(frame.is_ok(), "{family} tag {id}: {:?}", frame.status);
+            let pose = frame.c2_m_o2.expect("pose");
+            let truth = from_visp_tag_frame(truth);
+            let rms = |v: Vector3<f64>| (v.norm_squared() / 3.0).sqrt();
+            let dt = rms(pose.translation.vector - truth.translation.vector);
+            let dr = (truth.rotation.inverse() * pose.rotation).angle();
+            println!("{family} tag {id}: {:.1} mm, {dr:.4} rad", 1e3 * dt);
+            assert!(dt < translation_limit[id] && dr < rotation_limit[id], "{family} tag {id}: {dt} m, {dr} rad");
+        }
+    }
+}
+
+/// The default target file is the experiment's landmark: `paper_world.toml`'s layout.
+#[test]
+fn the_default_target_is_the_paper_worlds_landmark() {
+    let target = LandmarkTarget::read(Path::new("data/targets/paper_landmark.toml")).expect("default target");
+    let scenario = Scenario::read(Path::new("data/scenarios/paper_world.toml")).expect("paper world");
+    assert_eq!(target, LandmarkTarget::from_layout(&scenario.landmark.layout));
+    let model = LandmarkModel::from_target(&target);
+    assert_eq!(model, LandmarkModel::from_layout(&scenario.landmark.layout));
+    assert_eq!(model.dots, scenario.landmark.layout.dots());
+}
+
+#[test]
+fn wrong_targets_name_their_field() {
+    let tag = "[tag]\nfamily = \"tag36h11\"\nid = 3\nsize = 0.06\ncentre = [-0.115, 0.0]\n";
+    let cases = [
+        (format!("{tag}[dots]\ncolumns = 6\nrows = 5\nspacing = 0.025\ndiameter = 0.03\n"), "dots.diameter"),
+        (format!("{tag}[dots]\ncolumns = 12\nrows = 5\nspacing = 0.025\ndiameter = 0.01\n"), "dots"),
+        (format!("{tag}[dots]\ncolumns = 6\nrows = 101\nspacing = 0.025\ndiameter = 0.01\n"), "dots.rows"),
+        (format!("{tag}[dots]\ncolumns = 6\nrows = 5\nspacing = 0.0\ndiameter = 0.01\n"), "dots.spacing"),
+        (
+            format!("{tag}[dots]\ncolumns = 6\nrows = 5\nspacing = 0.025\ndiameter = 0.01\noffset = [1e9, 0]\n"),
+            "dots.offset",
+        ),
+        ("[tag]\nfamily = \"tag36h11\"\nid = 3\nsize = -1\n".to_owned(), "tag.size"),
+        ("[tag]\nfamily = \"tagCircle21h7\"\nid = 38\nsize = 0.1\n".to_owned(), "tag.id"),
+        ("[tag]\nfamily = \"tag36h11\"\nid = 3\nsize = 0.1\ncentre = [nan, 0]\n".to_owned(), "tag.centre"),
+    ];
+    for (text, field) in &cases {
+        let error = LandmarkTarget::parse(text, "t.toml").expect_err(field).to_string();
+        assert!(error.starts_with(&format!("target t.toml: field `{field}`: ")), "{field}: {error}");
+    }
+    let unknown = LandmarkTarget::parse(&format!("{tag}colour = 1\n"), "t.toml").expect_err("unknown field");
+    assert!(unknown.to_string().contains("colour"), "{unknown}");
+    // The dots on the tag in the layout above: 12 columns reach x = −0.1375 m.
+    assert!(LandmarkTarget::parse(tag, "t.toml").is_ok());
 }

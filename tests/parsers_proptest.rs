@@ -5,6 +5,7 @@ use constrained_servo::camera::{parse_camera_xml, Intrinsics};
 use constrained_servo::campaign::poses::parse_poses;
 use constrained_servo::geometry::parse_pose_text;
 use constrained_servo::perception::init_pose::{parse_init_points_text, parse_init_pose, parse_yaml_pose};
+use constrained_servo::perception::landmark_target::LandmarkTarget;
 use constrained_servo::perception::stream::{ImagePattern, StreamSpec};
 use constrained_servo::perception::tracker_config::parse_tracker_config;
 use constrained_servo::world::cad::parse_cao;
@@ -24,6 +25,7 @@ fn valid_files() -> Vec<String> {
         read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/models/hex_prism.xml")),
         read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/models/hex_prism.cao")),
         read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenarios/world_default.toml")),
+        read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/targets/paper_landmark.toml")),
         "rows: 4\ncols: 4\ndata: \n  - [1, 0, 0, 0.1]\n  - [0, -1, 0, 0.2]\n  - [0, 0, -1, 0.5]\n  - [0, 0, 0, 1]\n"
             .into(),
         "4\n0 0 0\n0 0 0.084\n-0.084 0 0.084\n-0.084 0.084 0.084\n4\n240 320\n200 330\n210 280\n180 270\n".into(),
@@ -65,6 +67,7 @@ fn parse_everything(text: &str) {
     }
     let _ = parse_poses(text, &nodes);
     let _ = Scenario::parse(text);
+    let _ = LandmarkTarget::parse(text, "proptest");
     let line = text.lines().next().unwrap_or("");
     let _ = ImagePattern::parse(line).map(|p| (p.path(7), p.index_of(line)));
     let _ = StreamSpec::parse(line);
