@@ -57,6 +57,21 @@ pub struct Args {
     /// the frame is lost.
     #[arg(long)]
     pub overlay: bool,
+    /// A frame is lost when the points found (dots, or the tag's corners for a tag alone) are
+    /// farther than this from their reprojection at the pose, RMS pixels, in (0, 100]. The
+    /// default suits rendered images; a real camera's tag corners may need 1 or 2.
+    #[arg(long, default_value_t = LandmarkQuality::default().max_rms_px, value_parser = parse_max_rms)]
+    pub max_rms_px: f64,
+}
+
+/// An RMS bound in (0, 100] pixels: NaN or ∞ would turn the check off.
+fn parse_max_rms(text: &str) -> Result<f64, String> {
+    let value: f64 = text.trim().parse().map_err(|_| format!("`{text}` is not a number of pixels"))?;
+    if value.is_finite() && value > 0.0 && value <= 100.0 {
+        Ok(value)
+    } else {
+        Err(format!("{text} is outside (0, 100] pixels"))
+    }
 }
 
 /// Runs `cservo landmark`: each lost frame's reason on stdout as it comes, then a one-line
@@ -77,7 +92,7 @@ pub fn main(args: Args) -> Result<(), String> {
         out: args.out,
         force: args.force,
         overlay: args.overlay,
-        quality: LandmarkQuality::default(),
+        quality: LandmarkQuality { max_rms_px: args.max_rms_px, ..LandmarkQuality::default() },
     };
     let report = run_watched(&request, &mut |index, frame| {
         if let Some(reason) = frame.reason() {
