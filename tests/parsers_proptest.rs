@@ -25,7 +25,6 @@ fn valid_files() -> Vec<String> {
         read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/models/hex_prism.xml")),
         read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/models/hex_prism.cao")),
         read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenarios/world_default.toml")),
-        read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/targets/paper_landmark.toml")),
         "rows: 4\ncols: 4\ndata: \n  - [1, 0, 0, 0.1]\n  - [0, -1, 0, 0.2]\n  - [0, 0, -1, 0.5]\n  - [0, 0, 0, 1]\n"
             .into(),
         "4\n0 0 0\n0 0 0.084\n-0.084 0 0.084\n-0.084 0.084 0.084\n4\n240 320\n200 330\n210 280\n180 270\n".into(),
@@ -34,6 +33,7 @@ fn valid_files() -> Vec<String> {
          <type>perspectiveProjWithoutDistortion</type><px>600</px><py>600</py><u0>320</u0><v0>240</v0>\
          </model></camera></root>"
             .into(),
+        read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/targets/paper_landmark.toml")),
     ]
 }
 
@@ -138,4 +138,5 @@ fn valid_files_still_parse() {
     assert!(parse_yaml_pose(&files[7]).is_ok(), "YAML");
     assert!(parse_init_points_text(&files[8]).is_ok(), "init");
     assert!(Scenario::parse(&files[6]).is_ok(), "world_default.toml");
+    assert!(LandmarkTarget::parse(&files[11], "paper_landmark.toml").is_ok(), "paper_landmark.toml");
 }
