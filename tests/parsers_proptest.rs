@@ -5,6 +5,7 @@ use constrained_servo::camera::{parse_camera_xml, Intrinsics};
 use constrained_servo::campaign::poses::parse_poses;
 use constrained_servo::geometry::parse_pose_text;
 use constrained_servo::perception::init_pose::{parse_init_points_text, parse_init_pose, parse_yaml_pose};
+use constrained_servo::perception::landmark_target::LandmarkTarget;
 use constrained_servo::perception::stream::{ImagePattern, StreamSpec};
 use constrained_servo::perception::tracker_config::parse_tracker_config;
 use constrained_servo::world::cad::parse_cao;
@@ -32,6 +33,7 @@ fn valid_files() -> Vec<String> {
          <type>perspectiveProjWithoutDistortion</type><px>600</px><py>600</py><u0>320</u0><v0>240</v0>\
          </model></camera></root>"
             .into(),
+        read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/targets/paper_landmark.toml")),
     ]
 }
 
@@ -65,6 +67,7 @@ fn parse_everything(text: &str) {
     }
     let _ = parse_poses(text, &nodes);
     let _ = Scenario::parse(text);
+    let _ = LandmarkTarget::parse(text, "proptest");
     let line = text.lines().next().unwrap_or("");
     let _ = ImagePattern::parse(line).map(|p| (p.path(7), p.index_of(line)));
     let _ = StreamSpec::parse(line);
@@ -135,4 +138,5 @@ fn valid_files_still_parse() {
     assert!(parse_yaml_pose(&files[7]).is_ok(), "YAML");
     assert!(parse_init_points_text(&files[8]).is_ok(), "init");
     assert!(Scenario::parse(&files[6]).is_ok(), "world_default.toml");
+    assert!(LandmarkTarget::parse(&files[11], "paper_landmark.toml").is_ok(), "paper_landmark.toml");
 }
