@@ -9,8 +9,8 @@ use crate::control::{FeatureGroup, Interaction, Limits, Weighting};
 use crate::geometry::Pose;
 use crate::perception::measurement::LandmarkMeasurement;
 use crate::tasks::{
-    eye_to_hand_group, fill_eye_to_hand, fill_pbvs, fill_points, joint_group, observe, pbvs_group, visibility_group,
-    Case, ImageBounds,
+    eye_to_hand_group, fill_eye_to_hand, fill_pbvs, fill_points, image_points_task, joint_group, observe, pbvs_group,
+    visibility_group, Case, ImageBounds, Positioning,
 };
 use crate::world::scenario::CameraModel;
 use crate::world::scene::Scene;
@@ -20,6 +20,8 @@ use nalgebra::{DMatrix, DVector, Point3, Vector3, Vector6};
 /// eye-to-hand image a dot must stay to be measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TaskSettings {
+    /// The positioning task: PBVS (§V-A) or the object's image points (Fig. 7).
+    pub positioning: Positioning,
     /// Eye-in-hand visibility (§V-B): ρ = 5 %, generic weights.
     pub visibility: RatioConstraintConfig,
     /// Eye-to-hand visibility (§V-C): as the eye-in-hand one.
@@ -37,6 +39,7 @@ impl Default for TaskSettings {
     fn default() -> Self {
         let visibility = RatioConstraintConfig { rho: 0.05, rho_a: None, weighting: Weighting::Generic };
         TaskSettings {
+            positioning: Positioning::Pbvs,
             visibility,
             eye_to_hand: visibility,
             joints: RatioConstraintConfig { rho: 0.1, rho_a: Some(0.05), weighting: Weighting::Minimal },
@@ -133,22 +136,28 @@ impl Targets {
 #[derive(Debug, Clone)]
 pub struct Tasks {
     case: Case,
+    positioning: Positioning,
     groups: Vec<FeatureGroup>,
     /// Measured node points (x, y, Z), reused.
     observed: Vec<Vector3<f64>>,
 }
 
 /// Where each group sits in [`Tasks::groups`].
-const PBVS: usize = 0;
+const POSITIONING: usize = 0;
 const EYE_IN_HAND: usize = 1;
 
 impl Tasks {
-    /// The groups of `case`: PBVS, then eye-in-hand visibility, eye-to-hand visibility and the
-    /// joints as the case adds them (§V-A to §V-D).
+    /// The groups of `case`: the positioning task (PBVS, or the object's image points), then
+    /// eye-in-hand visibility, eye-to-hand visibility and the joints as the case adds them
+    /// (§V-A to §V-D).
     pub fn new(case: Case, targets: &Targets, settings: &TaskSettings) -> Self {
         let joints = 6;
         let unit = DMatrix::identity(6, joints);
-        let mut groups = vec![pbvs_group(&Pose::identity(), &unit)];
+        let positioning = match settings.positioning {
+            Positioning::Pbvs => pbvs_group(&Pose::identity(), &unit),
+            Positioning::ImagePoints => image_points_task(&targets.desired_nodes, &targets.desired_nodes, &unit),
+        };
+        let mut groups = vec![positioning];
         if case.uses_eye_in_hand_visibility() {
             groups.push(visibility_group(
                 "eye_in_hand",
@@ -178,7 +187,7 @@ impl Tasks {
                 group.desired_jacobian = None;
             }
         }
-        Tasks { case, groups, observed: Vec::with_capacity(targets.nodes.len()) }
+        Tasks { case, positioning: settings.positioning, groups, observed: Vec::with_capacity(targets.nodes.len()) }
     }
 
     pub fn case(&self) -> Case {
@@ -194,7 +203,7 @@ impl Tasks {
         &self.observed
     }
 
-    /// Rebuilds every group from the measured cMo (and c*Mc from it), the landmark (when the
+    /// Rebuilds every group from the measured cMo (and c*Mc, or the nodes, from it), the landmark (when the
     /// case uses it) and the plant, through the calibrated fMc2.
     pub fn update(
         &mut self,
@@ -206,10 +215,15 @@ impl Tasks {
         targets: &Targets,
     ) {
         let c_w_j = DMatrix::from_column_slice(6, 6, plant.c_w_j.as_slice());
-        fill_pbvs(&mut self.groups[PBVS], cd_m_c, &c_w_j);
         self.observed.clear();
         self.observed
             .extend(targets.nodes.iter().map(|n| crate::control::features::image_point::project(&(c_m_o * n).coords)));
+        match self.positioning {
+            Positioning::Pbvs => fill_pbvs(&mut self.groups[POSITIONING], cd_m_c, &c_w_j),
+            Positioning::ImagePoints => {
+                fill_points(&mut self.groups[POSITIONING], &self.observed, &targets.desired_nodes, &c_w_j)
+            }
+        }
         let mut next = EYE_IN_HAND;
         if self.case.uses_eye_in_hand_visibility() {
             fill_points(&mut self.groups[next], &self.observed, &targets.desired_nodes, &c_w_j);

@@ -8,6 +8,7 @@ use crate::control::{ControllerSettings, Weighting};
 use crate::geometry::{pose_from_vector, Pose};
 use crate::perception::landmark::LandmarkQuality;
 use crate::perception::model_tracking::TrackingHealth;
+use crate::tasks::Positioning;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -28,6 +29,9 @@ pub struct ExperimentConfig {
     pub tracking: TrackingHealthConfig,
     #[serde(default)]
     pub controller: ControllerConfig,
+    /// Which positioning task the law gets.
+    #[serde(default)]
+    pub tasks: TasksConfig,
     /// Eye-in-hand visibility (§V-B): ρ = 5 %, generic weights.
     #[serde(default = "default_visibility")]
     pub visibility: RatioConstraintConfig,
@@ -46,6 +50,14 @@ pub struct ExperimentConfig {
     /// paper's law is applied as is.
     #[serde(default)]
     pub step_guard: Option<f64>,
+}
+
+/// `[tasks]`: the positioning task (PBVS by default, the paper's §V).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TasksConfig {
+    /// `"pbvs"` (§V-A) or `"image_points"` (IBVS on the object's nodes, Fig. 7).
+    pub positioning: Positioning,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -147,6 +159,7 @@ impl Experiment {
     /// The constraint settings of the cases.
     pub fn task_settings(&self) -> TaskSettings {
         TaskSettings {
+            positioning: self.config.tasks.positioning,
             visibility: self.config.visibility,
             eye_to_hand: self.config.eye_to_hand,
             joints: self.config.joints,
@@ -294,6 +307,9 @@ mod tests {
         assert_eq!((e.config.joints.rho, e.config.joints.rho_a), (0.1, Some(0.05)));
         assert_eq!(e.config.joints.weighting, Weighting::Minimal);
         assert_eq!(e.config.perception, PerceptionMode::Images);
+        assert_eq!(e.config.tasks.positioning, Positioning::Pbvs);
+        let points = parse("world = \"w.toml\"\ndesired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[tasks]\npositioning = \"image_points\"\n");
+        assert_eq!(points.expect("valid").task_settings().positioning, Positioning::ImagePoints);
     }
 
     #[test]
@@ -306,6 +322,7 @@ mod tests {
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nstep_guard = 2.0\n"), "step_guard"),
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[controller.gain]\nat_zero = -1.0\n"), "controller.gain.at_zero"),
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nunknown_field = 1\n"), "unknown_field"),
+            (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[tasks]\npositioning = \"ibvs\"\n"), "positioning"),
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nmax_iterations = 0\n"), "max_iterations"),
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nmax_iterations = 100001\n"), "1..=100000"),
             (

@@ -36,7 +36,8 @@ pub fn case_figures(run: &CaseRun, limits: &JointLimits, dir: &Path) -> Result<V
     let h = &run.history;
     let case = run.facts.case;
     for (group, rows) in &h.weights {
-        if group == "pbvs" {
+        // The positioning task's weights are hᵗ = 1 throughout.
+        if group == "pbvs" || group == crate::tasks::IMAGE_POINTS_TASK {
             continue;
         }
         let count = rows.first().map_or(0, Vec::len);

@@ -53,3 +53,15 @@ impl Case {
         }
     }
 }
+
+/// Which positioning task the law is given (the scenario's `[tasks] positioning`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Positioning {
+    /// s_3d, 6 features for 6 joints (§V-A): the paper's experiment.
+    #[default]
+    Pbvs,
+    /// The object nodes as image points (IBVS): more features than joints, so the task alone
+    /// can meet a joint limit in a local minimum (§IV-A, Fig. 7).
+    ImagePoints,
+}

@@ -8,13 +8,14 @@
 //! |---|---|
 //! | cases 0–3 of §V: which groups the law uses | [`Case`] |
 //! | s_3d = (c*t_c, θu), H_3d = I₆ (§V-A) | [`pbvs_group`], [`fill_pbvs`] |
+//! | the positioning task: PBVS (§V-A) or image points (IBVS, Fig. 7's "visual servoing") | [`Positioning`], [`image_points_task`] |
 //! | s_2d, eye-in-hand visibility (§V-B) | [`visibility_group`], [`fill_points`] |
 //! | s_ext, eye-to-hand visibility (§V-C) | [`eye_to_hand_group`], [`fill_eye_to_hand`] |
 //! | q, joint limits with eq 49 (§V-D) | [`joint_group`] |
 
 mod case;
 
-pub use case::Case;
+pub use case::{Case, Positioning};
 
 use crate::camera::Intrinsics;
 use crate::control::features::{eye_to_hand_point, image_point, pbvs};
@@ -93,6 +94,25 @@ pub fn eye_to_hand_group(
     let apparent = eye_to_hand_point::apparent_twist_jacobian(c2_m_e, e_j_e);
     image_points_group(name, points, desired, &apparent, limits, weighting)
 }
+
+/// The object's image points as the positioning task (hᵗ = 1, no bounds): IBVS, where the 2p
+/// features outnumber the 6 joints and local minima can exist (§IV-A, Fig. 7).
+pub fn image_points_task(
+    points: &[Vector3<f64>],
+    desired: &[Vector3<f64>],
+    c_w_j: &DMatrix<f64>,
+) -> FeatureGroup {
+    let rows = 2 * points.len();
+    let joints = c_w_j.ncols();
+    let mut group = FeatureGroup::new(IMAGE_POINTS_TASK, rows, joints);
+    image_point::values_into(desired, &mut group.desired);
+    group.desired_jacobian = Some(DMatrix::zeros(rows, joints));
+    fill_points(&mut group, points, desired, c_w_j);
+    group
+}
+
+/// The name of the [`image_points_task`] group in records.
+pub const IMAGE_POINTS_TASK: &str = "image_points";
 
 fn image_points_group(
     name: &str,
