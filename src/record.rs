@@ -216,9 +216,10 @@ impl Rows {
                 rows: ["tx", "ty", "tz", "tux", "tuy", "tuz"].map(String::from).to_vec(),
                 units: ["m", "m", "m", "rad", "rad", "rad"].map(String::from).to_vec(),
             },
-            "image_points" => {
-                Self::points("the positioning task: object node k in the eye-in-hand camera, normalized (Fig. 7)", count / 2)
-            }
+            "image_points" => Self::points(
+                "the positioning task: object node k in the eye-in-hand camera, normalized (Fig. 7)",
+                count / 2,
+            ),
             "eye_in_hand" => {
                 Self::points("s_2d: object node k in the eye-in-hand camera, normalized (§V-B)", count / 2)
             }

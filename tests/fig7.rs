@@ -105,8 +105,7 @@ fn algorithm_1_escapes_the_local_minimum_of_fig_7() {
         "q3 has the largest weight at {q3_largest} of {} iterations with α > 1",
         weighing.len()
     );
-    let peaks: Vec<f64> =
-        (0..6).map(|j| log.iter().map(|r| joint_weights(r)[j]).fold(0.0, f64::max)).collect();
+    let peaks: Vec<f64> = (0..6).map(|j| log.iter().map(|r| joint_weights(r)[j]).fold(0.0, f64::max)).collect();
     for j in [0, 1, 3, 4, 5] {
         assert!(peaks[2] > 2.0 * peaks[j], "q3 peaks at {}, q{} at {}", peaks[2], j + 1, peaks[j]);
     }

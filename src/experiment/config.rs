@@ -308,7 +308,9 @@ mod tests {
         assert_eq!(e.config.joints.weighting, Weighting::Minimal);
         assert_eq!(e.config.perception, PerceptionMode::Images);
         assert_eq!(e.config.tasks.positioning, Positioning::Pbvs);
-        let points = parse("world = \"w.toml\"\ndesired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[tasks]\npositioning = \"image_points\"\n");
+        let points = parse(
+            "world = \"w.toml\"\ndesired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[tasks]\npositioning = \"image_points\"\n",
+        );
         assert_eq!(points.expect("valid").task_settings().positioning, Positioning::ImagePoints);
     }
 

@@ -97,11 +97,7 @@ pub fn eye_to_hand_group(
 
 /// The object's image points as the positioning task (hᵗ = 1, no bounds): IBVS, where the 2p
 /// features outnumber the 6 joints and local minima can exist (§IV-A, Fig. 7).
-pub fn image_points_task(
-    points: &[Vector3<f64>],
-    desired: &[Vector3<f64>],
-    c_w_j: &DMatrix<f64>,
-) -> FeatureGroup {
+pub fn image_points_task(points: &[Vector3<f64>], desired: &[Vector3<f64>], c_w_j: &DMatrix<f64>) -> FeatureGroup {
     let rows = 2 * points.len();
     let joints = c_w_j.ncols();
     let mut group = FeatureGroup::new(IMAGE_POINTS_TASK, rows, joints);
