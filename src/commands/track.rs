@@ -1,18 +1,27 @@
 //! `cservo track`: a recorded (or live) grayscale stream tracked from an initial pose.
 //!
-//! Writes `DIR/poses.csv` (`frame,tx,ty,tz,tux,tuy,tuz,projection_error_deg,status`: cMo of each
-//! frame, θu in radians; pose fields empty when the frame is lost) and, with overlays, one PNG
-//! per frame with the model projected at the tracked pose.
+//! Writes, row by row as the frames are tracked, `DIR/poses.csv`
+//! (`frame,tx,ty,tz,tux,tuy,tuz,projection_error_deg,edge_features,status,reason,translation_error_m,rotation_error_rad`:
+//! cMo of each frame, θu in radians; pose fields empty when the frame is lost, the reason then
+//! given; the error columns against `--truth`), then `DIR/summary.json` (how the run ended, the
+//! counts, the worst and mean errors), and with overlays one PNG per frame with the model
+//! projected at the tracked pose.
 
 use crate::geometry::{pose_to_vector, Pose, PoseFileError};
 use crate::image::GrayImage;
-use crate::perception::init_pose::{read_init_pose, InitFormat};
+use crate::input::read_text;
+use crate::perception::init_pose::{homogeneous_pose, parse_yaml_pose, read_init_pose, InitFormat};
 use crate::perception::model_tracking::{
-    tracker_from_files, FrameStatus, ObjectTracker, TrackedFrame, TrackerSetupError, TrackingHealth,
+    tracker_from_files, FieldOfView, FrameStatus, ObjectTracker, TrackedFrame, TrackerSetupError, TrackingHealth,
 };
-use crate::perception::stream::{open_stream, FrameRange, StreamError};
+use crate::perception::stream::{open_stream, Frame, FrameRange, ImageStream, StreamError};
+use crate::record::{write_whole, RunEnd};
 use crate::render::annotate::{colour, Canvas};
 use crate::visp::VispError;
+use crate::world::cad::CadModel;
+use nalgebra::Point3;
+use serde_json::{json, Map, Value};
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -22,6 +31,9 @@ pub const IMAGES_HELP: &str = "The image stream: a folder of images (pgm, ppm, p
     indexed 0, 1, ... in name order), a printf pattern with %d or %0Nd in the file name (e.g. dir/image%04d.pgm; \
     indexed by the number; a missing index is an error), a video file (avi, mp4, mkv, mov, webm, mpg, mpeg, m4v, \
     ogv; converted to grayscale, indexed by frame from 0) or a camera (/dev/video0 or camera:0)";
+
+/// The header of `poses.csv`.
+pub const POSES_HEADER: &str = "frame,tx,ty,tz,tux,tuy,tuz,projection_error_deg,edge_features,status,reason,translation_error_m,rotation_error_rad";
 
 /// `--first`, `--last` and `--step`, shared by the commands that read a stream.
 #[derive(Debug, Clone, Copy, clap::Args)]
@@ -43,6 +55,17 @@ impl FrameArgs {
     }
 }
 
+/// What to do with a lost frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OnLoss {
+    /// The run ends at the first lost frame (its row and reason written).
+    Stop,
+    /// The frame is flagged lost and the tracker restarts from the last trusted pose, as ViSP's
+    /// own tracking loop goes on.
+    Continue,
+}
+
 /// `cservo track`: its command-line arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -53,7 +76,9 @@ pub struct Args {
     /// CAD model (.cao).
     #[arg(long)]
     pub model: PathBuf,
-    /// ViSP camera XML or tracker XML (its camera element: px, py, u0, v0).
+    /// ViSP camera XML or tracker XML (its camera element: px, py, u0, v0). A tracker XML
+    /// (`<conf>`) also sets the moving edges, faces, clipping and level of detail; with a camera
+    /// XML the tracker XML beside the model (model.xml for model.cao), when there is one, does.
     #[arg(long)]
     pub camera: PathBuf,
     /// Initial pose cMo on the first frame used: a ViSP .pos (tx ty tz θux θuy θuz), a
@@ -62,15 +87,43 @@ pub struct Args {
     /// (pixel row, column). The format follows the extension, else the content.
     #[arg(long)]
     pub init: PathBuf,
-    /// Output folder.
+    /// Ground truth cMo (object in the camera frame, metres and radians) to measure every frame
+    /// against: a CSV with a header holding `frame,tx,ty,tz,tux,tuy,tuz` (rows matched by the
+    /// stream's frame index; the eye_in_hand_truth.csv that `experiment --save-streams` writes),
+    /// or ViSP's layout, a folder of files each holding one 4x4 cMo matrix (16 numbers, as
+    /// vpHomogeneousMatrix::save writes, or saveYAML): the k-th file in name order, from 0, is
+    /// the truth of the stream's frame index k.
+    #[arg(long, value_name = "F")]
+    pub truth: Option<PathBuf>,
+    /// Output folder: DIR/poses.csv, DIR/summary.json, DIR/overlay/ (docs/formats.md). It must
+    /// be new or empty (see --force).
     #[arg(long, default_value = "out/track")]
     pub out: PathBuf,
+    /// Replace the output of an earlier run in --out: the folder is emptied first, and only when
+    /// cservo wrote it (it holds cservo's marker file); any other non-empty folder is refused.
+    #[arg(long)]
+    pub force: bool,
     /// Write one PNG per frame with the projected model.
     #[arg(long)]
     pub overlay: bool,
+    /// A lost frame ends the run (stop), or is flagged and the tracker restarts from the last
+    /// trusted pose (continue, as ViSP's own loop goes on).
+    #[arg(long, value_enum, default_value_t = OnLoss::Stop)]
+    pub on_loss: OnLoss,
     /// Frames whose projection error exceeds this (degrees, in (0, 90]) are marked lost.
     #[arg(long, allow_hyphen_values = true, default_value_t = TrackingHealth::default().max_projection_error_deg, value_parser = parse_projection_error)]
     pub max_projection_error: f64,
+    /// Frames whose pose rests on fewer moving edges than this are marked lost.
+    #[arg(long, default_value_t = TrackingHealth::default().min_edge_features, value_parser = clap::value_parser!(u32).range(0..=1_000_000))]
+    pub min_edge_features: u32,
+    /// Frames where at least this share of the model's nodes (in (0, 1]) project outside the
+    /// image are marked lost (the model must be one this project reads: points and faces).
+    #[arg(long, allow_hyphen_values = true, default_value_t = TrackingHealth::default().max_outside_fraction, value_parser = parse_fraction)]
+    pub max_outside_fraction: f64,
+    /// Ours, not ViSP's: restart the moving edges from the tracked pose every N trusted frames
+    /// (0: never), as `experiment` does with its `tracking.refresh_every`.
+    #[arg(long, value_name = "N", default_value_t = TrackingHealth::default().refresh_every)]
+    pub refresh_every: u32,
     /// No progress bar on stderr (it is drawn only when stderr is a terminal anyway).
     #[arg(long)]
     pub quiet: bool,
@@ -86,11 +139,27 @@ fn parse_projection_error(text: &str) -> Result<f64, String> {
     }
 }
 
-/// Runs `cservo track` and prints its one-line report; SIGINT or SIGTERM stops it after the
-/// frame being tracked, with the rows so far written.
+/// A share of the model's nodes in (0, 1].
+fn parse_fraction(text: &str) -> Result<f64, String> {
+    let value: f64 = text.trim().parse().map_err(|_| format!("`{text}` is not a number"))?;
+    if value > 0.0 && value <= 1.0 {
+        Ok(value)
+    } else {
+        Err(format!("{text} is outside (0, 1]"))
+    }
+}
+
+/// Runs `cservo track` and prints each lost frame and the one-line report. Every file is read
+/// and checked before `--out` is touched; SIGINT or SIGTERM stops the run after the frame being
+/// tracked, with the rows so far kept and the summary saying so.
 pub fn main(args: Args) -> Result<(), String> {
     super::run_control::catch_signals();
-    let health = TrackingHealth { max_projection_error_deg: args.max_projection_error, ..TrackingHealth::default() };
+    let health = TrackingHealth {
+        max_projection_error_deg: args.max_projection_error,
+        min_edge_features: args.min_edge_features,
+        max_outside_fraction: args.max_outside_fraction,
+        refresh_every: args.refresh_every,
+    };
     let request = TrackRequest {
         images: args.images,
         frames: args.frames.range(),
@@ -100,17 +169,43 @@ pub fn main(args: Args) -> Result<(), String> {
         out: args.out,
         overlay: args.overlay,
         health,
+        on_loss: args.on_loss,
+        truth: args.truth,
     };
+    let session = Session::open(&request).map_err(|e| e.to_string())?;
+    for warning in &session.warnings {
+        super::run_control::warn(warning);
+    }
+    super::run_control::prepare_out(&request.out, args.force)?;
     let bar = crate::closed_loop::observers::progress_bar(None, "track", "frames", !args.quiet);
-    let report = run_watched(&request, &|done| bar.set_position(done as u64));
+    let done = std::cell::Cell::new(0u64);
+    let lost = |row: &TrackRow| {
+        if let FrameStatus::Lost(reason) = &row.tracked.status {
+            bar.suspend(|| super::print_report(&format!("frame {} lost: {reason}\n", row.frame)));
+        }
+        done.set(done.get() + 1);
+        bar.set_position(done.get());
+    };
+    let report = session.run(&request, &lost);
     bar.finish_and_clear();
     let report = report.map_err(|e| e.to_string())?;
+    let truth = match report.truth_errors() {
+        Some(e) => format!(
+            "; against the truth: mean {:.2} mm, {:.3}°, worst {:.2} mm, {:.3}°",
+            1e3 * e.mean_translation_m,
+            e.mean_rotation_rad.to_degrees(),
+            1e3 * e.worst_translation_m,
+            e.worst_rotation_rad.to_degrees()
+        ),
+        None => String::new(),
+    };
     super::print_report(&format!(
-        "tracked {} frames of a {} ({} lost), {:.2} ms per frame; initial pose from {} as a {}; poses in {}\n",
+        "tracked {} frames of a {} ({} lost), {:.2} ms per frame; {}; initial pose from {} as a {}{truth}; poses in {}\n",
         report.rows.len(),
         report.stream_kind,
         report.lost_frames(),
         report.mean_track_ms,
+        report.stop_reason,
         request.init.display(),
         report.init_format,
         report.csv.display()
@@ -130,6 +225,9 @@ pub struct TrackRequest {
     pub out: PathBuf,
     pub overlay: bool,
     pub health: TrackingHealth,
+    pub on_loss: OnLoss,
+    /// Ground-truth cMo file or folder (see `--truth`).
+    pub truth: Option<PathBuf>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -144,6 +242,8 @@ pub enum TrackError {
     NoFrame { stream: String },
     #[error("frame {frame} ({path}): {source}")]
     Frame { frame: usize, path: String, source: VispError },
+    #[error("--truth {path}: {message}")]
+    Truth { path: String, message: String },
     #[error("output {path}: {message}")]
     Output { path: String, message: String },
 }
@@ -153,6 +253,8 @@ pub enum TrackError {
 pub struct TrackRow {
     pub frame: usize,
     pub tracked: TrackedFrame,
+    /// Against the truth (metres, radians), when it has this frame and the frame has a pose.
+    pub error: Option<(f64, f64)>,
 }
 
 /// What a run did.
@@ -166,62 +268,404 @@ pub struct TrackReport {
     pub init_format: InitFormat,
     /// `folder`, `pattern`, `video` or `camera`.
     pub stream_kind: &'static str,
+    /// How the run ended (`summary.json`'s `status`).
+    pub end: RunEnd,
+    /// Why the run stopped, in words.
+    pub stop_reason: String,
+}
+
+/// The error of the tracked poses against the truth, over the frames that have both.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TruthErrors {
+    pub frames: usize,
+    pub mean_translation_m: f64,
+    pub worst_translation_m: f64,
+    pub worst_translation_frame: usize,
+    pub mean_rotation_rad: f64,
+    pub worst_rotation_rad: f64,
+    pub worst_rotation_frame: usize,
 }
 
 impl TrackReport {
     pub fn lost_frames(&self) -> usize {
         self.rows.iter().filter(|r| r.tracked.status != FrameStatus::Ok).count()
     }
+
+    /// Mean and worst errors against the truth; `None` without a frame measured against it.
+    pub fn truth_errors(&self) -> Option<TruthErrors> {
+        let measured: Vec<(usize, (f64, f64))> =
+            self.rows.iter().filter_map(|r| r.error.map(|e| (r.frame, e))).collect();
+        if measured.is_empty() {
+            return None;
+        }
+        let n = measured.len() as f64;
+        let worst = |pick: fn(&(f64, f64)) -> f64| {
+            measured
+                .iter()
+                .map(|(f, e)| (*f, pick(e)))
+                .fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a })
+        };
+        let (worst_translation_frame, worst_translation_m) = worst(|e| e.0);
+        let (worst_rotation_frame, worst_rotation_rad) = worst(|e| e.1);
+        Some(TruthErrors {
+            frames: measured.len(),
+            mean_translation_m: measured.iter().map(|(_, e)| e.0).sum::<f64>() / n,
+            worst_translation_m,
+            worst_translation_frame,
+            mean_rotation_rad: measured.iter().map(|(_, e)| e.1).sum::<f64>() / n,
+            worst_rotation_rad,
+            worst_rotation_frame,
+        })
+    }
 }
 
+/// Tracks the stream into `request.out` (created if missing; the command line's `--out` policy
+/// is [`main`]'s).
 pub fn run(request: &TrackRequest) -> Result<TrackReport, TrackError> {
     run_watched(request, &|_| {})
 }
 
-/// [`run`], with `on_frame(frames done)` after each frame; a caught signal ends the stream.
-pub fn run_watched(request: &TrackRequest, on_frame: &dyn Fn(usize)) -> Result<TrackReport, TrackError> {
-    let mut stream = open_stream(&request.images, request.frames)?;
-    let (tracker, camera) = tracker_from_files(&request.model, &request.camera, None)?;
-    let (init, init_format) = read_init_pose(&request.init, &camera)?;
-    let output = |path: &Path, message: String| TrackError::Output { path: path.display().to_string(), message };
+/// [`run`], with `on_row(row)` after each frame; a caught signal ends the stream.
+pub fn run_watched(request: &TrackRequest, on_row: &dyn Fn(&TrackRow)) -> Result<TrackReport, TrackError> {
+    let session = Session::open(request)?;
     std::fs::create_dir_all(&request.out).map_err(|e| output(&request.out, e.to_string()))?;
-    let overlay_dir = request.out.join("overlay");
-    if request.overlay {
-        std::fs::create_dir_all(&overlay_dir).map_err(|e| output(&overlay_dir, e.to_string()))?;
+    session.run(request, on_row)
+}
+
+fn output(path: &Path, message: String) -> TrackError {
+    TrackError::Output { path: path.display().to_string(), message }
+}
+
+/// Everything a run needs, read and checked, the tracker started on the first frame: nothing
+/// is written yet.
+pub struct Session {
+    stream: ImageStream,
+    first: Frame,
+    tracker: ObjectTracker,
+    init: Pose,
+    init_format: InitFormat,
+    truth: Option<TruthPoses>,
+    /// Checks that could not be made, said once before the run.
+    pub warnings: Vec<String>,
+}
+
+impl Session {
+    pub fn open(request: &TrackRequest) -> Result<Self, TrackError> {
+        let mut stream = open_stream(&request.images, request.frames)?;
+        let (tracker, camera) = tracker_from_files(&request.model, &request.camera, None)?;
+        let (init, init_format) = read_init_pose(&request.init, &camera)?;
+        let truth = request.truth.as_deref().map(TruthPoses::read).transpose()?;
+        let first = stream.next().ok_or_else(|| TrackError::NoFrame { stream: request.images.clone() })??;
+        let mut tracker =
+            ObjectTracker::start(tracker, &first.image, &init, request.health).map_err(|e| frame_error(&first, e))?;
+        let mut warnings = Vec::new();
+        match CadModel::read(&request.model) {
+            Ok(model) => {
+                tracker = tracker.with_field_of_view(FieldOfView {
+                    nodes: model.nodes.iter().map(|n| Point3::from(*n)).collect(),
+                    camera,
+                    size: (first.image.width(), first.image.height()),
+                })
+            }
+            Err(e) => warnings.push(format!("--max-outside-fraction is not checked: {e}")),
+        }
+        Ok(Session { stream, first, tracker, init, init_format, truth, warnings })
     }
 
-    let first = stream.next().ok_or_else(|| TrackError::NoFrame { stream: request.images.clone() })??;
-    let frame_error =
-        |frame: usize, name: &str, source: VispError| TrackError::Frame { frame, path: name.to_owned(), source };
-    let mut tracker = ObjectTracker::start(tracker, &first.image, &init, request.health)
-        .map_err(|e| frame_error(first.index, &first.name, e))?;
-
-    let mut rows = Vec::new();
-    let mut tracking_time = 0.0;
-    for frame in std::iter::once(Ok(first)).chain(&mut stream) {
-        let frame = frame?;
-        let start = Instant::now();
-        let tracked = tracker.track(&frame.image).map_err(|e| frame_error(frame.index, &frame.name, e))?;
-        tracking_time += start.elapsed().as_secs_f64();
+    /// Tracks every frame, each row written and flushed as it comes; `summary.json` is written
+    /// however the run ends (completed, lost with `--on-loss stop`, interrupted, failed).
+    pub fn run(self, request: &TrackRequest, on_row: &dyn Fn(&TrackRow)) -> Result<TrackReport, TrackError> {
+        let Session { mut stream, first, mut tracker, init, init_format, truth, .. } = self;
+        let overlay_dir = request.out.join("overlay");
         if request.overlay {
-            let file = overlay_dir.join(format!("frame_{:04}.png", frame.index));
-            draw_overlay(&tracker, &frame.image, &tracked, &file).map_err(|m| output(&file, m))?;
+            std::fs::create_dir_all(&overlay_dir).map_err(|e| output(&overlay_dir, e.to_string()))?;
         }
-        rows.push(TrackRow { frame: frame.index, tracked });
-        on_frame(rows.len());
-        if super::run_control::interrupted().is_some() {
-            break;
+        let csv = request.out.join("poses.csv");
+        let mut rows_file = PosesFile::create(&csv).map_err(|e| output(&csv, e.to_string()))?;
+        let mut run = Progress { rows: Vec::new(), tracking_time: 0.0, last_good: init };
+        let mut frames = std::iter::once(Ok(first)).chain(&mut stream);
+        let ended = loop {
+            let frame = match frames.next() {
+                None => break Ok("end of the stream".to_owned()),
+                Some(Err(e)) => break Err(TrackError::from(e)),
+                Some(Ok(frame)) => frame,
+            };
+            let row = match run.track(&mut tracker, &frame, truth.as_ref(), request.on_loss) {
+                Ok(row) => row,
+                Err(e) => break Err(e),
+            };
+            if let Err(e) = rows_file.write(&row) {
+                break Err(output(&csv, e.to_string()));
+            }
+            if request.overlay {
+                let file = overlay_dir.join(format!("frame_{:04}.png", frame.index));
+                if let Err(m) = draw_overlay(&tracker, &frame.image, &row.tracked, &file) {
+                    break Err(output(&file, m));
+                }
+            }
+            on_row(&row);
+            let lost = match &row.tracked.status {
+                FrameStatus::Lost(reason) => Some(format!("lost at frame {}: {reason}", row.frame)),
+                FrameStatus::Ok => None,
+            };
+            run.rows.push(row);
+            match (lost, request.on_loss) {
+                (Some(reason), OnLoss::Stop) => break Ok(reason),
+                _ => {}
+            }
+            if let Some(signal) = super::run_control::interrupted_by() {
+                break Ok(format!("interrupted by {signal} after frame {}", frame.index));
+            }
+        };
+        let end = match (&ended, super::run_control::interrupted_by()) {
+            (Err(e), _) => RunEnd::Failed(e.to_string()),
+            (Ok(_), Some(signal)) => RunEnd::Interrupted(signal.to_owned()),
+            (Ok(_), None) => RunEnd::Completed,
+        };
+        let report = TrackReport {
+            mean_track_ms: 1e3 * run.tracking_time / run.rows.len().max(1) as f64,
+            rows: run.rows,
+            csv,
+            init_format,
+            stream_kind: stream.kind(),
+            stop_reason: match &ended {
+                Ok(reason) => reason.clone(),
+                Err(e) => format!("failed: {e}"),
+            },
+            end,
+        };
+        let summary = request.out.join("summary.json");
+        let written = write_whole(&summary, &summary_json(request, &report, truth.as_ref()))
+            .map_err(|e| output(&summary, e.to_string()));
+        ended?;
+        written?;
+        Ok(report)
+    }
+}
+
+fn frame_error(frame: &Frame, source: VispError) -> TrackError {
+    TrackError::Frame { frame: frame.index, path: frame.name.clone(), source }
+}
+
+/// The rows so far, the time in the tracker and the pose a lost tracker restarts from.
+struct Progress {
+    rows: Vec<TrackRow>,
+    tracking_time: f64,
+    last_good: Pose,
+}
+
+impl Progress {
+    /// One frame: tracked, measured against the truth; with `continue`, a lost tracker restarts
+    /// on this image from the last trusted pose.
+    fn track(
+        &mut self,
+        tracker: &mut ObjectTracker,
+        frame: &Frame,
+        truth: Option<&TruthPoses>,
+        on_loss: OnLoss,
+    ) -> Result<TrackRow, TrackError> {
+        let start = Instant::now();
+        let tracked = tracker.track(&frame.image).map_err(|e| frame_error(frame, e))?;
+        match (&tracked.status, tracked.c_m_o) {
+            (FrameStatus::Ok, Some(pose)) => self.last_good = pose,
+            _ if on_loss == OnLoss::Continue => {
+                tracker.resume(&frame.image, &self.last_good).map_err(|e| frame_error(frame, e))?
+            }
+            _ => {}
+        }
+        self.tracking_time += start.elapsed().as_secs_f64();
+        let error = tracked.c_m_o.zip(truth.and_then(|t| t.poses.get(&frame.index))).map(|(measured, truth)| {
+            let gap = truth.inverse() * measured;
+            ((measured.translation.vector - truth.translation.vector).norm(), gap.rotation.angle())
+        });
+        Ok(TrackRow { frame: frame.index, tracked, error })
+    }
+}
+
+/// Ground-truth cMo by frame index.
+#[derive(Debug, Clone)]
+pub struct TruthPoses {
+    pub poses: BTreeMap<usize, Pose>,
+    pub source: PathBuf,
+}
+
+impl TruthPoses {
+    /// A CSV with `frame,tx,ty,tz,tux,tuy,tuz` columns, or a folder of 4×4 matrices (see `--truth`).
+    pub fn read(path: &Path) -> Result<Self, TrackError> {
+        let shown = path.display().to_string();
+        let fail = |message: String| TrackError::Truth { path: shown.clone(), message };
+        let poses = if path.is_dir() { read_matrix_folder(path) } else { read_truth_csv(path) }.map_err(fail)?;
+        if poses.is_empty() {
+            return Err(TrackError::Truth { path: shown, message: "holds no pose".to_owned() });
+        }
+        Ok(TruthPoses { poses, source: path.to_owned() })
+    }
+}
+
+/// Most truth rows or files read (a day at 30 Hz is under 3 million).
+const MAX_TRUTH_POSES: usize = 10_000_000;
+
+fn read_truth_csv(path: &Path) -> Result<BTreeMap<usize, Pose>, String> {
+    let text = read_text(path).map_err(|e| e.to_string())?;
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+    let (_, header) = lines.next().ok_or("is empty")?;
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let column = |name: &str| {
+        names.iter().position(|n| *n == name).ok_or_else(|| {
+            format!("its header has no `{name}` column (expected frame,tx,ty,tz,tux,tuy,tuz; a folder of 4x4 matrices is the other layout)")
+        })
+    };
+    let frame_at = column("frame")?;
+    let pose_at = ["tx", "ty", "tz", "tux", "tuy", "tuz"].map(column);
+    let mut pose_columns = [0; 6];
+    for (k, at) in pose_at.into_iter().enumerate() {
+        pose_columns[k] = at?;
+    }
+    let mut poses = BTreeMap::new();
+    for (number, line) in lines {
+        let line_no = number + 1;
+        if poses.len() == MAX_TRUTH_POSES {
+            return Err(format!("more than {MAX_TRUTH_POSES} rows"));
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let field = |at: usize| fields.get(at).copied().unwrap_or("");
+        let frame: usize = field(frame_at).parse().map_err(|_| {
+            format!("line {line_no}: frame `{}` is not a frame index", crate::input::shorten(field(frame_at)))
+        })?;
+        let mut vector = [0.0; 6];
+        for (k, at) in pose_columns.iter().enumerate() {
+            let text = field(*at);
+            vector[k] = text.parse::<f64>().map_err(|_| {
+                format!("line {line_no}: {} = `{}` is not a number", names[*at], crate::input::shorten(text))
+            })?;
+        }
+        crate::geometry::check_pose_vector(&vector).map_err(|m| format!("line {line_no}: {m}"))?;
+        if poses.insert(frame, crate::geometry::pose_from_vector(&vector)).is_some() {
+            return Err(format!("line {line_no}: frame {frame} appears twice"));
         }
     }
-    let csv = request.out.join("poses.csv");
-    write_csv(&csv, &rows).map_err(|e| output(&csv, e.to_string()))?;
-    Ok(TrackReport {
-        mean_track_ms: 1e3 * tracking_time / rows.len() as f64,
-        rows,
-        csv,
-        init_format,
-        stream_kind: stream.kind(),
-    })
+    Ok(poses)
+}
+
+/// ViSP's one-pose-per-file layout: the k-th file in name order is frame k's cMo.
+fn read_matrix_folder(folder: &Path) -> Result<BTreeMap<usize, Pose>, String> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(folder).map_err(|e| e.to_string())? {
+        let path = entry.map_err(|e| e.to_string())?.path();
+        let hidden = path.file_name().and_then(|n| n.to_str()).is_none_or(|n| n.starts_with('.'));
+        if path.is_file() && !hidden {
+            if files.len() == MAX_TRUTH_POSES {
+                return Err(format!("more than {MAX_TRUTH_POSES} files"));
+            }
+            files.push(path);
+        }
+    }
+    files.sort();
+    let mut poses = BTreeMap::new();
+    for (k, file) in files.iter().enumerate() {
+        let text = read_text(file).map_err(|e| format!("{}: {e}", file.display()))?;
+        poses.insert(k, matrix_pose(&text).map_err(|m| format!("{}: {m}", file.display()))?);
+    }
+    Ok(poses)
+}
+
+/// One 4×4 homogeneous matrix: 16 numbers row by row (`vpHomogeneousMatrix::save`), or the
+/// YAML of `saveYAML`.
+fn matrix_pose(text: &str) -> Result<Pose, String> {
+    if text.lines().any(|l| l.trim_start().starts_with("rows:")) {
+        return parse_yaml_pose(text);
+    }
+    let mut m = Vec::with_capacity(16);
+    for token in text.lines().flat_map(|l| l.split('#').next().unwrap_or("").split_whitespace()) {
+        let value = token
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("`{}` is not a number", crate::input::shorten(token)))?;
+        if m.len() == 16 {
+            return Err("more than the 16 numbers of a 4x4 matrix".to_owned());
+        }
+        m.push(value);
+    }
+    let flat: [f64; 16] =
+        m.as_slice().try_into().map_err(|_| format!("{} numbers, not the 16 of a 4x4 matrix", m.len()))?;
+    homogeneous_pose(&flat)
+}
+
+/// `poses.csv`, one flushed row per frame: a run stopped at any point leaves whole rows.
+struct PosesFile {
+    file: std::io::BufWriter<std::fs::File>,
+}
+
+impl PosesFile {
+    fn create(path: &Path) -> std::io::Result<Self> {
+        let mut file = std::io::BufWriter::new(std::fs::File::create(path)?);
+        writeln!(file, "{POSES_HEADER}")?;
+        file.flush()?;
+        Ok(PosesFile { file })
+    }
+
+    fn write(&mut self, row: &TrackRow) -> std::io::Result<()> {
+        let tracked = &row.tracked;
+        let pose = tracked
+            .c_m_o
+            .map(|p| pose_to_vector(&p).map(|v| format!("{v:.9}")).join(","))
+            .unwrap_or_else(|| ",,,,,".to_owned());
+        let error = tracked.projection_error_deg.map(|e| format!("{e:.6}")).unwrap_or_default();
+        let (status, reason) = match &tracked.status {
+            FrameStatus::Ok => ("ok", String::new()),
+            FrameStatus::Lost(reason) => ("lost", csv_text(reason)),
+        };
+        let truth = row.error.map(|(t, r)| format!("{t:.9},{r:.9}")).unwrap_or_else(|| ",".to_owned());
+        writeln!(self.file, "{},{pose},{error},{},{status},{reason},{truth}", row.frame, tracked.edge_features)?;
+        self.file.flush()
+    }
+}
+
+/// A free text as one CSV field: on one line, quoted when it holds a comma or a quote.
+pub fn csv_text(text: &str) -> String {
+    let line = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    if line.contains([',', '"']) {
+        format!("\"{}\"", line.replace('"', "\"\""))
+    } else {
+        line
+    }
+}
+
+/// `summary.json`: how the run ended and what it measured.
+fn summary_json(request: &TrackRequest, report: &TrackReport, truth: Option<&TruthPoses>) -> String {
+    let mut summary = match serde_json::to_value(&report.end) {
+        Ok(Value::Object(map)) => map,
+        _ => Map::new(),
+    };
+    let first_lost = report.rows.iter().find(|r| r.tracked.status != FrameStatus::Ok).map(|r| r.frame);
+    let errors = report.truth_errors();
+    let fields = [
+        ("stop_reason", json!(report.stop_reason)),
+        ("frames", json!(report.rows.len())),
+        ("lost_frames", json!(report.lost_frames())),
+        ("first_lost_frame", json!(first_lost)),
+        ("on_loss", json!(request.on_loss)),
+        ("stream", json!(request.images)),
+        ("stream_kind", json!(report.stream_kind)),
+        ("init", json!(request.init.display().to_string())),
+        ("init_format", json!(report.init_format.to_string())),
+        ("mean_track_s", json!(1e-3 * report.mean_track_ms)),
+        ("truth", json!(truth.map(|t| t.source.display().to_string()))),
+        ("frames_against_truth", json!(errors.map_or(0, |e| e.frames))),
+        ("mean_translation_error_m", json!(errors.map(|e| e.mean_translation_m))),
+        ("worst_translation_error_m", json!(errors.map(|e| e.worst_translation_m))),
+        ("worst_translation_error_frame", json!(errors.map(|e| e.worst_translation_frame))),
+        ("mean_rotation_error_rad", json!(errors.map(|e| e.mean_rotation_rad))),
+        ("worst_rotation_error_rad", json!(errors.map(|e| e.worst_rotation_rad))),
+        ("worst_rotation_error_frame", json!(errors.map(|e| e.worst_rotation_frame))),
+    ];
+    for (key, value) in fields {
+        summary.insert(key.to_owned(), value);
+    }
+    let mut text = serde_json::to_string_pretty(&Value::Object(summary)).unwrap_or_default();
+    text.push('\n');
+    text
 }
 
 fn draw_overlay(tracker: &ObjectTracker, image: &GrayImage, tracked: &TrackedFrame, file: &Path) -> Result<(), String> {
@@ -242,23 +686,4 @@ fn draw_overlay(tracker: &ObjectTracker, image: &GrayImage, tracked: &TrackedFra
 
 fn model_segments(tracker: &ObjectTracker, image: &GrayImage, c_m_o: &Pose) -> Result<Vec<[f64; 4]>, String> {
     tracker.tracker().model_segments(image.width(), image.height(), c_m_o).map_err(|e| e.to_string())
-}
-
-fn write_csv(path: &Path, rows: &[TrackRow]) -> std::io::Result<()> {
-    let mut file = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(file, "frame,tx,ty,tz,tux,tuy,tuz,projection_error_deg,status")?;
-    for row in rows {
-        let pose = row
-            .tracked
-            .c_m_o
-            .map(|p| pose_to_vector(&p).map(|v| format!("{v:.9}")).join(","))
-            .unwrap_or_else(|| ",,,,,".to_owned());
-        let error = row.tracked.projection_error_deg.map(|e| format!("{e:.6}")).unwrap_or_default();
-        let status = match row.tracked.status {
-            FrameStatus::Ok => "ok",
-            FrameStatus::Lost(_) => "lost",
-        };
-        writeln!(file, "{},{pose},{error},{status}", row.frame)?;
-    }
-    file.flush()
 }

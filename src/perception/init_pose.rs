@@ -169,7 +169,7 @@ pub fn parse_yaml_pose(text: &str) -> Result<Pose, String> {
 }
 
 /// A pose from a row-major homogeneous matrix, after checking that it is one.
-fn homogeneous_pose(m: &[f64; 16]) -> Result<Pose, String> {
+pub fn homogeneous_pose(m: &[f64; 16]) -> Result<Pose, String> {
     if (m[12].abs() + m[13].abs() + m[14].abs() + (m[15] - 1.0).abs()) > ROTATION_TOLERANCE {
         return Err(format!("last row is [{}, {}, {}, {}], not [0, 0, 0, 1]", m[12], m[13], m[14], m[15]));
     }

@@ -118,7 +118,7 @@ pub struct TrackedFrame {
     pub status: FrameStatus,
 }
 
-/// Tracks a stream frame by frame. Once lost it stays lost: re-initialization needs a new pose.
+/// Tracks a stream frame by frame. Once lost it stays lost until [`ObjectTracker::resume`].
 pub struct ObjectTracker {
     tracker: EdgeTracker,
     health: TrackingHealth,
@@ -147,6 +147,14 @@ impl ObjectTracker {
 
     pub fn tracker(&self) -> &EdgeTracker {
         &self.tracker
+    }
+
+    /// Restarts a lost tracker on `image` at `c_m_o` (the last trusted pose), as ViSP's own loop
+    /// goes on after a failure: the next frames are tracked again.
+    pub fn resume(&mut self, image: &GrayImage, c_m_o: &Pose) -> Result<(), VispError> {
+        self.tracker.init_from_pose(image, c_m_o)?;
+        self.lost = None;
+        Ok(())
     }
 
     /// Tracks one image. Tracking failures become `Lost`; misuse (wrong size) is an `Err`.
