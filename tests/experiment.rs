@@ -93,6 +93,7 @@ fn the_four_cases_behave_as_in_the_paper_with_ideal_perception() {
         perception: Some(PerceptionMode::Ideal),
         out: dir.clone(),
         frame_every: 50,
+        save_streams: false,
         conditions: Conditions::default(),
     };
     let (runs, table) = run(&request).expect("experiment");
@@ -128,6 +129,7 @@ fn the_four_cases_behave_as_in_the_paper_with_image_perception() {
         perception: Some(PerceptionMode::Images),
         out: dir.clone(),
         frame_every: 100,
+        save_streams: false,
         conditions: Conditions::default(),
     };
     let (runs, _) = run(&request).expect("experiment with images");
@@ -159,6 +161,7 @@ fn case_3_holds_under_rough_calibration_and_noise() {
         perception: Some(PerceptionMode::Images),
         out: dir.clone(),
         frame_every: 500,
+        save_streams: false,
         conditions,
     };
     run(&request).expect("case 3, rough calibration");

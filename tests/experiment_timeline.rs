@@ -78,6 +78,7 @@ fn the_default_experiment_follows_the_timeline_of_section_v() {
         perception: Some(PerceptionMode::Ideal),
         out: dir.clone(),
         frame_every: 50,
+        save_streams: false,
         conditions: Conditions::default(),
     };
     run(&request).expect("experiment");

@@ -238,6 +238,7 @@ fn ignored(options: &[&str]) -> Vec<String> {
         perception: args.perception,
         out: args.out.clone(),
         frame_every: 20,
+        save_streams: false,
         conditions: Conditions {
             calibration_error: args.calibration_error,
             noise_sigma: args.noise,

@@ -57,6 +57,7 @@ pub fn main(args: Args) -> Result<(), String> {
         perception: None,
         out: args.out,
         frame_every: 1,
+        save_streams: false,
         conditions: crate::world::conditions::Conditions::default(),
     };
     let table = run(&request).map_err(|e| e.to_string())?;

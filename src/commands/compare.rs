@@ -117,7 +117,13 @@ pub fn run_loaded(
         let failed = |source| ExperimentError::Method { method: method.name(), source };
         let outcome = match Perception::new(*mode, scenario, scene, &experiment.perception_settings()) {
             Ok(mut perception) => {
-                let outputs = Outputs { dir: &dir, frames: None, interrupted: &run_control::interrupted_by, progress };
+                let outputs = Outputs {
+                    dir: &dir,
+                    frames: None,
+                    streams: None,
+                    interrupted: &run_control::interrupted_by,
+                    progress,
+                };
                 run_method(experiment, scenario, scene, method, &mut perception, outputs, false).map_err(failed)
             }
             Err(source) => {

@@ -1,6 +1,7 @@
 //! `cservo experiment`: the cases of §V in closed loop, with their records, figures and table.
 
 use super::run_control;
+use crate::closed_loop::observers::{Replay, Streams};
 use crate::closed_loop::{LoopError, Method, Perception, PerceptionMode};
 use crate::experiment::config::{Experiment, ExperimentConfigError};
 use crate::experiment::figures::{case_figures, trajectories};
@@ -55,6 +56,11 @@ pub struct Args {
     /// Seed of the image noise; with image perception and a noise above 0 only.
     #[arg(long, value_name = "SEED")]
     pub noise_seed: Option<u64>,
+    /// With image perception: write each case's raw camera streams for replay under
+    /// DIR/caseN/streams/ (lossless PGM per iteration of both cameras, the camera files, the
+    /// model, the initial pose, the true and the measured poses per frame, replay.sh).
+    #[arg(long)]
+    pub save_streams: bool,
     /// No progress bar on stderr (it is drawn only when stderr is a terminal anyway).
     #[arg(long)]
     pub quiet: bool,
@@ -91,6 +97,7 @@ pub fn main(args: Args) -> Result<(), String> {
         perception: args.perception,
         out: args.out.clone(),
         frame_every: args.frame_every.map_or(DEFAULT_FRAME_EVERY, |n| n as usize),
+        save_streams: args.save_streams,
         conditions,
     };
     let loaded = load(&request).map_err(|e| e.to_string())?;
@@ -117,6 +124,9 @@ pub fn ignored_options(args: &Args, loaded: &Loaded) -> Vec<String> {
         }
         if args.noise_seed.is_some() {
             ignored.push(format!("--noise-seed is ignored {no_images}"));
+        }
+        if args.save_streams {
+            ignored.push(format!("--save-streams is ignored {no_images} (give --perception images)"));
         }
     } else if args.noise_seed.is_some() && loaded.scenario.render.noise_sigma == 0.0 {
         ignored.push("--noise-seed has no effect: the image noise is 0 (give --noise SIGMA)".to_owned());
@@ -155,6 +165,8 @@ pub struct ExperimentRequest {
     pub out: PathBuf,
     /// With images: one annotated PNG every this many iterations (the video has them all).
     pub frame_every: usize,
+    /// With images: each case's raw streams for replay in `DIR/caseN/streams/`.
+    pub save_streams: bool,
     /// Rough calibration and image noise over the world file.
     pub conditions: Conditions,
 }
@@ -244,26 +256,42 @@ fn run_one(
     let dir = run_dir(request, case);
     let method = Method::Weighted(case);
     let failed = |source| ExperimentError::Loop { case: case.number(), source };
-    let setup = || -> Result<(Perception, Option<FrameWriter>), ExperimentError> {
+    let setup = || -> Result<(Perception, Option<FrameWriter>, Option<Streams>), ExperimentError> {
         let perception = Perception::new(*mode, scenario, scene, &experiment.perception_settings()).map_err(failed)?;
-        // Annotated views exist only where images are rendered.
-        let frames = match mode {
-            PerceptionMode::Images => Some(
-                FrameWriter::new(&dir, request.frame_every, true)
-                    .map_err(|message| ExperimentError::Output { path: dir.display().to_string(), message })?,
+        // Annotated views and raw streams exist only where images are rendered.
+        let (frames, streams) = match mode {
+            PerceptionMode::Images => (
+                Some(
+                    FrameWriter::new(&dir, request.frame_every, true)
+                        .map_err(|message| ExperimentError::Output { path: dir.display().to_string(), message })?,
+                ),
+                request
+                    .save_streams
+                    .then(|| {
+                        let replay = Replay { health: experiment.health, world: &experiment.world_path };
+                        Streams::create(
+                            &dir.join("streams"),
+                            scene,
+                            &scenario.object.model,
+                            case.uses_eye_to_hand(),
+                            &replay,
+                        )
+                    })
+                    .transpose()
+                    .map_err(failed)?,
             ),
-            PerceptionMode::Ideal => None,
+            PerceptionMode::Ideal => (None, None),
         };
-        Ok((perception, frames))
+        Ok((perception, frames, streams))
     };
-    let (mut perception, frames) = match setup() {
+    let (mut perception, frames, streams) = match setup() {
         Ok(ready) => ready,
         Err(error) => {
             record_failure(&dir, method, Some(*mode), scenario, &error.to_string()).map_err(failed)?;
             return Err(error);
         }
     };
-    let outputs = Outputs { dir: &dir, frames, interrupted: &run_control::interrupted_by, progress };
+    let outputs = Outputs { dir: &dir, frames, streams, interrupted: &run_control::interrupted_by, progress };
     run_case(experiment, scenario, scene, case, &mut perception, outputs, case == Case::Pbvs).map_err(failed)
 }
 

@@ -8,7 +8,7 @@
 //! view, a joint past its experiment limit) are taken from the true world state.
 
 use super::config::Experiment;
-use crate::closed_loop::observers::{Facts, Frames, History, JointPass, Progress, Records, VispPbvsCheck};
+use crate::closed_loop::observers::{Facts, Frames, History, JointPass, Progress, Records, Streams, VispPbvsCheck};
 use crate::closed_loop::PerceptionMode;
 use crate::closed_loop::{
     Gantry, Law, LoopError, Method, Observer, Outcome, Perception, ServoLoop, Stop, Targets, Tasks,
@@ -122,6 +122,8 @@ pub struct CaseRun {
 pub struct Outputs<'a> {
     pub dir: &'a Path,
     pub frames: Option<FrameWriter>,
+    /// The raw streams for replay (`--save-streams`).
+    pub streams: Option<Streams>,
     pub interrupted: &'a dyn Fn() -> Option<&'static str>,
     pub progress: bool,
 }
@@ -129,7 +131,7 @@ pub struct Outputs<'a> {
 impl<'a> Outputs<'a> {
     /// The record only, never interrupted, no progress bar.
     pub fn record(dir: &'a Path) -> Self {
-        Outputs { dir, frames: None, interrupted: &|| None, progress: false }
+        Outputs { dir, frames: None, streams: None, interrupted: &|| None, progress: false }
     }
 }
 
@@ -153,6 +155,7 @@ struct Watchers {
     facts: Facts,
     history: History,
     frames: Option<Frames>,
+    streams: Option<Streams>,
     visp: Option<VispPbvsCheck>,
     progress: Option<Progress>,
 }
@@ -191,6 +194,7 @@ pub fn run_method(
         frames: outputs.frames.map(|writer| {
             Frames::new(writer, scene, experiment.config.visibility.rho, experiment.config.eye_to_hand.rho)
         }),
+        streams: outputs.streams,
         visp: None,
         progress: outputs.progress.then(|| Progress::new(&method.slug(), experiment.config.max_iterations, true)),
     };
@@ -273,10 +277,13 @@ fn drive(
         watchers.visp = Some(VispPbvsCheck::new()?);
     }
     let outcome = {
-        let Watchers { records, facts, history, frames, visp, progress } = watchers;
+        let Watchers { records, facts, history, frames, streams, visp, progress } = watchers;
         let mut observers: Vec<&mut dyn Observer> = vec![facts, history, records];
         if let Some(frames) = frames.as_mut() {
             observers.push(frames);
+        }
+        if let Some(streams) = streams.as_mut() {
+            observers.push(streams);
         }
         if let Some(visp) = visp.as_mut() {
             observers.push(visp);

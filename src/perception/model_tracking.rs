@@ -20,8 +20,9 @@ pub enum TrackerSetupError {
 
 /// Builds an edge tracker from a model file and a ViSP XML. A tracker configuration
 /// (`<conf>`, as `mbt/cube.xml`) is checked in Rust and applied whole (moving edges, camera,
-/// faces, clipping, level of detail); a camera file sets the intrinsics and `moving_edge` (or
-/// the defaults) the edges.
+/// faces, clipping, level of detail); a camera file sets the intrinsics, and the tracker
+/// configuration beside the model (`model.xml` for `model.cao`, as the experiment reads it),
+/// when there is one, the rest. `moving_edge`, when given, sets the edges over either.
 pub fn tracker_from_files(
     model: &Path,
     camera: &Path,
@@ -29,12 +30,15 @@ pub fn tracker_from_files(
 ) -> Result<(EdgeTracker, Intrinsics), TrackerSetupError> {
     let file = read_camera_xml(camera)?;
     let mut tracker = EdgeTracker::new()?;
+    let beside_model = model.with_extension("xml");
     if file.is_tracker_config {
         TrackerConfig::read(camera)?.apply(&mut tracker)?;
+    } else if beside_model.is_file() {
+        TrackerConfig::read(&beside_model)?.apply(&mut tracker)?;
     } else {
-        tracker.set_moving_edge(moving_edge.unwrap_or(&MovingEdgeSettings::default()))?;
+        tracker.set_moving_edge(&MovingEdgeSettings::default())?;
     }
-    if let Some(me) = moving_edge.filter(|_| file.is_tracker_config) {
+    if let Some(me) = moving_edge {
         tracker.set_moving_edge(me)?;
     }
     tracker.set_camera(&file.intrinsics)?;
