@@ -3,7 +3,7 @@
 //! and from ViSP's `initFromPoints` file.
 
 use constrained_servo::camera::read_camera_xml;
-use constrained_servo::commands::track::{run, TrackRequest};
+use constrained_servo::commands::track::{run, OnLoss, TrackRequest};
 use constrained_servo::geometry::{pose_to_vector, read_pose_file, Pose};
 use constrained_servo::image::GrayImage;
 use constrained_servo::perception::init_pose::{read_init_pose, InitFormat};
@@ -63,6 +63,8 @@ fn request(images: String, frames: FrameRange, init: PathBuf, out: PathBuf) -> T
         out,
         overlay: false,
         health: TrackingHealth::default(),
+        on_loss: OnLoss::Stop,
+        truth: None,
     }
 }
 

@@ -2,7 +2,8 @@
 //! frame), keeps and closes what it wrote, and exits with 128 + the signal (130, 143).
 //! `experiment` (images, case 3): every line of `log.jsonl` is whole JSON, `summary.json` says
 //! interrupted by which signal, `views.avi` is a finished AVI (RIFF size, index of every frame),
-//! `cases.md` lists the case with its status. `track` (ViSP's `mbt/cube`): `poses.csv` is whole.
+//! `cases.md` lists the case with its status. `track` (ViSP's `mbt/cube`): `poses.csv` is whole,
+//! `summary.json` says interrupted.
 
 use rand::{Rng, SeedableRng};
 use serde_json::Value;
@@ -173,15 +174,20 @@ fn interrupt_track(signal: &str, code: i32) {
     let text = std::fs::read_to_string(out.join("poses.csv")).expect("poses.csv");
     assert!(text.ends_with('\n'));
     let mut rows = text.lines();
-    assert_eq!(rows.next(), Some("frame,tx,ty,tz,tux,tuy,tuz,projection_error_deg,status"));
+    assert_eq!(rows.next(), Some(constrained_servo::commands::track::POSES_HEADER));
     let mut count = 0;
     for (k, row) in rows.enumerate() {
         let fields: Vec<&str> = row.split(',').collect();
-        assert_eq!(fields.len(), 9, "row {k}: {row}");
+        assert_eq!(fields.len(), 13, "row {k}: {row}");
         assert_eq!(fields[0].parse::<usize>().ok(), Some(k), "frames in order, none missing");
         count += 1;
     }
     assert!((1..=218).contains(&count), "{count} rows");
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json")).expect("JSON");
+    assert_eq!(summary["status"], "interrupted", "{summary}");
+    assert_eq!(summary["detail"], format!("SIG{signal}"));
+    assert_eq!(summary["frames"].as_u64(), Some(count as u64));
     eprintln!("{signal}: {count} of 218 frames tracked");
     std::fs::remove_dir_all(&out).expect("clean");
 }

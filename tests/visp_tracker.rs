@@ -1,6 +1,6 @@
 //! The edge tracker on ViSP's own `mbt/cube` sequence, and its error paths.
 
-use constrained_servo::commands::track::{run, TrackRequest};
+use constrained_servo::commands::track::{run, OnLoss, TrackRequest};
 use constrained_servo::geometry::{pose_from_vector, read_pose_file};
 use constrained_servo::image::GrayImage;
 use constrained_servo::perception::model_tracking::{tracker_from_files, FrameStatus, TrackingHealth};
@@ -30,6 +30,8 @@ fn cube_request(out: PathBuf) -> TrackRequest {
         out,
         overlay: false,
         health: TrackingHealth::default(),
+        on_loss: OnLoss::Stop,
+        truth: None,
     }
 }
 
