@@ -409,9 +409,8 @@ impl Session {
                 FrameStatus::Ok => None,
             };
             run.rows.push(row);
-            match (lost, request.on_loss) {
-                (Some(reason), OnLoss::Stop) => break Ok(reason),
-                _ => {}
+            if let (Some(reason), OnLoss::Stop) = (lost, request.on_loss) {
+                break Ok(reason);
             }
             if let Some(signal) = super::run_control::interrupted_by() {
                 break Ok(format!("interrupted by {signal} after frame {}", frame.index));
