@@ -131,7 +131,7 @@ fn the_recorded_stream_is_tracked_from_a_video() {
     assert!(opened, "OpenCV cannot write {}", video.display());
     for k in 0..=ITERATIONS {
         let frame = opencv::imgcodecs::imread(
-            &streams.join(format!("eye_in_hand/{k:05}.pgm")),
+            streams.join(format!("eye_in_hand/{k:05}.pgm")),
             opencv::imgcodecs::IMREAD_GRAYSCALE,
         )
         .expect("frame");
