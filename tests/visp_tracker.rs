@@ -51,7 +51,7 @@ fn whole_cube_sequence_is_tracked_and_repeatable() {
     let b = std::fs::read(&second.csv).expect("second csv");
     assert_eq!(a, b, "two runs must write identical poses.csv");
     let text = String::from_utf8(a).expect("utf8");
-    assert!(text.starts_with("frame,tx,ty,tz,tux,tuy,tuz,projection_error_deg,status\n"));
+    assert!(text.starts_with(&format!("{}\n", constrained_servo::commands::track::POSES_HEADER)));
 }
 
 fn loaded_tracker() -> EdgeTracker {
