@@ -1,6 +1,6 @@
 //! The edge tracker on ViSP's own `mbt/cube` sequence, and its error paths.
 
-use constrained_servo::commands::track::{run, TrackRequest};
+use constrained_servo::commands::track::{run, OnLoss, TrackRequest};
 use constrained_servo::geometry::{pose_from_vector, read_pose_file};
 use constrained_servo::image::GrayImage;
 use constrained_servo::perception::model_tracking::{tracker_from_files, FrameStatus, TrackingHealth};
@@ -30,6 +30,8 @@ fn cube_request(out: PathBuf) -> TrackRequest {
         out,
         overlay: false,
         health: TrackingHealth::default(),
+        on_loss: OnLoss::Stop,
+        truth: None,
     }
 }
 
@@ -49,7 +51,7 @@ fn whole_cube_sequence_is_tracked_and_repeatable() {
     let b = std::fs::read(&second.csv).expect("second csv");
     assert_eq!(a, b, "two runs must write identical poses.csv");
     let text = String::from_utf8(a).expect("utf8");
-    assert!(text.starts_with("frame,tx,ty,tz,tux,tuy,tuz,projection_error_deg,status\n"));
+    assert!(text.starts_with(&format!("{}\n", constrained_servo::commands::track::POSES_HEADER)));
 }
 
 fn loaded_tracker() -> EdgeTracker {
