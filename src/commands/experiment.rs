@@ -268,7 +268,11 @@ fn run_one(
                 request
                     .save_streams
                     .then(|| {
-                        let replay = Replay { health: experiment.health, world: &experiment.world_path };
+                        let replay = Replay {
+                            health: experiment.health,
+                            landmark_max_rms_px: experiment.perception_settings().landmark.max_rms_px,
+                            world: &experiment.world_path,
+                        };
                         Streams::create(
                             &dir.join("streams"),
                             scene,

@@ -32,6 +32,8 @@ struct Tables {
 /// What the loop's trackers were set to, for the commands of `replay.sh`.
 pub struct Replay<'a> {
     pub health: TrackingHealth,
+    /// The landmark's RMS bound in the loop (the command's default is stricter).
+    pub landmark_max_rms_px: f64,
     /// The world file, which holds the landmark's layout.
     pub world: &'a Path,
 }
@@ -48,8 +50,12 @@ impl Replay<'_> {
              --init eye_in_hand.pos --truth eye_in_hand_truth.csv --max-projection-error {} --min-edge-features {} \\\n  \
              --max-outside-fraction {} --refresh-every {} --quiet --force --out replay/track\n\
              \"${{CSERVO:-cservo}}\" landmark --images 'eye_to_hand/%05d.pgm' --camera eye_to_hand.xml \\\n  \
-             --scenario '{world}' --out replay/landmark\n",
-            h.max_projection_error_deg, h.min_edge_features, h.max_outside_fraction, h.refresh_every
+             --scenario '{world}' --max-rms-px {} --force --out replay/landmark\n",
+            h.max_projection_error_deg,
+            h.min_edge_features,
+            h.max_outside_fraction,
+            h.refresh_every,
+            self.landmark_max_rms_px
         )
     }
 }
