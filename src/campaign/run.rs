@@ -7,7 +7,7 @@
 use super::pairs::{Pairs, Shard};
 use super::pose_set::PoseSet;
 use super::servoing::{servo, ServoingOutcome, ServoingSetup, StopReason};
-use crate::closed_loop::{Perception, PerceptionMode, PerceptionSettings};
+use crate::closed_loop::{LoopError, Perception, PerceptionMode, PerceptionSettings};
 use crate::perception::landmark::LandmarkQuality;
 use crate::perception::model_tracking::TrackingHealth;
 use crate::world::scenario::Scenario;
@@ -58,12 +58,24 @@ impl Campaign<'_> {
         shard.range(Pairs { poses }.count())
     }
 
+    /// A fresh perception for one servoing of law `law`. With the prediction, every frame
+    /// restarts the moving edges from the predicted pose, so the periodic refresh is off.
+    pub fn perception(&self, law: usize) -> Result<Perception, LoopError> {
+        let (scenario, scene) = self.world;
+        if !self.laws[law].predict_from_command {
+            return Perception::new(self.mode, scenario, scene, &self.perception);
+        }
+        let mut settings = self.perception;
+        settings.health.refresh_every = 0;
+        Ok(Perception::new(self.mode, scenario, scene, &settings)?.predicting_from_command())
+    }
+
     /// One servoing.
     pub fn run_one(&self, law: usize, pair: usize, interrupted: &dyn Fn() -> bool) -> RunRow {
-        let (scenario, scene) = self.world;
+        let (_, scene) = self.world;
         let (from, to) = Pairs { poses: self.poses.poses.len() }.pair(pair);
         let joints = |k: usize| self.poses.joints.as_ref().map(|q| &q[k]);
-        let result = Perception::new(self.mode, scenario, scene, &self.perception).and_then(|mut perception| {
+        let result = self.perception(law).and_then(|mut perception| {
             servo(
                 scene,
                 (&self.poses.poses[from], joints(from)),

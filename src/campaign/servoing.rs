@@ -29,6 +29,12 @@ pub struct ServoingSetup {
     pub settings: LoopSettings,
     /// The free-flying camera's period, seconds.
     pub period: f64,
+    /// This project's addition: the free-flying camera's speed bound (m/s, rad/s), as a real
+    /// robot has ([`FreeFlying::max_velocity`]); `None`, the paper's simulations.
+    pub max_velocity: Option<(f64, f64)>,
+    /// This project's addition: with images, the edge tracker starts each frame from the pose
+    /// predicted by the commanded camera twist ([`Perception::predicting_from_command`]).
+    pub predict_from_command: bool,
     /// The gantry: period, joint speeds and the experiment's joint limits.
     pub robot: RobotSettings,
     /// The first guess of the gantry's inverse kinematics (the experiment's start).
@@ -57,6 +63,8 @@ impl ServoingSetup {
             tasks: experiment.task_settings(),
             settings,
             period: scenario.robot.period,
+            max_velocity: None,
+            predict_from_command: false,
             robot: scenario.robot_settings(),
             q_guess: scenario.q_start(),
         }
@@ -197,6 +205,7 @@ pub fn servo(
     interrupted: &dyn Fn() -> bool,
 ) -> Result<ServoingOutcome, LoopError> {
     let mut free = FreeFlying::new(scene.f_m_o * start.0.inverse(), setup.period);
+    free.max_velocity = setup.max_velocity;
     let (mut on_gantry, q_goal) = match setup.plant {
         PlantKind::FreeFlying => (None, None),
         PlantKind::Gantry => match gantry(scene, start, goal, setup)? {

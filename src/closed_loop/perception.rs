@@ -3,7 +3,7 @@
 //! function of the caller's ([`Measure`]).
 
 use super::error::LoopError;
-use crate::geometry::Pose;
+use crate::geometry::{exponential_map, Pose};
 use crate::image::GrayImage;
 use crate::perception::landmark::{LandmarkModel, LandmarkQuality, LandmarkTracker};
 use crate::perception::measurement::{ideal_measurement, LandmarkMeasurement, Lost, Measurement, Sensor};
@@ -12,7 +12,7 @@ use crate::render::scene::SceneRenderer;
 use crate::visp::EdgeTracker;
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
-use nalgebra::{Point3, Vector2, Vector3};
+use nalgebra::{Point3, Vector2, Vector3, Vector6};
 
 /// How feature values are obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize, clap::ValueEnum)]
@@ -45,6 +45,11 @@ pub struct ImagePerception {
     object: Option<ObjectTracker>,
     setup: Option<EdgeTracker>,
     health: TrackingHealth,
+    /// This project's addition (opt-in, [`Perception::predicting_from_command`]): start each
+    /// frame's edge search from the last tracked pose moved by the commanded camera twist.
+    predict_from_command: bool,
+    /// The last tracked cMo, then the pose predicted from it for the next frame.
+    predicted: Option<Pose>,
     landmark: LandmarkTracker,
     dots: Vec<Point3<f64>>,
     /// The images of the last iteration (eye-in-hand, eye-to-hand), for annotated frames.
@@ -103,11 +108,34 @@ impl Perception {
             object: None,
             setup: Some(tracker),
             health: settings.health,
+            predict_from_command: false,
+            predicted: None,
             landmark,
             dots: scene.landmark.dots().iter().map(|d| Point3::from(*d)).collect(),
             last: None,
             timings: PerceptionTimings::default(),
         })))
+    }
+
+    /// With images, each frame's edge tracker starts from the pose predicted by the commanded
+    /// camera twist ([`Self::moved`]), as a tracker on a robot that reads its own velocity
+    /// does; this project's addition, not the paper's. No effect on the other perceptions.
+    pub fn predicting_from_command(mut self) -> Self {
+        if let Perception::Images(p) = &mut self {
+            p.predict_from_command = true;
+        }
+        self
+    }
+
+    /// The camera moved by `camera_twist` (its own frame) over `period` seconds: with
+    /// prediction, the next frame starts from c'Mo = exp(v dt)⁻¹ cMo, the last tracked pose
+    /// carried by that motion (ViSP's `vpExponentialMap::direct`).
+    pub fn moved(&mut self, camera_twist: &Vector6<f64>, period: f64) {
+        if let Perception::Images(p) = self {
+            if p.predict_from_command {
+                p.predicted = p.predicted.map(|c_m_o| exponential_map(camera_twist, period).inverse() * c_m_o);
+            }
+        }
     }
 
     /// A measurement function of the caller's.
@@ -176,7 +204,13 @@ impl Perception {
                 Some(ObjectTracker::start(tracker, &eye_in_hand, &start, p.health)?.with_field_of_view(field_of_view));
         }
         let object = p.object.as_mut().ok_or_else(|| setup("object tracker not started"))?;
-        let tracked = object.track(&eye_in_hand)?;
+        let tracked = match p.predicted.take() {
+            Some(predicted) => object.track_from(&eye_in_hand, &predicted)?,
+            None => object.track(&eye_in_hand)?,
+        };
+        if p.predict_from_command {
+            p.predicted = tracked.c_m_o;
+        }
         p.timings.object += clock.elapsed().as_secs_f64();
         let c_m_o = match (tracked.status, tracked.c_m_o) {
             (FrameStatus::Ok, Some(pose)) => Ok(pose),

@@ -34,8 +34,9 @@ pub trait Plant {
     /// Joints that put the camera at `f_m_c`, near the current ones (the goal of the joint
     /// features); `Ok(None)` when out of reach; `Err` for a plant without joints.
     fn joints_at(&self, f_m_c: &Pose) -> Result<Option<Vector6<f64>>, LoopError>;
-    /// Applies a command (six velocities) for one period.
-    fn actuate(&mut self, command: &Vector6<f64>) -> Result<(), LoopError>;
+    /// Applies a command (six velocities) for one period; returns the camera twist the plant
+    /// applied (after its own bounds), as a robot's controller reports it.
+    fn actuate(&mut self, command: &Vector6<f64>) -> Result<Vector6<f64>, LoopError>;
 }
 
 /// A camera moved directly by its twist, optionally bounded.
@@ -44,7 +45,8 @@ pub struct FreeFlying {
     f_m_c: Pose,
     period: f64,
     /// Largest translation (m/s) and rotation (rad/s) speed; the twist is scaled down as a whole
-    /// to respect both (as `vpRobot::saturateVelocities`), so its direction is kept.
+    /// to respect both (as `vpRobot::saturateVelocities`), so its direction is kept. `None`, the
+    /// paper's simulations: unbounded.
     pub max_velocity: Option<(f64, f64)>,
 }
 
@@ -79,7 +81,7 @@ impl Plant for FreeFlying {
     }
 
     /// The camera moves by exp(v dt) in its own frame: fMc' = fMc exp(v dt).
-    fn actuate(&mut self, command: &Vector6<f64>) -> Result<(), LoopError> {
+    fn actuate(&mut self, command: &Vector6<f64>) -> Result<Vector6<f64>, LoopError> {
         let mut twist = *command;
         if let Some((translation, rotation)) = self.max_velocity {
             let v = twist.fixed_rows::<3>(0).norm() / translation;
@@ -90,7 +92,7 @@ impl Plant for FreeFlying {
             }
         }
         self.f_m_c *= exponential_map(&twist, self.period);
-        Ok(())
+        Ok(twist)
     }
 }
 
@@ -136,8 +138,11 @@ impl Plant for Gantry {
         Ok(self.robot.model().inverse(f_m_c, self.robot.q())?)
     }
 
-    fn actuate(&mut self, command: &Vector6<f64>) -> Result<(), LoopError> {
-        self.robot.step(command)?;
-        Ok(())
+    /// The joints move by the saturated, clamped q̇; the camera twist is ᶜV_e ᵉJ_e(q) q̇ at the
+    /// joints before the step.
+    fn actuate(&mut self, command: &Vector6<f64>) -> Result<Vector6<f64>, LoopError> {
+        let c_w_j = self.c_v_e * self.robot.e_j_e()?;
+        let step = self.robot.step(command)?;
+        Ok(c_w_j * step.applied)
     }
 }

@@ -6,7 +6,7 @@
 //! 4. [`ServoLoop::command`]: the feature groups of the case (eq 52) and the law's command;
 //! 5. [`ServoLoop::guard`]: never a non-finite command; this project's optional step guard;
 //! 6. observers ([`Observer::step`]): records, facts, figures, frames, progress;
-//! 7. [`Plant::actuate`]: the command for one period.
+//! 7. [`Plant::actuate`]: the command for one period; the perception is told the motion applied.
 //!
 //! A run ends with a [`Stop`]: converged, a sensor lost, the law unable to command, the
 //! iteration limit, or an interruption; observers see that last iteration too.
@@ -261,7 +261,8 @@ impl ServoLoop<'_> {
             for o in observers.iter_mut() {
                 o.step(&step)?;
             }
-            self.plant.actuate(&command.q_dot)?;
+            let applied = self.plant.actuate(&command.q_dot)?;
+            self.perception.moved(&applied, self.plant.period());
             k += 1;
         };
         let ending =

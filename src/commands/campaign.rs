@@ -20,7 +20,7 @@ use crate::campaign::run::{campaign_perception, read_rows, Campaign, RunRow, RUN
 use crate::campaign::servoing::ServoingSetup;
 use crate::campaign::summary::{parse_row, summarize, table, LawSummary};
 use crate::closed_loop::observers::Records;
-use crate::closed_loop::{Method, Perception, PerceptionMode};
+use crate::closed_loop::{Method, PerceptionMode};
 use crate::control::Gain;
 use crate::experiment::config::Experiment;
 use crate::plot::{line_chart, Chart, Series};
@@ -95,6 +95,18 @@ pub struct RunArgs {
     /// period, to first order (`control::step_guard`). Off by default: the paper's law, eq 17.
     #[arg(long, value_name = "FRACTION")]
     pub step_guard: Option<f64>,
+    /// This project's addition, not the paper's: bound the free-flying camera's speed to V m/s
+    /// and W °/s, the twist scaled as a whole (direction kept), as a real robot is bounded;
+    /// `none` for no bound. Default with images: 0.2,40.1 (0.2 m/s and 0.7 rad/s, vpRobot's
+    /// defaults and the world's gantry); with ideal: none, §V-F's camera.
+    #[arg(long, value_name = "V,W|none", value_parser = parse_max_velocity)]
+    pub max_velocity: Option<MaxVelocity>,
+    /// This project's addition, not the paper's: with images, the edge tracker starts each frame
+    /// from its last pose moved by the commanded camera twist (c'Mo = exp(v dt)⁻¹ cMo), as a
+    /// tracker on a robot reading its own velocity would. Default: on with images (no effect
+    /// with ideal).
+    #[arg(long, value_enum, value_name = "on|off")]
+    pub tracker_prediction: Option<Switch>,
     /// Iteration limit of each servoing.
     #[arg(long, default_value_t = 3000, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub max_iterations: u64,
@@ -122,6 +134,40 @@ pub struct RunArgs {
     /// emptied).
     #[arg(long)]
     pub force: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Switch {
+    On,
+    Off,
+}
+
+/// `--max-velocity`: a bound (m/s, °/s), or none.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MaxVelocity {
+    Bounded { translation: f64, rotation_deg: f64 },
+    Unbounded,
+}
+
+/// The camera speed bound of an images campaign by default: vpRobot's default 0.2 m/s and
+/// 0.7 rad/s, the world's gantry's joint speeds.
+pub const IMAGES_MAX_VELOCITY: MaxVelocity = MaxVelocity::Bounded { translation: 0.2, rotation_deg: 40.107 };
+
+fn parse_max_velocity(text: &str) -> Result<MaxVelocity, String> {
+    if text.trim() == "none" {
+        return Ok(MaxVelocity::Unbounded);
+    }
+    let numbers: Vec<f64> = text
+        .split(',')
+        .map(|s| s.trim().parse::<f64>().ok().filter(|v| v.is_finite() && *v > 0.0))
+        .collect::<Option<_>>()
+        .ok_or_else(|| format!("`{text}`: expected two positive speeds V,W (m/s, °/s) or `none`"))?;
+    match numbers.as_slice() {
+        [translation, rotation_deg] => {
+            Ok(MaxVelocity::Bounded { translation: *translation, rotation_deg: *rotation_deg })
+        }
+        _ => Err(format!("`{text}`: expected two speeds V,W (m/s, °/s) or `none`")),
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -152,6 +198,12 @@ pub struct CampaignSpec {
     pub seed: u64,
     pub perception: PerceptionMode,
     pub step_guard: Option<f64>,
+    /// The free-flying camera's speed bound (m/s, °/s); absent in summaries written before it.
+    #[serde(default)]
+    pub max_velocity: Option<(f64, f64)>,
+    /// With images, the tracker started from the pose the command predicts.
+    #[serde(default)]
+    pub tracker_prediction: bool,
     pub max_iterations: usize,
     /// Every pair of the campaign.
     pub pairs: usize,
@@ -205,6 +257,13 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     warn_unused(args);
+    let images = args.perception == PerceptionMode::Images;
+    let bound = args.max_velocity.unwrap_or(if images { IMAGES_MAX_VELOCITY } else { MaxVelocity::Unbounded });
+    let max_velocity = match bound {
+        MaxVelocity::Bounded { translation, rotation_deg } => Some((translation, rotation_deg)),
+        MaxVelocity::Unbounded => None,
+    };
+    let tracker_prediction = images && args.tracker_prediction.unwrap_or(Switch::On) == Switch::On;
     let gantry = args.law.iter().any(|&m| plant_of(m) == PlantKind::Gantry);
     let poses_from = args.poses_from.unwrap_or(if gantry { PosesFrom::Gantry } else { PosesFrom::Object });
 
@@ -243,6 +302,8 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
                 setup.controller.gain = gain;
             }
             setup.settings.step_guard = args.step_guard;
+            setup.max_velocity = max_velocity.map(|(v, w)| (v, w.to_radians()));
+            setup.predict_from_command = tracker_prediction;
             setup.settings.max_iterations = args.max_iterations as usize;
             setup
         })
@@ -274,6 +335,8 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         seed: args.seed,
         perception: args.perception,
         step_guard: args.step_guard,
+        max_velocity,
+        tracker_prediction,
         max_iterations: args.max_iterations as usize,
         pairs: all_pairs.count(),
     };
@@ -350,6 +413,12 @@ fn warn_unused(args: &RunArgs) {
             "--gain has no effect on vpServo's tasks and the QP (λ = 1): only the weighted law (case0…case3) takes it",
         );
     }
+    if args.tracker_prediction.is_some() && args.perception == PerceptionMode::Ideal {
+        warn("--tracker-prediction has no effect with --perception ideal: no tracker runs");
+    }
+    if args.max_velocity.is_some() && args.law.iter().all(|&m| plant_of(m) == PlantKind::Gantry) {
+        warn("--max-velocity has no effect on the gantry: its joints have their own speeds (the world file's)");
+    }
     if args.pair.is_some() {
         if args.shard.is_some() {
             warn("--shard has no effect with --pair: one pair is run");
@@ -362,13 +431,12 @@ fn warn_unused(args: &RunArgs) {
 
 /// The pair's run again with its record (`DIR/<law>/log.jsonl`, `summary.json`), per law.
 fn record_pair(campaign: &Campaign, (i, j): (usize, usize), pairs: &Pairs, out: &Path) -> Result<(), String> {
-    let (scenario, scene) = campaign.world;
+    let (_, scene) = campaign.world;
     let joints = |k: usize| campaign.poses.joints.as_ref().map(|q| &q[k]);
-    for setup in campaign.laws {
+    for (law, setup) in campaign.laws.iter().enumerate() {
         let dir = out.join(setup.method.slug());
         let mut records = Records::create(&dir).map_err(|e| e.to_string())?;
-        let mut perception =
-            Perception::new(campaign.mode, scenario, scene, &campaign.perception).map_err(|e| e.to_string())?;
+        let mut perception = campaign.perception(law).map_err(|e| e.to_string())?;
         let outcome = crate::campaign::servoing::servo(
             scene,
             (&campaign.poses.poses[i], joints(i)),

@@ -190,6 +190,25 @@ impl ObjectTracker {
             status: FrameStatus::Ok,
         })
     }
+
+    /// Tracks one image from a predicted pose (this project's addition, opt-in): the moving
+    /// edges restart on `image` where the model projects at `predicted` (e.g. the last pose moved
+    /// by the commanded camera velocity), then [`Self::track`] as usual. The search then covers
+    /// only the prediction's error, not the whole motion of a period.
+    pub fn track_from(&mut self, image: &GrayImage, predicted: &Pose) -> Result<TrackedFrame, VispError> {
+        if self.lost.is_none() {
+            match self.tracker.init_from_pose(image, predicted) {
+                Ok(()) => {}
+                Err(e) if e.kind == ErrorKind::Tracking || e.kind == ErrorKind::Matrix => {
+                    let reason = format!("tracker failed at the predicted pose: {}", e.message.trim());
+                    self.lost = Some(reason.clone());
+                    return Ok(lost(reason, None, 0));
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        self.track(image)
+    }
 }
 
 fn lost(reason: String, projection_error_deg: Option<f64>, edge_features: u32) -> TrackedFrame {
