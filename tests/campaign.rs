@@ -189,3 +189,39 @@ fn sigint_keeps_whole_rows_and_says_interrupted() {
         assert!(rows.windows(2).all(|w| (w[0].from, w[0].to) < (w[1].from, w[1].to)), "in pair order");
     }
 }
+
+/// Images (this project's additions): on the 12 pairs of 4 poses (seed 1), the edge tracker
+/// started each frame from the pose the applied camera twist predicts converges on more pairs
+/// than the tracker following the last frame's edges (measured: 7 against 4), every converged
+/// run within 1 cm and 1° of the goal in truth and with every node in the image.
+#[test]
+fn prediction_from_the_command_keeps_the_tracker_on_more_pairs() {
+    let world = world();
+    let (experiment, scenario, scene) = &world;
+    let poses = poses(scene, 4, 1);
+    let mut converged = Vec::new();
+    for predict in [false, true] {
+        let mut setup = ServoingSetup::paper(Method::Weighted(Case::EyeInHandVisibility), experiment, scenario);
+        setup.predict_from_command = predict;
+        let campaign = Campaign {
+            world: (scenario, scene),
+            poses: &poses,
+            laws: std::slice::from_ref(&setup),
+            mode: PerceptionMode::Images,
+            perception: campaign_perception(experiment.perception_settings().landmark),
+            pairs: Campaign::shard_pairs(poses.poses.len(), Shard::WHOLE),
+            threads: 2,
+        };
+        let csv = scratch(&format!("images-{predict}")).join("runs.csv");
+        let rows = campaign.run(&csv, &|| false, &mut |_| {}).expect("campaign").0;
+        assert_eq!(rows.len(), 12);
+        for row in rows.iter().filter(|r| r.outcome.converged()) {
+            let o = &row.outcome;
+            assert!(o.translation_error < 0.01 && o.rotation_error < 1f64.to_radians(), "{row:?}");
+            assert_eq!(o.violations, 0, "{row:?}");
+        }
+        eprintln!("prediction {predict}: {:?}", rows.iter().map(|r| r.outcome.stop_reason).collect::<Vec<_>>());
+        converged.push(rows.iter().filter(|r| r.outcome.converged()).count());
+    }
+    assert!(converged[1] > converged[0], "converged without / with prediction: {converged:?}");
+}

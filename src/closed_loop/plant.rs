@@ -146,3 +146,24 @@ impl Plant for Gantry {
         Ok(c_w_j * step.applied)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bound scales the twist as a whole: the larger excess sets the factor, the direction
+    /// is kept, and what the plant applied is what it reports.
+    #[test]
+    fn free_flying_bound_keeps_the_direction() {
+        let mut plant = FreeFlying::new(Pose::identity(), 0.1);
+        plant.max_velocity = Some((0.2, 0.7));
+        let command = Vector6::new(0.3, 0.0, 0.4, 0.0, 0.7, 0.0);
+        let applied = plant.actuate(&command).expect("actuate");
+        assert!((applied.fixed_rows::<3>(0).norm() - 0.2).abs() < 1e-12, "0.5 m/s scaled to 0.2");
+        assert!((applied - command * 0.4).norm() < 1e-12);
+        let f_m_c = plant.state().expect("state").f_m_c;
+        assert!((f_m_c.translation.vector - exponential_map(&applied, 0.1).translation.vector).norm() < 1e-12);
+        let slow = Vector6::new(0.01, 0.0, 0.0, 0.0, 0.0, 0.1);
+        assert_eq!(plant.actuate(&slow).expect("actuate"), slow, "under the bound: unchanged");
+    }
+}
