@@ -6,6 +6,8 @@
 struct vs_dot {
   vpDot2 dot;
   bool initialized = false;
+  unsigned int width = 0;
+  unsigned int height = 0;
 };
 
 extern "C" {
@@ -39,6 +41,8 @@ int vs_dot_init(vs_dot *d, const unsigned char *image, unsigned int width, unsig
     vpImage<unsigned char> I = vs::wrap_image(image, width, height);
     d->dot.initTracking(I, vpImagePoint(v, u));
     d->initialized = true;
+    d->width = width;
+    d->height = height;
     return vs::ok(err);
   }
   VS_CATCH(err)
@@ -57,6 +61,7 @@ int vs_dot_set_ellipsoid_shape_precision(vs_dot *d, double precision, vs_error *
 int vs_dot_track(vs_dot *d, const unsigned char *image, unsigned int width, unsigned int height, vs_error *err) {
   VS_REQUIRE(d != nullptr && image != nullptr, err, "null dot or image");
   VS_REQUIRE(d->initialized, err, "dot not initialized: call init first");
+  VS_REQUIRE(width == d->width && height == d->height, err, "image size differs from the one the dot was started on");
   VS_TRY {
     vpImage<unsigned char> I = vs::wrap_image(image, width, height);
     d->dot.track(I);

@@ -324,3 +324,31 @@ fn command_line_values_are_blamed_on_their_option() {
         );
     }
 }
+
+#[test]
+fn images_too_small_for_the_tag_detector_are_refused() {
+    let dir = scratch("tiny");
+    let out = dir.join("out");
+    // libapriltag reads out of bounds below 4 pixels on a side (segfaults below 3 rows).
+    for (width, height) in [(1u32, 1u32), (2, 2), (3, 3), (640, 2), (1, 480)] {
+        let frames = dir.join(format!("frames{width}x{height}"));
+        std::fs::create_dir_all(&frames).expect("frames");
+        let header = format!("P5\n{width} {height}\n255\n");
+        let pixels = vec![128u8; (width * height) as usize];
+        std::fs::write(frames.join("a.pgm"), [header.as_bytes(), &pixels].concat()).expect("frame");
+        fails_naming(
+            &[
+                "landmark",
+                "--images",
+                frames.to_str().unwrap_or("."),
+                "--camera",
+                &mbt("cube.xml"),
+                "--scenario",
+                &repo("data/scenarios/world_default.toml"),
+                "--out",
+                out.to_str().unwrap_or("."),
+            ],
+            &["a.pgm", &format!("{width}x{height}"), "4..=32767"],
+        );
+    }
+}

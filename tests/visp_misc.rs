@@ -1,7 +1,7 @@
-//! `vpQuadProg` and `vpDot2` through their wrappers.
+//! `vpQuadProg`, `vpDot2` and the AprilTag detector through their wrappers.
 
 use constrained_servo::image::GrayImage;
-use constrained_servo::visp::{solve_qpi, Dot2, ErrorKind};
+use constrained_servo::visp::{solve_qpi, DetectorSettings, Dot2, ErrorKind, TagDetector};
 use nalgebra::{DMatrix, DVector};
 
 #[test]
@@ -62,4 +62,42 @@ fn dot_on_a_blank_image_is_an_error() {
     dot.init(&disc_image(100.0, 80.0, 8.0), 100.0, 80.0).expect("init");
     assert!(dot.track(&GrayImage::filled(320, 240, 230)).is_err());
     assert!(Dot2::new().expect("dot").init(&GrayImage::filled(10, 10, 0), 50.0, 5.0).is_err());
+}
+
+#[test]
+fn dot_refuses_a_pixel_outside_and_an_image_of_another_size() {
+    let mut dot = Dot2::new().expect("dot");
+    let err = dot.track(&disc_image(100.0, 80.0, 8.0)).expect_err("not started");
+    assert_eq!(err.kind, ErrorKind::InvalidArgument, "{err}");
+    let err = dot.init(&disc_image(100.0, 80.0, 8.0), f64::NAN, 80.0).expect_err("NaN pixel");
+    assert!(err.message.contains("outside the 320x240 image"), "{err}");
+    dot.init(&disc_image(100.0, 80.0, 8.0), 100.0, 80.0).expect("init");
+    let err = dot.track(&GrayImage::filled(160, 120, 230)).expect_err("smaller image");
+    assert_eq!(err.kind, ErrorKind::InvalidArgument, "{err}");
+    assert!(err.message.contains("160x120") && err.message.contains("320x240"), "{err}");
+}
+
+#[test]
+fn tag_detector_refuses_images_it_would_read_out_of() {
+    let mut detector = TagDetector::new(&DetectorSettings::default()).expect("detector");
+    for (width, height) in [(1, 1), (2, 2), (3, 3), (640, 3), (3, 480), (32768, 4)] {
+        let err = detector.detect(&GrayImage::filled(width, height, 128)).expect_err("refused");
+        let message = err.to_string();
+        assert!(message.contains(&format!("{width}x{height}")) && message.contains("4..=32767"), "{message}");
+    }
+    for (width, height) in [(4, 4), (4, 480), (640, 4)] {
+        assert!(detector.detect(&GrayImage::filled(width, height, 128)).expect("detected").is_empty());
+    }
+    let decimated = DetectorSettings { quad_decimate: 2.0, ..DetectorSettings::default() };
+    let mut detector = TagDetector::new(&decimated).expect("decimated detector");
+    let err = detector.detect(&GrayImage::filled(7, 7, 128)).expect_err("7 px at decimation 2");
+    assert!(err.to_string().contains("8..=32767"), "{err}");
+    for (field, settings) in [
+        ("quad_decimate", DetectorSettings { quad_decimate: f32::NAN, ..DetectorSettings::default() }),
+        ("quad_sigma", DetectorSettings { quad_sigma: -1.0, ..DetectorSettings::default() }),
+        ("threads", DetectorSettings { threads: 0, ..DetectorSettings::default() }),
+    ] {
+        let err = TagDetector::new(&settings).err().expect("refused setting");
+        assert!(err.to_string().contains(field), "{err}");
+    }
 }

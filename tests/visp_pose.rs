@@ -75,8 +75,24 @@ fn three_points_are_not_enough() {
     let points = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.1, 0.0, 0.0), Vector3::new(0.0, 0.1, 0.0)];
     let truth = pose_from_vector(&[0.0, 0.0, 0.5, 0.1, 0.2, 0.3]);
     let err = pose_from_points(&points, &project(&truth, &points)).expect_err("3 points");
-    assert_eq!(err.kind, ErrorKind::Pose, "{err}");
-    assert!(!err.message.is_empty());
+    assert_eq!(err.kind, ErrorKind::InvalidArgument, "{err}");
+    assert!(err.message.contains("3 point pairs") && err.message.contains("at least 4"), "{err}");
+}
+
+#[test]
+fn points_that_are_not_finite_are_refused() {
+    let square = [
+        Vector3::new(-0.05, -0.05, 0.0),
+        Vector3::new(0.05, -0.05, 0.0),
+        Vector3::new(0.05, 0.05, 0.0),
+        Vector3::new(-0.05, 0.05, 0.0),
+    ];
+    let truth = pose_from_vector(&[0.0, 0.0, 0.5, 0.1, 0.2, 0.3]);
+    let mut image = project(&truth, &square);
+    image[2].y = f64::NAN;
+    let err = pose_from_points(&square, &image).expect_err("NaN");
+    assert_eq!(err.kind, ErrorKind::InvalidArgument, "{err}");
+    assert!(err.message.contains("point pair 2 is not finite"), "{err}");
 }
 
 #[test]

@@ -9,6 +9,7 @@
 use crate::image::GrayImage;
 use apriltag_sys as sys;
 use nalgebra::Vector2;
+use std::ops::RangeInclusive;
 use std::ptr::NonNull;
 
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -17,8 +18,13 @@ pub enum AprilTagError {
     Null { call: &'static str },
     #[error("apriltag: tag id {id} is not in {family} ({count} codes)")]
     NoSuchTag { family: &'static str, id: u32, count: u32 },
-    #[error("apriltag: image of {width}x{height} is too large for the detector")]
-    ImageSize { width: u32, height: u32 },
+    #[error(
+        "apriltag: image of {width}x{height} pixels: the detector needs {min}..={max} pixels on each side \
+         (at quad_decimate {decimate})"
+    )]
+    ImageSize { width: u32, height: u32, min: u32, max: u32, decimate: String },
+    #[error("apriltag: detector setting {field} = {value} is outside {allowed}")]
+    Setting { field: &'static str, value: String, allowed: &'static str },
 }
 
 /// The tag36h11 family, owned.
@@ -123,6 +129,42 @@ pub struct DetectorSettings {
     pub max_hamming: u32,
 }
 
+impl DetectorSettings {
+    /// libapriltag thresholds in 4-pixel tiles and reads before its tile array when the
+    /// (decimated) image has no whole tile across or down: invalid reads, a segfault below 3 rows.
+    const TILE_PX: f32 = 4.0;
+    /// libapriltag's `threshold` asserts (aborts) on a side of 32768 or more.
+    const MAX_SIDE_PX: u32 = 32767;
+    /// Decimation factors accepted: 1 (none) to 8.
+    const DECIMATE_RANGE: RangeInclusive<f32> = 1.0..=8.0;
+    /// Blur accepted, pixels.
+    const SIGMA_RANGE: RangeInclusive<f32> = 0.0..=10.0;
+
+    fn check(&self) -> Result<(), AprilTagError> {
+        let bad = |field, value: &dyn std::fmt::Display, allowed| AprilTagError::Setting {
+            field,
+            value: value.to_string(),
+            allowed,
+        };
+        if !Self::DECIMATE_RANGE.contains(&self.quad_decimate) {
+            return Err(bad("quad_decimate", &self.quad_decimate, "[1, 8]"));
+        }
+        if !Self::SIGMA_RANGE.contains(&self.quad_sigma) {
+            return Err(bad("quad_sigma", &self.quad_sigma, "[0, 10]"));
+        }
+        if !(1..=64).contains(&self.threads) {
+            return Err(bad("threads", &self.threads, "1..=64"));
+        }
+        Ok(())
+    }
+
+    /// Smallest side the detector reads safely: one whole tile after decimation (libapriltag
+    /// decimates a side s by a factor f to at least s / f rounded down).
+    fn min_side_px(&self) -> u32 {
+        (Self::TILE_PX * self.quad_decimate).ceil() as u32
+    }
+}
+
 impl Default for DetectorSettings {
     fn default() -> Self {
         DetectorSettings { quad_decimate: 1.0, quad_sigma: 0.0, refine_edges: true, threads: 1, max_hamming: 0 }
@@ -145,13 +187,14 @@ pub struct TagDetection {
 pub struct TagDetector {
     raw: NonNull<sys::apriltag_detector_t>,
     family: TagFamily,
-    max_hamming: u32,
+    settings: DetectorSettings,
 }
 
 unsafe impl Send for TagDetector {}
 
 impl TagDetector {
     pub fn new(settings: &DetectorSettings) -> Result<Self, AprilTagError> {
+        settings.check()?;
         let family = TagFamily::tag36h11()?;
         // SAFETY: constructor; null checked below.
         let raw = NonNull::new(unsafe { sys::apriltag_detector_create() })
@@ -163,10 +206,10 @@ impl TagDetector {
             td.quad_decimate = settings.quad_decimate;
             td.quad_sigma = settings.quad_sigma;
             td.refine_edges = settings.refine_edges;
-            td.nthreads = settings.threads.max(1);
+            td.nthreads = settings.threads;
             sys::apriltag_detector_add_family_bits(raw.as_ptr(), family.raw.as_ptr(), 2);
         }
-        Ok(TagDetector { raw, family, max_hamming: settings.max_hamming })
+        Ok(TagDetector { raw, family, settings: *settings })
     }
 
     pub fn family(&self) -> &TagFamily {
@@ -176,13 +219,23 @@ impl TagDetector {
     /// Tags found in `image`.
     pub fn detect(&mut self, image: &GrayImage) -> Result<Vec<TagDetection>, AprilTagError> {
         let (width, height) = (image.width(), image.height());
-        let too_large = AprilTagError::ImageSize { width, height };
-        let w = i32::try_from(width).map_err(|_| too_large.clone())?;
-        let h = i32::try_from(height).map_err(|_| too_large)?;
+        let (min, max) = (self.settings.min_side_px(), DetectorSettings::MAX_SIDE_PX);
+        if !(min..=max).contains(&width) || !(min..=max).contains(&height) {
+            return Err(AprilTagError::ImageSize {
+                width,
+                height,
+                min,
+                max,
+                decimate: self.settings.quad_decimate.to_string(),
+            });
+        }
+        // Both sides are at most MAX_SIDE_PX: they fit an i32.
+        let (w, h) = (width as i32, height as i32);
         // A private copy: the C API takes a mutable image.
         let mut pixels = image.pixels().to_vec();
         let mut frame = sys::image_u8_t { width: w, height: h, stride: w, buf: pixels.as_mut_ptr() };
-        // SAFETY: `frame` points at width·height bytes alive for the call.
+        // SAFETY: `frame` points at width·height bytes alive for the call, and both sides are
+        // in the range libapriltag reads within (checked above).
         let list = unsafe { sys::apriltag_detector_detect(self.raw.as_ptr(), &mut frame) };
         if list.is_null() {
             return Err(AprilTagError::Null { call: "apriltag_detector_detect" });
@@ -199,7 +252,7 @@ impl TagDetector {
             };
             for &entry in entries {
                 let Some(d) = entry.as_ref() else { continue };
-                if d.id < 0 || d.hamming < 0 || d.hamming as u32 > self.max_hamming {
+                if d.id < 0 || d.hamming < 0 || d.hamming as u32 > self.settings.max_hamming {
                     continue;
                 }
                 found.push(TagDetection {
