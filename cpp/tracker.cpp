@@ -1,11 +1,12 @@
 // vpMbGenericTracker (edge mode) behind vs_tracker.
 #include "shim_common.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
+#include <dlfcn.h>
+#include <gsl/gsl_cblas.h>
 
 #include <iostream>
 #include <mutex>
+#include <sstream>
 
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/mbt/vpMbGenericTracker.h>
@@ -20,85 +21,63 @@ struct vs_tracker {
 
 namespace {
 
-// ViSP prints while it parses a .cao even with verbose off, and on a malformed file prints the
-// real cause to stderr before rethrowing a bare "cannot read line". Capture both streams for the
-// duration of the call: the caller's output stays clean and the cause goes into the error.
-class CapturedOutput {
+// ViSP prints while it parses a .cao even with verbose off (through std::cout), and on a
+// malformed file prints the real cause to std::cerr before rethrowing a bare "cannot read
+// line". Both iostreams are pointed at buffers of this object for its lifetime and restored by
+// its destructor, whatever leaves the scope. The process's descriptors are never touched: other
+// threads' output (Rust writes to the descriptors, not to std::cout) goes where it always goes.
+class CapturedStreams {
 public:
-  CapturedOutput() {
-    flush();
-    capture_ = std::tmpfile();
-    saved_out_ = dup(STDOUT_FILENO);
-    saved_err_ = dup(STDERR_FILENO);
-    int null_fd = open("/dev/null", O_WRONLY);
-    if (saved_out_ >= 0 && null_fd >= 0) dup2(null_fd, STDOUT_FILENO);
-    if (null_fd >= 0) close(null_fd);
-    if (saved_err_ >= 0 && capture_ != nullptr) dup2(fileno(capture_), STDERR_FILENO);
+  CapturedStreams() : saved_out_(std::cout.rdbuf(out_.rdbuf())), saved_err_(std::cerr.rdbuf(err_.rdbuf())) {}
+  ~CapturedStreams() {
+    std::cout.rdbuf(saved_out_);
+    std::cerr.rdbuf(saved_err_);
   }
-  ~CapturedOutput() { restore(); }
-  CapturedOutput(const CapturedOutput &) = delete;
-  CapturedOutput &operator=(const CapturedOutput &) = delete;
+  CapturedStreams(const CapturedStreams &) = delete;
+  CapturedStreams &operator=(const CapturedStreams &) = delete;
 
-  // Restores both streams and returns what was written to stderr, on one line.
-  std::string finish() {
-    restore();
-    std::string text;
-    if (capture_ != nullptr) {
-      std::rewind(capture_);
-      char buffer[512];
-      size_t n;
-      while ((n = std::fread(buffer, 1, sizeof buffer, capture_)) > 0) text.append(buffer, n);
-      std::fclose(capture_);
-      capture_ = nullptr;
-    }
+  // What was written to std::cerr so far, on one line.
+  std::string error_text() const {
+    std::string text = err_.str();
     for (char &c : text)
       if (c == '\n' || c == '\r') c = ' ';
     return text;
   }
 
 private:
-  static void flush() {
-    std::cout.flush();
-    std::cerr.flush();
-    std::fflush(stdout);
-    std::fflush(stderr);
-  }
-  void restore() {
-    if (restored_) return;
-    restored_ = true;
-    flush();
-    if (saved_out_ >= 0) {
-      dup2(saved_out_, STDOUT_FILENO);
-      close(saved_out_);
-    }
-    if (saved_err_ >= 0) {
-      dup2(saved_err_, STDERR_FILENO);
-      close(saved_err_);
-    }
-  }
-
-  std::FILE *capture_ = nullptr;
-  int saved_out_ = -1;
-  int saved_err_ = -1;
-  bool restored_ = false;
+  std::ostringstream out_;
+  std::ostringstream err_;
+  std::streambuf *saved_out_;
+  std::streambuf *saved_err_;
 };
 
-// Runs a ViSP loader with its output captured; on failure the message carries what ViSP printed.
-// The standard streams belong to the process: one capture at a time, whatever the threads.
+// std::cout and std::cerr belong to the process: one capture at a time, whatever the threads.
 std::mutex capture_mutex;
 
+// vpMbTracker's constructor fills its Sobel kernels through vpImageFilter::getSobelKernelX/Y,
+// which write to a static array on every call: one construction at a time.
+std::mutex construction_mutex;
+
+// The tracker's SVD goes through GSL, which calls CBLAS. Netlib's reference CBLAS (libblas.so.3,
+// loaded for OpenCV and LAPACK) writes two globals on every call: a data race between trackers
+// on two threads. GSL's own CBLAS (libgslcblas, on ViSP's link line) keeps no state. This
+// reference (retained: the linker drops unused sections, and with them the need) makes every
+// program that uses the tracker need libgslcblas itself, and the loader, which searches a
+// program's own libraries before theirs, then binds every cblas_* call to it.
+[[gnu::used, gnu::retain]] decltype(&cblas_dgemv) const gsl_cblas_dgemv = &cblas_dgemv;
+
+// Runs a ViSP loader with its output captured; on failure the message carries what ViSP printed.
 template <class Load> int load_quietly(Load load, vs_error *err) {
   std::lock_guard<std::mutex> lock(capture_mutex);
-  CapturedOutput captured;
+  CapturedStreams captured;
   try {
     load();
   } catch (const vpException &e) {
-    std::string said = captured.finish();
+    std::string said = captured.error_text();
     std::string message = e.getStringMessage();
     if (!said.empty()) message += " (ViSP printed: " + said + ")";
     return vs::fail(err, VS_IO, e.getCode(), message.c_str());
   }
-  captured.finish();
   return VS_OK;
 }
 
@@ -122,7 +101,11 @@ extern "C" {
 int vs_tracker_new(vs_tracker **out, vs_error *err) {
   VS_REQUIRE(out != nullptr, err, "output handle pointer is null");
   VS_TRY {
-    auto *t = new vs_tracker();
+    vs_tracker *t = nullptr;
+    {
+      std::lock_guard<std::mutex> lock(construction_mutex);
+      t = new vs_tracker();
+    }
     t->tracker.setProjectionErrorComputation(true);
     t->tracker.setDisplayFeatures(false);
     *out = t;
@@ -351,6 +334,15 @@ int vs_tracker_set_lod(vs_tracker *t, int use_lod, double min_line_length, doubl
     return vs::ok(err);
   }
   VS_CATCH(err)
+}
+
+int vs_cblas_library(char *out, size_t capacity, vs_error *err) {
+  VS_REQUIRE(out != nullptr && capacity > 0, err, "null or empty output buffer");
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void *>(gsl_cblas_dgemv), &info) == 0 || info.dli_fname == nullptr)
+    return vs::fail(err, VS_INVALID, 0, "dladdr finds no library for cblas_dgemv");
+  std::snprintf(out, capacity, "%s", info.dli_fname);
+  return vs::ok(err);
 }
 
 }  // extern "C"

@@ -59,6 +59,7 @@ typedef struct vs_moving_edge {
   double sample_step;
 } vs_moving_edge;
 
+/* Creations are serialised (vpMbTracker's constructor writes a static of ViSP's). */
 int vs_tracker_new(vs_tracker **out, vs_error *err);
 void vs_tracker_free(vs_tracker *t);
 int vs_tracker_load_model(vs_tracker *t, const char *path, vs_error *err);
@@ -157,6 +158,10 @@ int vs_afma6_inverse(const vs_afma6 *r, const double f_m_c[16], double q[6], int
  * *feasible is 0 when ViSP found no solution. */
 int vs_quadprog_solve_qpi(const double *q_matrix, const double *r, size_t rows, size_t n, const double *c_matrix,
                           const double *d, size_t constraints, double *x, int *feasible, vs_error *err);
+
+/* The file of the library that cblas_dgemv is bound to in this process (GSL's CBLAS, which keeps
+ * no state, when the tracker's link took effect), NUL-terminated, truncated to capacity. */
+int vs_cblas_library(char *out, size_t capacity, vs_error *err);
 
 /* ---------------------------------------------------------------- dots
  * vpDot2 blob tracking. */

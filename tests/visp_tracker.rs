@@ -5,7 +5,7 @@ use constrained_servo::geometry::{pose_from_vector, read_pose_file};
 use constrained_servo::image::GrayImage;
 use constrained_servo::perception::model_tracking::{tracker_from_files, FrameStatus, TrackingHealth};
 use constrained_servo::perception::stream::FrameRange;
-use constrained_servo::visp::{EdgeTracker, ErrorKind};
+use constrained_servo::visp::{cblas_library, EdgeTracker, ErrorKind};
 use std::path::{Path, PathBuf};
 
 const MBT: &str = "/usr/share/visp-images-data/ViSP-images/mbt";
@@ -50,6 +50,35 @@ fn whole_cube_sequence_is_tracked_and_repeatable() {
     assert_eq!(a, b, "two runs must write identical poses.csv");
     let text = String::from_utf8(a).expect("utf8");
     assert!(text.starts_with("frame,tx,ty,tz,tux,tuy,tuz,projection_error_deg,status\n"));
+}
+
+#[test]
+fn trackers_on_four_threads_give_the_poses_of_one() {
+    let request = |name: &str| TrackRequest {
+        frames: FrameRange { first: None, last: Some(15), step: 1 },
+        ..cube_request(scratch(name))
+    };
+    let alone = run(&request("alone")).expect("one thread");
+    let csv = std::fs::read(&alone.csv).expect("csv");
+    let together: Vec<Vec<u8>> = std::thread::scope(|scope| {
+        let runs: Vec<_> = (0..4)
+            .map(|k| {
+                let request = request(&format!("thread{k}"));
+                scope.spawn(move || std::fs::read(run(&request).expect("a thread").csv).expect("csv"))
+            })
+            .collect();
+        runs.into_iter().map(|run| run.join().expect("thread")).collect()
+    });
+    for (k, other) in together.iter().enumerate() {
+        assert_eq!(other, &csv, "thread {k} wrote other poses than the run alone");
+    }
+}
+
+#[test]
+fn cblas_is_gsls_which_keeps_no_state() {
+    let _tracker = loaded_tracker();
+    let library = cblas_library().expect("dladdr");
+    assert!(library.contains("libgslcblas"), "cblas_dgemv is bound to {library}");
 }
 
 fn loaded_tracker() -> EdgeTracker {

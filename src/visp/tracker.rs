@@ -335,3 +335,12 @@ impl Drop for EdgeTracker {
         unsafe { sys::vs_tracker_free(self.raw.as_ptr()) }
     }
 }
+
+/// The library file `cblas_dgemv` is bound to in this process: GSL's CBLAS, which keeps no
+/// state, when the tracker's link to it took effect (netlib's writes globals on every call).
+pub fn cblas_library() -> Result<String> {
+    let mut out = [0 as std::ffi::c_char; 512];
+    call("dladdr", |e| unsafe { sys::vs_cblas_library(out.as_mut_ptr(), out.len(), e) })?;
+    // SAFETY: the shim NUL-terminates within the buffer on success (snprintf).
+    Ok(unsafe { std::ffi::CStr::from_ptr(out.as_ptr()) }.to_string_lossy().into_owned())
+}
