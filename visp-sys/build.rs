@@ -2,6 +2,8 @@
 //!
 //! Overrides: `VISP_PKG_CONFIG_NAME` (default `visp`) names the pkg-config package, for a
 //! ViSP installed under another name; `PKG_CONFIG_PATH` finds a ViSP built from source.
+//! `VISP_SYS_SANITIZE=address` builds the shim with AddressSanitizer and links GCC's runtime
+//! (`scripts/asan.sh`: the runtime must then be preloaded, it has to come first).
 
 use std::env;
 use std::path::PathBuf;
@@ -13,6 +15,15 @@ fn main() {
     let package = env::var("VISP_PKG_CONFIG_NAME").unwrap_or_else(|_| "visp".to_owned());
     println!("cargo:rerun-if-env-changed=VISP_PKG_CONFIG_NAME");
     println!("cargo:rerun-if-env-changed=PKG_CONFIG_PATH");
+    println!("cargo:rerun-if-env-changed=VISP_SYS_SANITIZE");
+    let sanitize = match env::var("VISP_SYS_SANITIZE").as_deref() {
+        Ok("address") => true,
+        Ok("") | Err(_) => false,
+        Ok(other) => {
+            eprintln!("visp-sys: VISP_SYS_SANITIZE={other:?}: the only sanitizer supported is `address`");
+            std::process::exit(1);
+        }
+    };
 
     // Probe without emitting link lines yet: the shim must come before ViSP on the link line.
     let visp =
@@ -45,6 +56,9 @@ fn main() {
         .flag_if_supported("-Wno-deprecated-declarations")
         .flag_if_supported("-Wno-unused-parameter")
         .include(&shim_dir);
+    if sanitize {
+        build.flag("-fsanitize=address").flag("-fno-omit-frame-pointer");
+    }
     for path in &visp.include_paths {
         build.include(path);
     }
@@ -65,6 +79,9 @@ fn main() {
     }
     for lib in &visp.libs {
         println!("cargo:rustc-link-lib={lib}");
+    }
+    if sanitize {
+        println!("cargo:rustc-link-lib=asan");
     }
     println!("cargo:rustc-link-lib=gomp");
     println!("cargo:rustc-link-lib=stdc++");
