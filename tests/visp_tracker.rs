@@ -74,6 +74,46 @@ fn trackers_on_four_threads_give_the_poses_of_one() {
     }
 }
 
+/// Lines one thread prints while another loads models, in `other_threads_output_is_kept_while_models_load`.
+const PRINTED_LINES: usize = 400;
+
+#[test]
+fn other_threads_output_is_kept_while_models_load() {
+    const CHILD: &str = "CSERVO_TEST_PRINT_WHILE_LOADING";
+    if std::env::var_os(CHILD).is_some() {
+        let printing = std::sync::atomic::AtomicBool::new(true);
+        std::thread::scope(|scope| {
+            scope.spawn(|| {
+                // Models load for as long as the other thread prints.
+                while printing.load(std::sync::atomic::Ordering::Relaxed) {
+                    let mut tracker = EdgeTracker::new().expect("tracker");
+                    tracker.load_model(&mbt("cube.cao")).expect("cube model");
+                }
+            });
+            scope.spawn(|| {
+                for k in 0..PRINTED_LINES {
+                    println!("out line {k}");
+                    eprintln!("err line {k}");
+                    std::thread::sleep(std::time::Duration::from_micros(200));
+                }
+                printing.store(false, std::sync::atomic::Ordering::Relaxed);
+            });
+        });
+        return;
+    }
+    let exe = std::env::current_exe().expect("test binary");
+    let output = std::process::Command::new(exe)
+        .args(["--exact", "other_threads_output_is_kept_while_models_load", "--nocapture", "--test-threads", "1"])
+        .env(CHILD, "1")
+        .output()
+        .expect("run the test binary again");
+    assert!(output.status.success(), "child failed: {}", String::from_utf8_lossy(&output.stderr));
+    let count =
+        |bytes: &[u8], prefix: &str| String::from_utf8_lossy(bytes).lines().filter(|l| l.starts_with(prefix)).count();
+    assert_eq!(count(&output.stdout, "out line "), PRINTED_LINES, "stdout lines kept");
+    assert_eq!(count(&output.stderr, "err line "), PRINTED_LINES, "stderr lines kept");
+}
+
 #[test]
 fn cblas_is_gsls_which_keeps_no_state() {
     let _tracker = loaded_tracker();
