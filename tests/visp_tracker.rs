@@ -108,8 +108,8 @@ fn other_threads_output_is_kept_while_models_load() {
         .output()
         .expect("run the test binary again");
     assert!(output.status.success(), "child failed: {}", String::from_utf8_lossy(&output.stderr));
-    let count =
-        |bytes: &[u8], prefix: &str| String::from_utf8_lossy(bytes).lines().filter(|l| l.starts_with(prefix)).count();
+    // The harness prints its own `test … ... ` before the first line: count occurrences, not line starts.
+    let count = |bytes: &[u8], text: &str| String::from_utf8_lossy(bytes).matches(text).count();
     assert_eq!(count(&output.stdout, "out line "), PRINTED_LINES, "stdout lines kept");
     assert_eq!(count(&output.stderr, "err line "), PRINTED_LINES, "stderr lines kept");
 }
