@@ -29,6 +29,7 @@ fn run_scenario(scenario: &str) -> Record {
         out: dir.clone(),
         frame_every: 50,
         conditions: Conditions::default(),
+        save_streams: false,
     };
     run(&request).expect("experiment");
     let case_dir = dir.join("case3");

@@ -5,7 +5,7 @@ use constrained_servo::geometry::{pose_from_vector, read_pose_file};
 use constrained_servo::image::GrayImage;
 use constrained_servo::perception::model_tracking::{tracker_from_files, FrameStatus, TrackingHealth};
 use constrained_servo::perception::stream::FrameRange;
-use constrained_servo::visp::{EdgeTracker, ErrorKind};
+use constrained_servo::visp::{cblas_library, EdgeTracker, ErrorKind};
 use std::path::{Path, PathBuf};
 
 const MBT: &str = "/usr/share/visp-images-data/ViSP-images/mbt";
@@ -52,6 +52,75 @@ fn whole_cube_sequence_is_tracked_and_repeatable() {
     assert_eq!(a, b, "two runs must write identical poses.csv");
     let text = String::from_utf8(a).expect("utf8");
     assert!(text.starts_with(&format!("{}\n", constrained_servo::commands::track::POSES_HEADER)));
+}
+
+#[test]
+fn trackers_on_four_threads_give_the_poses_of_one() {
+    let request = |name: &str| TrackRequest {
+        frames: FrameRange { first: None, last: Some(15), step: 1 },
+        ..cube_request(scratch(name))
+    };
+    let alone = run(&request("alone")).expect("one thread");
+    let csv = std::fs::read(&alone.csv).expect("csv");
+    let together: Vec<Vec<u8>> = std::thread::scope(|scope| {
+        let runs: Vec<_> = (0..4)
+            .map(|k| {
+                let request = request(&format!("thread{k}"));
+                scope.spawn(move || std::fs::read(run(&request).expect("a thread").csv).expect("csv"))
+            })
+            .collect();
+        runs.into_iter().map(|run| run.join().expect("thread")).collect()
+    });
+    for (k, other) in together.iter().enumerate() {
+        assert_eq!(other, &csv, "thread {k} wrote other poses than the run alone");
+    }
+}
+
+/// Lines one thread prints while another loads models, in `other_threads_output_is_kept_while_models_load`.
+const PRINTED_LINES: usize = 400;
+
+#[test]
+fn other_threads_output_is_kept_while_models_load() {
+    const CHILD: &str = "CSERVO_TEST_PRINT_WHILE_LOADING";
+    if std::env::var_os(CHILD).is_some() {
+        let printing = std::sync::atomic::AtomicBool::new(true);
+        std::thread::scope(|scope| {
+            scope.spawn(|| {
+                // Models load for as long as the other thread prints.
+                while printing.load(std::sync::atomic::Ordering::Relaxed) {
+                    let mut tracker = EdgeTracker::new().expect("tracker");
+                    tracker.load_model(&mbt("cube.cao")).expect("cube model");
+                }
+            });
+            scope.spawn(|| {
+                for k in 0..PRINTED_LINES {
+                    println!("out line {k}");
+                    eprintln!("err line {k}");
+                    std::thread::sleep(std::time::Duration::from_micros(200));
+                }
+                printing.store(false, std::sync::atomic::Ordering::Relaxed);
+            });
+        });
+        return;
+    }
+    let exe = std::env::current_exe().expect("test binary");
+    let output = std::process::Command::new(exe)
+        .args(["--exact", "other_threads_output_is_kept_while_models_load", "--nocapture", "--test-threads", "1"])
+        .env(CHILD, "1")
+        .output()
+        .expect("run the test binary again");
+    assert!(output.status.success(), "child failed: {}", String::from_utf8_lossy(&output.stderr));
+    // The harness prints its own `test … ... ` before the first line: count occurrences, not line starts.
+    let count = |bytes: &[u8], text: &str| String::from_utf8_lossy(bytes).matches(text).count();
+    assert_eq!(count(&output.stdout, "out line "), PRINTED_LINES, "stdout lines kept");
+    assert_eq!(count(&output.stderr, "err line "), PRINTED_LINES, "stderr lines kept");
+}
+
+#[test]
+fn cblas_is_gsls_which_keeps_no_state() {
+    let _tracker = loaded_tracker();
+    let library = cblas_library().expect("dladdr");
+    assert!(library.contains("libgslcblas"), "cblas_dgemv is bound to {library}");
 }
 
 fn loaded_tracker() -> EdgeTracker {
