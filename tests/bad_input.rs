@@ -328,7 +328,6 @@ fn command_line_values_are_blamed_on_their_option() {
 #[test]
 fn images_too_small_for_the_tag_detector_are_refused() {
     let dir = scratch("tiny");
-    let out = dir.join("out");
     // libapriltag reads out of bounds below 4 pixels on a side (segfaults below 3 rows).
     for (width, height) in [(1u32, 1u32), (2, 2), (3, 3), (640, 2), (1, 480)] {
         let frames = dir.join(format!("frames{width}x{height}"));
@@ -336,6 +335,7 @@ fn images_too_small_for_the_tag_detector_are_refused() {
         let header = format!("P5\n{width} {height}\n255\n");
         let pixels = vec![128u8; (width * height) as usize];
         std::fs::write(frames.join("a.pgm"), [header.as_bytes(), &pixels].concat()).expect("frame");
+        let out = dir.join(format!("out{width}x{height}"));
         fails_naming(
             &[
                 "landmark",
