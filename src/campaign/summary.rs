@@ -6,7 +6,10 @@
 //! constraint of the law violated and every weight below 20; the weights of runs that did not
 //! converge do not enter it.
 
+use super::laws::parse_laws;
 use super::run::percentile;
+use crate::closed_loop::Method;
+use crate::tasks::Case;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -137,7 +140,7 @@ fn percent(part: usize, whole: usize) -> String {
 /// is not reproducible).
 pub fn table(laws: &[LawSummary], names: &BTreeMap<String, String>, seconds: &BTreeMap<String, f64>) -> String {
     let mut out = String::from(
-        "| law | plant | runs | converged | runs with a violation (eye-in-hand / eye-to-hand / joints) | iterations p50 / p95 (converged) | max weight p50 / p95 / max | paper's metric (converged, no violation, weights < 20) | time (s) |\n|---|---|---|---|---|---|---|---|---|\n",
+        "| law | plant | runs | converged | runs with a violation (eye-in-hand / eye-to-hand / joints) | iterations p50 / p95 (converged) | max weight p50 / p95 / max | paper's metric (converged, no violation, weights < 20) | wall time (s) |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for l in laws {
         let gantry = l.plant == "gantry";
@@ -147,8 +150,17 @@ pub fn table(laws: &[LawSummary], names: &BTreeMap<String, String>, seconds: &BT
             format!("{} / — / —", l.violations_eye_in_hand)
         };
         let time = seconds.get(&l.law).map_or("—".to_owned(), |s| format!("{s:.1}"));
+        // vpServo's tasks, the QP and PBVS alone have no constraint weights: a 0 would read as
+        // a measured weight.
+        let weighted =
+            matches!(parse_laws(&l.law).as_deref(), Ok([Method::Weighted(case)]) if !matches!(case, Case::Pbvs));
+        let weights = if weighted {
+            format!("{:.2} / {:.2} / {:.2}", l.max_weight.p50, l.max_weight.p95, l.max_weight.max)
+        } else {
+            "—".to_owned()
+        };
         out.push_str(&format!(
-            "| {} | {} | {} | {} ({}) | {} | {:.0} / {:.0} | {:.2} / {:.2} / {:.2} | {} ({}) | {} |\n",
+            "| {} | {} | {} | {} ({}) | {} | {:.0} / {:.0} | {} | {} ({}) | {} |\n",
             names.get(&l.law).unwrap_or(&l.law),
             l.plant.replace('_', "-"),
             l.runs,
@@ -157,9 +169,7 @@ pub fn table(laws: &[LawSummary], names: &BTreeMap<String, String>, seconds: &BT
             violations,
             l.iterations_converged.p50,
             l.iterations_converged.p95,
-            l.max_weight.p50,
-            l.max_weight.p95,
-            l.max_weight.max,
+            weights,
             l.paper_metric,
             percent(l.paper_metric, l.runs),
             time
