@@ -111,25 +111,32 @@ impl Campaign<'_> {
             let next = AtomicUsize::new(self.pairs.start);
             let (send, receive) = mpsc::channel::<RunRow>();
             let written = std::thread::scope(|scope| -> std::io::Result<()> {
-                for _ in 0..self.threads.max(1) {
-                    let send = send.clone();
-                    let next = &next;
-                    scope.spawn(move || loop {
-                        let pair = next.fetch_add(1, Ordering::Relaxed);
-                        if pair >= self.pairs.end || interrupted() {
-                            break;
-                        }
-                        let row = self.run_one(law, pair, interrupted);
-                        if row.outcome.stop_reason == StopReason::Interrupted || send.send(row).is_err() {
-                            break;
-                        }
-                    });
-                }
+                let workers: Vec<_> = (0..self.threads.max(1))
+                    .map(|_| {
+                        let send = send.clone();
+                        let next = &next;
+                        scope.spawn(move || loop {
+                            let pair = next.fetch_add(1, Ordering::Relaxed);
+                            if pair >= self.pairs.end || interrupted() {
+                                break;
+                            }
+                            let row = self.run_one(law, pair, interrupted);
+                            if row.outcome.stop_reason == StopReason::Interrupted || send.send(row).is_err() {
+                                break;
+                            }
+                        })
+                    })
+                    .collect();
                 drop(send);
                 for row in receive {
                     writer.append(&row, self.laws)?;
                     on_row(&row);
                     rows.push(row);
+                }
+                // Joined one by one (pthread_join), so that race detectors see the workers end
+                // before the main thread reuses what they read.
+                for worker in workers {
+                    worker.join().map_err(|_| std::io::Error::other("a campaign worker panicked"))?;
                 }
                 Ok(())
             });

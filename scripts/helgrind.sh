@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Data races under helgrind: a small images campaign on 2 threads (workers share the shim's
+# tracker construction, ViSP's messages and the rows channel). Suppresses only what
+# scripts/helgrind.supp names (Rust std's futex/atomics synchronisation, which helgrind cannot
+# see, and library finalizers at exit). Exits 1 on any other report, 0 when clean.
+# Not in CI (about a minute on 2 cores). Usage: scripts/helgrind.sh [OUT] (default target/helgrind).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+out=${1:-target/helgrind}
+if ! command -v valgrind > /dev/null; then
+  echo "helgrind.sh: valgrind not found: apt-get install valgrind" >&2
+  exit 1
+fi
+cargo build --release --bin cservo
+rm -rf "$out"
+mkdir -p "$out"
+log=$out/helgrind.log
+if valgrind --tool=helgrind --suppressions=scripts/helgrind.supp --error-exitcode=3 \
+  --log-file="$log" target/release/cservo campaign --perception images --poses 3 --threads 2 \
+  --max-iterations 20 --out "$out/campaign" > "$out/campaign.stdout"; then
+  grep 'ERROR SUMMARY' "$log"
+  echo "helgrind.sh: clean"
+else
+  status=$?
+  grep 'ERROR SUMMARY' "$log" || true
+  if [[ $status -eq 3 ]]; then
+    echo "helgrind.sh: helgrind reported errors: see $log" >&2
+  else
+    echo "helgrind.sh: the campaign failed (status $status): see $out/campaign.stdout and $log" >&2
+  fi
+  exit 1
+fi
