@@ -107,6 +107,15 @@ pub fn control_law(
     workspace.solve(weights, gain, rank)
 }
 
+/// The law solved with Algorithm 1's current α, before α is updated.
+struct Probe {
+    alpha: f64,
+    lambda: f64,
+    solution: LawSolution,
+    weighted_error_norm: f64,
+    local_minimum: bool,
+}
+
 /// Buffers of one step, reused while the sizes stay the same.
 #[derive(Debug, Clone)]
 struct Workspace {
@@ -425,25 +434,36 @@ impl Controller {
         }
         self.previous_constraint.copy_from(&self.constraint);
 
-        let local_minimum = if settings.escape.enabled {
+        // Algorithm 1 probes the law with the current α, then updates α. When α comes out the
+        // same (always while no local minimum is met: 1 + α⁻·0 = 1), the probe is the command:
+        // same weights, same gain, same solution, so it is not solved twice.
+        let probe = if settings.escape.enabled {
             let alpha = self.escape.alpha;
             self.compose(alpha);
             let lambda = self.gain(alpha);
-            let probe = self.workspace.solve(&self.weights, lambda, &settings.rank);
+            let solution = self.workspace.solve(&self.weights, lambda, &settings.rank);
             let weighted = self.workspace.weighted_error.norm();
-            self.escape.update(self.stall_velocity(&probe.q_dot), weighted)
+            let local_minimum = self.escape.update(self.stall_velocity(&solution.q_dot), weighted);
+            Some(Probe { alpha, lambda, solution, weighted_error_norm: weighted, local_minimum })
         } else {
-            false
+            None
         };
         let alpha = self.escape.alpha;
-        self.compose(alpha);
-        let lambda = self.gain(alpha);
-        let solution = self.workspace.solve(&self.weights, lambda, &settings.rank);
-        let weighted_error_norm = self.workspace.weighted_error.norm();
-        let local_minimum = if settings.escape.enabled {
-            local_minimum
-        } else {
-            self.escape.update(self.stall_velocity(&solution.q_dot), weighted_error_norm)
+        let (solution, lambda, weighted_error_norm, local_minimum) = match probe {
+            Some(probe) if probe.alpha == alpha => {
+                (probe.solution, probe.lambda, probe.weighted_error_norm, probe.local_minimum)
+            }
+            probe => {
+                self.compose(alpha);
+                let lambda = self.gain(alpha);
+                let solution = self.workspace.solve(&self.weights, lambda, &settings.rank);
+                let weighted_error_norm = self.workspace.weighted_error.norm();
+                let local_minimum = match probe {
+                    Some(probe) => probe.local_minimum,
+                    None => self.escape.update(self.stall_velocity(&solution.q_dot), weighted_error_norm),
+                };
+                (solution, lambda, weighted_error_norm, local_minimum)
+            }
         };
 
         let mut outputs = Vec::with_capacity(groups.len());
