@@ -154,21 +154,26 @@ pub fn table(laws: &[LawSummary], names: &BTreeMap<String, String>, seconds: &BT
         // a measured weight.
         let weighted =
             matches!(parse_laws(&l.law).as_deref(), Ok([Method::Weighted(case)]) if !matches!(case, Case::Pbvs));
-        let weights = if weighted {
+        // Percentiles of no run (nothing converged, nothing run) are not a figure: "—", not NaN.
+        let weights = if weighted && l.max_weight.max.is_finite() {
             format!("{:.2} / {:.2} / {:.2}", l.max_weight.p50, l.max_weight.p95, l.max_weight.max)
         } else {
             "—".to_owned()
         };
+        let iterations = if l.iterations_converged.p50.is_finite() {
+            format!("{:.0} / {:.0}", l.iterations_converged.p50, l.iterations_converged.p95)
+        } else {
+            "—".to_owned()
+        };
         out.push_str(&format!(
-            "| {} | {} | {} | {} ({}) | {} | {:.0} / {:.0} | {} | {} ({}) | {} |\n",
+            "| {} | {} | {} | {} ({}) | {} | {} | {} | {} ({}) | {} |\n",
             names.get(&l.law).unwrap_or(&l.law),
             l.plant.replace('_', "-"),
             l.runs,
             l.converged,
             percent(l.converged, l.runs),
             violations,
-            l.iterations_converged.p50,
-            l.iterations_converged.p95,
+            iterations,
             weights,
             l.paper_metric,
             percent(l.paper_metric, l.runs),
@@ -176,4 +181,29 @@ pub fn table(laws: &[LawSummary], names: &BTreeMap<String, String>, seconds: &BT
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_law_with_no_converged_run_shows_no_nan() {
+        let row = RowFacts {
+            law: "case1".into(),
+            plant: "free_flying".into(),
+            from: 0,
+            to: 4,
+            converged: false,
+            stop_reason: "tracker_off".into(),
+            iterations: 276,
+            max_weight: 0.0,
+            violations: [0, 0, 0],
+        };
+        let laws = summarize(&["case1".into()], &[row]);
+        assert!(laws[0].iterations_converged.p50.is_nan());
+        let table = table(&laws, &BTreeMap::new(), &BTreeMap::new());
+        assert!(!table.contains("NaN"), "{table}");
+        assert!(table.contains("| 1 | 0 (0.0 %) | 0 / — / — | — | 0.00 / 0.00 / 0.00 |"), "{table}");
+    }
 }
