@@ -9,7 +9,7 @@ use crate::experiment::run::{record_failure, run_case, CaseRun, Outputs};
 use crate::plot::PlotError;
 use crate::record::{write_whole, RunEnd};
 use crate::render::frames::FrameWriter;
-use crate::tasks::Case;
+use crate::tasks::{Case, Positioning};
 use crate::world::conditions::{parse_noise_sigma, CalibrationErrorSize, Conditions};
 use crate::world::scenario::{Scenario, ScenarioError};
 use crate::world::scene::Scene;
@@ -232,7 +232,8 @@ pub fn run_loaded(
             }
         }
     }
-    let table = table(&runs, failure.as_ref().and_then(|(row, _)| row.as_ref()));
+    let paper_task = loaded.experiment.config.tasks.positioning == Positioning::Pbvs;
+    let table = table(&runs, failure.as_ref().and_then(|(row, _)| row.as_ref()), paper_task);
     let written =
         write_table(&request.out.join("cases.md"), &table).and_then(|()| draw_trajectories(&runs, scene, &request.out));
     match failure {
@@ -339,8 +340,9 @@ pub(crate) fn error_mm_deg(translation_m: Option<f64>, rotation_rad: Option<f64>
     }
 }
 
-/// The markdown table of the cases that ran, with how each ended; a failed one last.
-pub fn table(runs: &[CaseRun], failed: Option<&FailedRow>) -> String {
+/// The markdown table of the cases that ran, with how each ended; a failed one last. §V's
+/// events stand beside ours only when the task is §V's (`paper_task`: PBVS positioning).
+pub fn table(runs: &[CaseRun], failed: Option<&FailedRow>, paper_task: bool) -> String {
     let mut out = String::from(
         "| case | features | status | converged | iterations | object left the eye-in-hand view | landmark left the eye-to-hand view | joint past its experiment limit | final error, true (measured) | max weights (at iteration) | the paper (§V, its iterations) | stop reason |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
@@ -375,7 +377,7 @@ pub fn table(runs: &[CaseRun], failed: Option<&FailedRow>) -> String {
             error_mm_deg(f.final_translation_error_m, f.final_rotation_error_rad),
             error_mm_deg(f.final_measured_translation_error_m, f.final_measured_rotation_error_rad),
             if weights.is_empty() { "—".to_owned() } else { weights.join(", ") },
-            paper_events(f.case),
+            if paper_task { paper_events(f.case) } else { "— (§V's events are for its PBVS task)" },
             f.stop_reason
         );
     }
