@@ -103,6 +103,22 @@ fn visibility_keeps_the_object_in_view() {
         .filter(|r| r.converged && r.violations == [0, 0, 0] && r.max_weight < 20.0)
         .count();
     assert_eq!(with.paper_metric, expected);
+    // Every run that stopped short says how, in the last column; a converged one says nothing.
+    let text = std::fs::read_to_string(dir.join("without.csv")).expect("csv");
+    assert!(text.lines().next().is_some_and(|header| header.ends_with(",detail")));
+    let mut stopped = 0;
+    for line in text.lines().skip(1) {
+        let detail = line.splitn(15, ',').nth(14).expect("15 fields");
+        if line.contains(",converged,") {
+            assert_eq!(detail, "", "{line}");
+        } else {
+            stopped += 1;
+            assert!(detail.starts_with("\"eye-in-hand lost at iteration "), "{line}");
+            assert!(detail.contains("outside the image"), "{line}");
+        }
+    }
+    assert_eq!(stopped, without.runs - without.converged);
+    assert!(stopped > 0);
 }
 
 fn cservo(args: &[&str]) -> std::process::Output {

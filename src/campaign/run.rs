@@ -153,7 +153,7 @@ impl Campaign<'_> {
 }
 
 /// `runs.csv`: the header, then one row per run (see docs/formats.md).
-pub const RUNS_HEADER: &str = "law,plant,i,j,converged,stop_reason,iterations,final_translation_error_m,final_rotation_error_rad,max_weight,min_margin_eye_in_hand_px,violations_eye_in_hand,violations_eye_to_hand,violations_joints,error";
+pub const RUNS_HEADER: &str = "law,plant,i,j,converged,stop_reason,iterations,final_translation_error_m,final_rotation_error_rad,max_weight,min_margin_eye_in_hand_px,violations_eye_in_hand,violations_eye_to_hand,violations_joints,detail";
 
 fn row_text(row: &RunRow, laws: &[ServoingSetup]) -> String {
     let o = &row.outcome;
@@ -162,12 +162,14 @@ fn row_text(row: &RunRow, laws: &[ServoingSetup]) -> String {
         super::laws::PlantKind::FreeFlying => "free_flying",
         super::laws::PlantKind::Gantry => "gantry",
     };
-    // The message is quoted; a quote inside it is doubled (RFC 4180).
-    let error = row.error.as_ref().map(|e| format!("\"{}\"", e.replace('"', "\"\""))).unwrap_or_default();
+    // Why a failed run could not be made, else how a run stopped short of converging; quoted, a
+    // quote inside doubled (RFC 4180).
+    let detail = row.error.as_ref().or(o.stop_detail.as_ref());
+    let detail = detail.map(|d| format!("\"{}\"", d.replace('"', "\"\""))).unwrap_or_default();
     // Runs that never started (out of the gantry's reach, failed) have no errors nor margins.
     let number = |v: f64, text: String| if v.is_finite() { text } else { String::new() };
     format!(
-        "{},{plant},{},{},{},{},{},{},{},{:.6},{},{},{},{},{error}",
+        "{},{plant},{},{},{},{},{},{},{},{:.6},{},{},{},{},{detail}",
         setup.method.slug(),
         row.from,
         row.to,

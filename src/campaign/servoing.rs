@@ -120,9 +120,12 @@ impl StopReason {
 }
 
 /// What one servoing did.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ServoingOutcome {
     pub stop_reason: StopReason,
+    /// How it stopped, in words (the loss's cause, the true error of a tracker off…); `None`
+    /// when it converged or was not made.
+    pub stop_detail: Option<String>,
     pub iterations: usize,
     /// Final true PBVS errors: metres, radians.
     pub translation_error: f64,
@@ -157,6 +160,7 @@ impl ServoingOutcome {
     fn ended(stop_reason: StopReason) -> Self {
         ServoingOutcome {
             stop_reason,
+            stop_detail: None,
             iterations: 0,
             translation_error: f64::NAN,
             rotation_error: f64::NAN,
@@ -258,8 +262,10 @@ pub fn servo(
         Stop::IterationLimit(_) => StopReason::IterationLimit,
         Stop::Interrupted => StopReason::Interrupted,
     };
+    let stop_detail = (outcome.stop != Stop::Converged).then(|| outcome.stop.describe(outcome.iterations));
     Ok(ServoingOutcome {
         stop_reason,
+        stop_detail,
         iterations: outcome.iterations,
         translation_error: outcome.true_error.0,
         rotation_error: outcome.true_error.1,

@@ -450,6 +450,9 @@ fn record_pair(campaign: &Campaign, (i, j): (usize, usize), pairs: &Pairs, out: 
         let mut extra = serde_json::Map::new();
         extra.insert("pair".into(), serde_json::json!([i, j, pairs.index(i, j)]));
         extra.insert("law".into(), serde_json::json!(setup.method.slug()));
+        if let Some(detail) = &outcome.stop_detail {
+            extra.insert("stop_detail".into(), serde_json::json!(detail));
+        }
         let end = match run_control::interrupted() {
             Some(signal) => RunEnd::Interrupted(signal.name().to_owned()),
             None => RunEnd::Completed,
