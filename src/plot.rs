@@ -238,8 +238,11 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, char
     }
     for (k, series) in chart.series.iter().enumerate() {
         let colour = palette(k);
+        // Segment by segment: a thick polyline is outlined with mitred joins, and where a series
+        // zig-zags from one iteration to the next (Fig. 7's oscillating weights) each acute join
+        // draws a spike far past its points, even past the frame.
         let drawn = ctx
-            .draw_series(LineSeries::new(series.points.iter().copied(), colour.stroke_width(2)))
+            .draw_series(series.points.windows(2).map(|pair| PathElement::new(pair.to_vec(), colour.stroke_width(2))))
             .map_err(|e| fail(&e))?;
         if !series.label.is_empty() {
             drawn
