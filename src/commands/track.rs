@@ -92,7 +92,9 @@ pub struct Args {
     /// stream's frame index; the eye_in_hand_truth.csv that `experiment --save-streams` writes),
     /// or ViSP's layout, a folder of files each holding one 4x4 cMo matrix (16 numbers, as
     /// vpHomogeneousMatrix::save writes, or saveYAML): the k-th file in name order, from 0, is
-    /// the truth of the stream's frame index k.
+    /// the truth of the stream's frame index k. cMo only: cMw (camera in the world) is not
+    /// supported, since it needs the object's world pose; such a folder cannot be told apart
+    /// and would be read as cMo.
     #[arg(long, value_name = "F")]
     pub truth: Option<PathBuf>,
     /// Output folder: DIR/poses.csv, DIR/summary.json, DIR/overlay/ (docs/formats.md). It must
