@@ -4,7 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const MBT: &str = "/usr/share/visp-images-data/ViSP-images/mbt";
+mod common;
+use common::{cube_frames, MBT};
 
 fn mbt(file: &str) -> String {
     format!("{MBT}/{file}")
@@ -50,17 +51,6 @@ fn fails_naming(args: &[&str], needles: &[&str]) {
         assert!(stderr.contains(needle), "{args:?}: the message lacks `{needle}`:\n{stderr}");
     }
     assert!(stderr.len() < 2000, "{args:?}: message of {} bytes:\n{stderr}", stderr.len());
-}
-
-/// The first 20 cube frames, as links in a folder of their own.
-fn cube_frames(dir: &Path) -> String {
-    let frames = dir.join("frames");
-    std::fs::create_dir_all(&frames).expect("frames dir");
-    for i in 0..20 {
-        let name = format!("image{i:04}.pgm");
-        std::fs::copy(Path::new(MBT).join("cube").join(&name), frames.join(&name)).expect("copy frame");
-    }
-    frames.join("image%04d.pgm").to_string_lossy().into_owned()
 }
 
 fn track(images: &str, camera: &str, init: &str, out: &Path, extra: &[&str]) -> Vec<String> {

@@ -8,7 +8,8 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-const MBT: &str = "/usr/share/visp-images-data/ViSP-images/mbt";
+mod common;
+use common::{cube_frames, MBT};
 
 fn mbt(file: &str) -> String {
     Path::new(MBT).join(file).to_string_lossy().into_owned()
@@ -19,17 +20,6 @@ fn scratch(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir
-}
-
-/// The first 20 cube frames, copied into a folder of their own; the pattern.
-fn cube_frames(dir: &Path) -> String {
-    let frames = dir.join("frames");
-    std::fs::create_dir_all(&frames).expect("frames dir");
-    for i in 0..20 {
-        let name = format!("image{i:04}.pgm");
-        std::fs::copy(Path::new(MBT).join("cube").join(&name), frames.join(&name)).expect("copy frame");
-    }
-    frames.join("image%04d.pgm").to_string_lossy().into_owned()
 }
 
 fn track(images: &str, init: &str, out: &Path, extra: &[&str]) -> Output {
