@@ -1,4 +1,4 @@
-// vpMbGenericTracker (edge mode) behind vs_tracker.
+// vpMbGenericTracker (edge mode, or edge + KLT) behind vs_tracker.
 #include "shim_common.hpp"
 
 #include <dlfcn.h>
@@ -9,12 +9,14 @@
 #include <sstream>
 
 #include <visp3/core/vpCameraParameters.h>
+#include <visp3/klt/vpKltOpencv.h>
 #include <visp3/mbt/vpMbGenericTracker.h>
 
 struct vs_tracker {
   vpMbGenericTracker tracker{1, vpMbGenericTracker::EDGE_TRACKER};
   bool model_loaded = false;
   bool initialized = false;
+  bool klt = false;
   unsigned int width = 0;
   unsigned int height = 0;
 };
@@ -331,6 +333,62 @@ int vs_tracker_set_lod(vs_tracker *t, int use_lod, double min_line_length, doubl
     t->tracker.setLod(use_lod != 0);
     t->tracker.setMinLineLengthThresh(min_line_length);
     t->tracker.setMinPolygonAreaThresh(min_polygon_area);
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_use_klt(vs_tracker *t, const vs_klt *klt, vs_error *err) {
+  VS_REQUIRE(t != nullptr && klt != nullptr, err, "null tracker or KLT settings");
+  VS_REQUIRE(!t->model_loaded, err, "KLT must be chosen before the model is loaded");
+  VS_REQUIRE(klt->max_features >= 1 && klt->window_size >= 3 && klt->window_size % 2 == 1 &&
+                 std::isfinite(klt->quality) && klt->quality > 0 && klt->quality < 1 &&
+                 std::isfinite(klt->min_distance) && klt->min_distance >= 0 && std::isfinite(klt->harris) &&
+                 klt->harris > 0 && klt->harris < 1 && klt->block_size >= 3 && klt->block_size % 2 == 1 &&
+                 klt->pyramid_levels <= 8,
+             err,
+             "KLT settings out of range (max features >= 1, odd window >= 3, 0 < quality < 1, min distance >= 0, "
+             "0 < harris < 1, odd block >= 3, pyramid levels <= 8)");
+  VS_TRY {
+    t->tracker.setTrackerType(vpMbGenericTracker::EDGE_TRACKER | vpMbGenericTracker::KLT_TRACKER);
+    vpKltOpencv settings;
+    settings.setMaxFeatures(static_cast<int>(klt->max_features));
+    settings.setWindowSize(static_cast<int>(klt->window_size));
+    settings.setQuality(klt->quality);
+    settings.setMinDistance(klt->min_distance);
+    settings.setHarrisFreeParameter(klt->harris);
+    settings.setBlockSize(static_cast<int>(klt->block_size));
+    settings.setPyramidLevels(static_cast<int>(klt->pyramid_levels));
+    t->tracker.setKltOpencv(settings);
+    t->tracker.setKltMaskBorder(klt->mask_border);
+    t->klt = true;
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_klt_points(const vs_tracker *t, unsigned int *out, vs_error *err) {
+  VS_REQUIRE(t != nullptr && out != nullptr, err, "null tracker or output");
+  if (!t->klt || !t->initialized) {
+    *out = 0;
+    return vs::ok(err);
+  }
+  VS_TRY {
+    int n = t->tracker.getKltNbPoints();
+    *out = n > 0 ? static_cast<unsigned int>(n) : 0;
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_set_pose(vs_tracker *t, const unsigned char *image, unsigned int width, unsigned int height,
+                        const double c_m_o[16], vs_error *err) {
+  VS_REQUIRE(t != nullptr && c_m_o != nullptr, err, "null tracker or pose");
+  VS_REQUIRE(t->initialized, err, "tracker not initialized: call init_from_pose first");
+  if (int status = require_image(t, image, width, height, err)) return status;
+  VS_TRY {
+    vpImage<unsigned char> I = vs::wrap_image(image, width, height);
+    t->tracker.setPose(I, vs::to_homogeneous(c_m_o));
     return vs::ok(err);
   }
   VS_CATCH(err)

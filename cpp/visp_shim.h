@@ -45,7 +45,8 @@ typedef struct vs_error {
 } vs_error;
 
 /* ---------------------------------------------------------------- tracker
- * vpMbGenericTracker in edge mode, projection-error computation on. */
+ * vpMbGenericTracker in edge mode (or edge + KLT, vs_tracker_use_klt), projection-error
+ * computation on. */
 typedef struct vs_tracker vs_tracker;
 
 /* Moving-edge (vpMe) settings, as in a ViSP tracker XML <ecm> block. */
@@ -92,6 +93,29 @@ int vs_tracker_set_clipping(vs_tracker *t, int has_near, double near_distance, i
 /* Level of detail of the faces loaded: min line length (pixels) and min polygon area (pixels^2). */
 int vs_tracker_set_lod(vs_tracker *t, int use_lod, double min_line_length, double min_polygon_area,
                        vs_error *err);
+
+/* KLT (vpKltOpencv) settings, as in a ViSP tracker XML <klt> block. */
+typedef struct vs_klt {
+  unsigned int max_features;
+  unsigned int window_size;
+  double quality;
+  double min_distance;
+  double harris;
+  unsigned int block_size;
+  unsigned int pyramid_levels;
+  unsigned int mask_border;
+} vs_klt;
+
+/* Makes the tracker ViSP's edge + KLT hybrid (EDGE_TRACKER | KLT_TRACKER) with these KLT
+ * settings; before a model is loaded (the faces are split between the trackers at load). */
+int vs_tracker_use_klt(vs_tracker *t, const vs_klt *klt, vs_error *err);
+/* KLT points the last frame's pose rests on (0 without KLT). */
+int vs_tracker_klt_points(const vs_tracker *t, unsigned int *out, vs_error *err);
+/* The pose the next track starts from, on the image it will track (vpMbGenericTracker::setPose):
+ * the moving edges restart there and, with KLT, the KLT points are carried to where the new
+ * pose puts them, keeping their history. */
+int vs_tracker_set_pose(vs_tracker *t, const unsigned char *image, unsigned int width, unsigned int height,
+                        const double c_m_o[16], vs_error *err);
 
 /* ---------------------------------------------------------------- pose
  * vpPose from n 2D-3D pairs: points (n*3, object frame, metres), image (n*2, normalized

@@ -241,3 +241,50 @@ fn prediction_from_the_command_keeps_the_tracker_on_more_pairs() {
     }
     assert!(converged[1] > converged[0], "converged without / with prediction: {converged:?}");
 }
+
+/// `--tracker hybrid` (this project's addition): ViSP's edge + KLT tracker on the speckled
+/// object, on the same 12 pairs of 4 poses (seed 1) as the test above: more pairs converge than
+/// with the edge tracker (measured: 10 of 12 against 6, both with the prediction), 8 of them
+/// within the 5 mm and 0.5° of the goal in truth (the two others, both ending at pose 1,
+/// a nearly head-on view, 7–8 mm and 0.7°), none with a visibility violation.
+#[test]
+fn hybrid_tracker_converges_on_more_pairs() {
+    let dir = scratch("hybrid");
+    let converged_within = |tracker: &str| {
+        let out = dir.join(tracker);
+        let output = cservo(&[
+            "campaign",
+            "--poses",
+            "4",
+            "--perception",
+            "images",
+            "--tracker",
+            tracker,
+            "--threads",
+            "2",
+            "--out",
+            &out.display().to_string(),
+        ]);
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).expect("json");
+        assert_eq!(summary["campaign"]["tracker"], tracker);
+        let text = std::fs::read_to_string(out.join("runs.csv")).expect("runs.csv");
+        let mut counts = (0, 0);
+        for line in text.lines().skip(1) {
+            let row = parse_row(line).expect("row");
+            assert_eq!(row.violations[0], 0, "a visibility violation: {line}");
+            let fields: Vec<&str> = line.splitn(15, ',').collect();
+            let (metres, radians): (f64, f64) = (fields[7].parse().expect("m"), fields[8].parse().expect("rad"));
+            if row.converged {
+                counts.0 += 1;
+                counts.1 += usize::from(metres < 0.005 && radians < 0.5f64.to_radians());
+            }
+        }
+        eprintln!("{tracker}: {} of 12 converged, {} within 5 mm and 0.5°", counts.0, counts.1);
+        counts
+    };
+    let (edge, hybrid) = (converged_within("edge"), converged_within("hybrid"));
+    assert!(hybrid.0 > edge.0, "converged: hybrid {hybrid:?}, edge {edge:?}");
+    assert!(hybrid.1 >= 8, "hybrid: {hybrid:?}");
+}

@@ -164,7 +164,12 @@ fn landmark_leaving_the_view_is_flagged_lost_in_time() {
 fn landmark_is_localized_through_image_noise() {
     let (scenario, scene) = Scene::load(Path::new("data/scenarios/world_default.toml")).expect("scenario");
     let robot = Robot::new(scenario.q_start(), scenario.robot_settings()).expect("robot");
-    let noisy = constrained_servo::world::scenario::RenderSection { noise_sigma: 3.0, blur_sigma: 0.0, seed: 11 };
+    let noisy = constrained_servo::world::scenario::RenderSection {
+        noise_sigma: 3.0,
+        blur_sigma: 0.0,
+        seed: 11,
+        object_texture: false,
+    };
     let mut renderer = SceneRenderer::new(&scene, noisy).expect("renderer");
     let f_m_c0 = robot.f_m_c().expect("fMc");
     let mut tracker = LandmarkTracker::new(

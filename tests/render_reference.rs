@@ -171,7 +171,7 @@ fn clipped_faces_and_noise_match_the_reference_images() {
     let image = renderer("world_default", None).render_eye_in_hand(&inside).expect("render");
     assert_close(&image, "world_default_inside_object_eye_in_hand");
     // Seeded noise over blur, both views in order: the noise stream is part of the result.
-    let noisy = RenderSection { noise_sigma: 2.0, blur_sigma: 0.8, seed: 5 };
+    let noisy = RenderSection { noise_sigma: 2.0, blur_sigma: 0.8, seed: 5, object_texture: false };
     let (eye_in_hand, eye_to_hand) =
         renderer("paper_world", Some(noisy)).render(&pose_from_vector(&SHOTS[0].2)).expect("render");
     assert_close(&eye_in_hand, "paper_world_noisy_eye_in_hand");

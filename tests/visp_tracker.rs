@@ -235,3 +235,23 @@ fn shipped_camera_files_match_the_scenarios() {
         assert_eq!(read.image_size, Some((camera.width, camera.height)), "{file}");
     }
 }
+
+/// KLT settings are checked before ViSP (OpenCV asserts on an even window), the error names the
+/// field, and the hybrid must be chosen before the model is loaded.
+#[test]
+fn klt_settings_are_checked_and_chosen_before_the_model() {
+    use constrained_servo::visp::KltSettings;
+    assert_eq!(KltSettings::default().check(), Ok(()));
+    let even = KltSettings { window_size: 6, ..KltSettings::default() };
+    let mut tracker = EdgeTracker::new().expect("tracker");
+    let e = tracker.use_klt(&even).expect_err("even window");
+    assert_eq!(e.kind, ErrorKind::InvalidArgument);
+    assert!(e.message.contains("window size = 6 must be odd"), "{}", e.message);
+    let e = KltSettings { quality: 0.0, ..KltSettings::default() }.check().expect_err("quality 0");
+    assert!(e.contains("quality"), "{e}");
+    assert!(!tracker.uses_klt());
+    tracker.load_model(&mbt("cube.cao")).expect("model");
+    let e = tracker.use_klt(&KltSettings::default()).expect_err("after the model");
+    assert!(e.message.contains("before the model is loaded"), "{}", e.message);
+    assert_eq!(tracker.klt_points().expect("count"), 0);
+}

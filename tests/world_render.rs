@@ -56,7 +56,7 @@ fn what_is_behind_the_camera_is_not_drawn_and_straddling_faces_are_clipped() {
 
 #[test]
 fn noise_is_seeded_and_blur_smooths() {
-    let noisy = RenderSection { noise_sigma: 3.0, blur_sigma: 0.0, seed: 7 };
+    let noisy = RenderSection { noise_sigma: 3.0, blur_sigma: 0.0, seed: 7, object_texture: false };
     let (_, mut a, f_m_c) = world(Some(noisy));
     let (_, mut b, _) = world(Some(noisy));
     let (_, mut clean, _) = world(Some(RenderSection::default()));
@@ -67,7 +67,8 @@ fn noise_is_seeded_and_blur_smooths() {
     let variance =
         image_a.pixels().iter().zip(reference.pixels()).map(|(x, y)| (*x as f64 - *y as f64).powi(2)).sum::<f64>() / n;
     assert!((variance.sqrt() - 3.0).abs() < 0.2, "noise σ {}", variance.sqrt());
-    let (_, mut blurred, _) = world(Some(RenderSection { noise_sigma: 0.0, blur_sigma: 1.5, seed: 0 }));
+    let (_, mut blurred, _) =
+        world(Some(RenderSection { noise_sigma: 0.0, blur_sigma: 1.5, seed: 0, object_texture: false }));
     let blurred = blurred.render_eye_in_hand(&f_m_c).expect("render");
     let roughness = |img: &constrained_servo::image::GrayImage| {
         img.pixels().windows(2).map(|w| w[0].abs_diff(w[1]) as u64).sum::<u64>()

@@ -62,3 +62,50 @@ fn edge_tracker_follows_a_rendered_orbit() {
     }
     println!("300 frames tracked: worst {worst_mm:.3} mm, {worst_deg:.4}°");
 }
+
+/// The edge + KLT hybrid on the speckled object (`render.object_texture`) follows the same orbit,
+/// its pose resting on KLT points in every frame as well as on the moving edges.
+#[test]
+fn hybrid_tracker_follows_the_orbit_on_the_textured_object() {
+    use constrained_servo::visp::KltSettings;
+    let (mut scenario, scene) = Scene::load(Path::new("data/scenarios/world_default.toml")).expect("default scenario");
+    scenario.render.object_texture = true;
+    let robot = Robot::new(scenario.q_start(), scenario.robot_settings()).expect("robot");
+    let f_m_c0 = robot.f_m_c().expect("fMc");
+    let mut renderer = SceneRenderer::new(&scene, scenario.render).expect("renderer");
+    let mut plain = SceneRenderer::new(&scene, Default::default()).expect("renderer");
+    let (textured_first, plain_first) =
+        (renderer.render_eye_in_hand(&f_m_c0).expect("render"), plain.render_eye_in_hand(&f_m_c0).expect("render"));
+    let differing = textured_first.pixels().iter().zip(plain_first.pixels()).filter(|(a, b)| a != b).count();
+    assert!(differing > 500, "the speckles change {differing} pixels");
+
+    let mut tracker = EdgeTracker::new().expect("tracker");
+    TrackerConfig::read(Path::new("data/models/hex_prism.xml"))
+        .expect("tracker settings")
+        .apply(&mut tracker)
+        .expect("applied");
+    tracker.set_camera(&scene.eye_in_hand.intrinsics).expect("camera");
+    tracker.use_klt(&KltSettings::default()).expect("klt");
+    assert!(tracker.uses_klt());
+    tracker.load_model(&scenario.object.model).expect("model");
+    let mut tracker = ObjectTracker::start(tracker, &textured_first, &scene.c_m_o(&f_m_c0), TrackingHealth::default())
+        .expect("start");
+    let frames = 300;
+    let (mut worst_mm, mut worst_deg, mut fewest_klt) = (0.0f64, 0.0f64, u32::MAX);
+    for frame in 0..frames {
+        let f_m_c = camera_motion(&scene, &f_m_c0, frame, frames);
+        let image = renderer.render_eye_in_hand(&f_m_c).expect("render");
+        let tracked = tracker.track(&image).expect("track");
+        assert_eq!(tracked.status, FrameStatus::Ok, "frame {frame}");
+        fewest_klt = fewest_klt.min(tracker.tracker().klt_points().expect("klt points"));
+        let estimate = tracked.c_m_o.expect("pose of an ok frame");
+        let truth = scene.c_m_o(&f_m_c);
+        let mm = 1e3 * (estimate.translation.vector - truth.translation.vector).norm();
+        let deg = (truth.inverse() * estimate).rotation.angle().to_degrees();
+        worst_mm = worst_mm.max(mm);
+        worst_deg = worst_deg.max(deg);
+        assert!(mm <= 3.0 && deg <= 1.5, "frame {frame}: {mm:.2} mm, {deg:.3}°");
+    }
+    assert!(fewest_klt >= 20, "as few as {fewest_klt} KLT points in a frame");
+    println!("hybrid, 300 frames: worst {worst_mm:.3} mm, {worst_deg:.4}°, at least {fewest_klt} KLT points");
+}

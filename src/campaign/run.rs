@@ -36,6 +36,7 @@ pub fn campaign_perception(landmark: LandmarkQuality) -> PerceptionSettings {
     PerceptionSettings {
         health: TrackingHealth { max_outside_fraction: 0.0, refresh_every: 10, ..TrackingHealth::default() },
         landmark,
+        hybrid: None,
     }
 }
 

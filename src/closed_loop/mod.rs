@@ -20,7 +20,7 @@ pub mod tasks;
 
 pub use error::LoopError;
 pub use law::{Law, LawCommand, LawInputs, Method};
-pub use perception::{Measure, Perception, PerceptionMode, PerceptionSettings, PerceptionTimings};
+pub use perception::{HybridSettings, Measure, Perception, PerceptionMode, PerceptionSettings, PerceptionTimings};
 pub use plant::{FreeFlying, Gantry, Plant, PlantState};
 pub use run::{Command, Ending, LoopSettings, Observer, Outcome, ServoLoop, Step, Stop, Truth};
 pub use tasks::{Targets, TaskSettings, Tasks};

@@ -9,7 +9,7 @@ use crate::perception::landmark::{LandmarkModel, LandmarkQuality, LandmarkTracke
 use crate::perception::measurement::{ideal_measurement, LandmarkMeasurement, Lost, Measurement, Sensor};
 use crate::perception::model_tracking::{FieldOfView, FrameStatus, ObjectTracker, TrackingHealth};
 use crate::render::scene::SceneRenderer;
-use crate::visp::EdgeTracker;
+use crate::visp::{EdgeTracker, KltSettings};
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
 use nalgebra::{Point3, Vector2, Vector3, Vector6};
@@ -29,6 +29,26 @@ pub enum PerceptionMode {
 pub struct PerceptionSettings {
     pub health: TrackingHealth,
     pub landmark: LandmarkQuality,
+    /// With images, ViSP's edge + KLT hybrid instead of the edge tracker alone (KLT needs a
+    /// textured object: `render.object_texture`).
+    pub hybrid: Option<HybridSettings>,
+}
+
+/// The edge + KLT hybrid: this project's choice for textured objects, not the paper's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HybridSettings {
+    pub klt: KltSettings,
+    /// Faces are tracked up to these angles from their normal (appear, disappear; degrees),
+    /// over the tracker file's: KLT points inside a face seen at a grazing angle hold the depth
+    /// that its two close edges alone mislead.
+    pub face_angles_deg: (f64, f64),
+}
+
+impl Default for HybridSettings {
+    /// ViSP's tutorial KLT settings, faces to 85° / 88°.
+    fn default() -> Self {
+        HybridSettings { klt: KltSettings::default(), face_angles_deg: (85.0, 88.0) }
+    }
 }
 
 /// A measurement function of the caller's: the camera is truly at `f_m_c`; `landmark` says
@@ -100,6 +120,11 @@ impl Perception {
             config.apply(&mut tracker)?;
         }
         tracker.set_camera(&scene.eye_in_hand.intrinsics)?;
+        if let Some(hybrid) = &settings.hybrid {
+            let (appear, disappear) = hybrid.face_angles_deg;
+            tracker.set_face_angles(Some(appear.to_radians()), Some(disappear.to_radians()))?;
+            tracker.use_klt(&hybrid.klt)?;
+        }
         tracker.load_model(&scenario.object.model)?;
         let model = LandmarkModel::from_layout(&scene.landmark);
         let landmark = LandmarkTracker::new(model, scene.eye_to_hand, settings.landmark).map_err(setup)?;

@@ -20,7 +20,7 @@ use crate::campaign::run::{campaign_perception, read_rows, Campaign, RunRow, RUN
 use crate::campaign::servoing::ServoingSetup;
 use crate::campaign::summary::{parse_row, summarize, table, LawSummary};
 use crate::closed_loop::observers::Records;
-use crate::closed_loop::{Method, PerceptionMode};
+use crate::closed_loop::{HybridSettings, Method, PerceptionMode, PerceptionSettings};
 use crate::control::Gain;
 use crate::experiment::config::Experiment;
 use crate::plot::{line_chart, Chart, Series};
@@ -107,6 +107,12 @@ pub struct RunArgs {
     /// with ideal).
     #[arg(long, value_enum, value_name = "on|off")]
     pub tracker_prediction: Option<Switch>,
+    /// The eye-in-hand tracker with images: `edge`, ViSP's edge tracker on the uniform faces of
+    /// §V's figures; `hybrid` (this project's addition), ViSP's edge + KLT tracker with faces
+    /// tracked to 85°/88° from their normal, the object rendered with speckles for KLT to follow
+    /// (`render.object_texture`).
+    #[arg(long, value_enum, default_value = "edge")]
+    pub tracker: TrackerKind,
     /// Iteration limit of each servoing.
     #[arg(long, default_value_t = 3000, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub max_iterations: u64,
@@ -134,6 +140,14 @@ pub struct RunArgs {
     /// emptied).
     #[arg(long)]
     pub force: bool,
+}
+
+/// `--tracker`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum TrackerKind {
+    Edge,
+    Hybrid,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -204,9 +218,16 @@ pub struct CampaignSpec {
     /// With images, the tracker started from the pose the command predicts.
     #[serde(default)]
     pub tracker_prediction: bool,
+    /// With images, the eye-in-hand tracker; absent (edge) in summaries written before it.
+    #[serde(default = "edge_tracker")]
+    pub tracker: TrackerKind,
     pub max_iterations: usize,
     /// Every pair of the campaign.
     pub pairs: usize,
+}
+
+fn edge_tracker() -> TrackerKind {
+    TrackerKind::Edge
 }
 
 /// `summary.json`: reproducible (no times; they are in `timing.json`).
@@ -241,7 +262,11 @@ pub fn main(args: Args) -> Result<(), String> {
 pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
     let scenario_path = args.scenario.clone().map_or_else(super::experiment::default_scenario, Ok)?;
     let experiment = Experiment::read(&scenario_path).map_err(|e| e.to_string())?;
-    let (scenario, scene) = Scene::load(&experiment.world_path).map_err(|e| e.to_string())?;
+    let (mut scenario, scene) = Scene::load(&experiment.world_path).map_err(|e| e.to_string())?;
+    let hybrid = args.tracker == TrackerKind::Hybrid && args.perception == PerceptionMode::Images;
+    if hybrid {
+        scenario.render.object_texture = true;
+    }
     if let Some(f) = args.step_guard {
         if !(f > 0.0 && f <= 1.0) {
             return Err(format!("--step-guard {f}: expected a fraction in (0, 1]"));
@@ -337,6 +362,7 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         step_guard: args.step_guard,
         max_velocity,
         tracker_prediction,
+        tracker: args.tracker,
         max_iterations: args.max_iterations as usize,
         pairs: all_pairs.count(),
     };
@@ -349,7 +375,10 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         poses: &poses,
         laws: &setups,
         mode: args.perception,
-        perception: campaign_perception(experiment.perception_settings().landmark),
+        perception: PerceptionSettings {
+            hybrid: hybrid.then(HybridSettings::default),
+            ..campaign_perception(experiment.perception_settings().landmark)
+        },
         pairs: pairs.clone(),
         threads,
     };
@@ -412,6 +441,9 @@ fn warn_unused(args: &RunArgs) {
         warn(
             "--gain has no effect on vpServo's tasks and the QP (λ = 1): only the weighted law (case0…case3) takes it",
         );
+    }
+    if args.tracker == TrackerKind::Hybrid && args.perception == PerceptionMode::Ideal {
+        warn("--tracker has no effect with --perception ideal: no tracker runs");
     }
     if args.tracker_prediction.is_some() && args.perception == PerceptionMode::Ideal {
         warn("--tracker-prediction has no effect with --perception ideal: no tracker runs");

@@ -190,6 +190,7 @@ impl Experiment {
                 dot_shape_precision: t.landmark_dot_shape_precision,
                 ..LandmarkQuality::default()
             },
+            hybrid: None,
         }
     }
 

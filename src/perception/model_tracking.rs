@@ -206,10 +206,16 @@ impl ObjectTracker {
     /// Tracks one image from a predicted pose (this project's addition, opt-in): the moving
     /// edges restart on `image` where the model projects at `predicted` (e.g. the last pose moved
     /// by the commanded camera velocity), then [`Self::track`] as usual. The search then covers
-    /// only the prediction's error, not the whole motion of a period.
+    /// only the prediction's error, not the whole motion of a period. The hybrid's KLT points
+    /// are carried to where `predicted` puts them and keep their history.
     pub fn track_from(&mut self, image: &GrayImage, predicted: &Pose) -> Result<TrackedFrame, VispError> {
         if self.lost.is_none() {
-            match self.tracker.init_from_pose(image, predicted) {
+            let restarted = if self.tracker.uses_klt() {
+                self.tracker.set_pose(image, predicted)
+            } else {
+                self.tracker.init_from_pose(image, predicted)
+            };
+            match restarted {
                 Ok(()) => {}
                 Err(e) if e.kind == ErrorKind::Tracking || e.kind == ErrorKind::Matrix => {
                     let reason = format!("tracker failed at the predicted pose: {}", e.message.trim());

@@ -4,3 +4,4 @@ pub mod annotate;
 pub mod frames;
 pub mod raster;
 pub mod scene;
+pub mod texture;

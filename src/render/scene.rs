@@ -5,12 +5,14 @@
 //! Object faces get three gray levels so that every edge has contrast: faces that look up or down
 //! (|n_z| > 0.7 in the object frame) are mid-gray, the others alternate dark and light by index,
 //! and all are brighter than the backdrop. A little Lambertian shading (light fixed in the base
-//! frame) varies them with the pose.
+//! frame) varies them with the pose. With `object_texture`, each face also carries dark speckles
+//! ([`crate::render::texture`]).
 
 use crate::camera::Intrinsics;
 use crate::geometry::Pose;
 use crate::image::GrayImage;
 use crate::render::raster::{clip_near, CellGrid, Raster, NEAR};
+use crate::render::texture::{speckles, Speckle};
 use crate::visp::{AprilTagError, TagFamily, TagPattern};
 use crate::world::scenario::{CameraModel, RenderSection};
 use crate::world::scene::Scene;
@@ -75,6 +77,8 @@ pub struct SceneRenderer {
     dot_outline: [Vector3<f64>; DOT_SIDES],
     /// Direction towards the light, base frame.
     light: Vector3<f64>,
+    /// Each face's speckles (empty without `object_texture`).
+    speckles: Vec<Vec<Speckle>>,
     rng: ChaCha8Rng,
 }
 
@@ -101,6 +105,7 @@ impl SceneRenderer {
             dots: scene.landmark.dots(),
             dot_outline,
             light: Vector3::new(0.3, -0.2, -1.0).normalize(),
+            speckles: if settings.object_texture { speckles(&scene.object, settings.seed) } else { Vec::new() },
             rng: ChaCha8Rng::seed_from_u64(settings.seed),
         })
     }
@@ -139,11 +144,12 @@ impl SceneRenderer {
             nearest_depth(self.scene.landmark.plate_corners().iter().map(|p| x_m_o2 * nalgebra::Point3::from(*p)));
         let landmark =
             Landmark { scene: &self.scene, cells: &self.tag_cells, dots: &self.dots, dot_outline: &self.dot_outline };
+        let object = Object { scene: &self.scene, speckles: &self.speckles };
         if landmark_depth < object_depth {
             landmark.draw(&mut view.raster, &intrinsics, x_m_o2);
-            draw_object(&mut view.raster, &intrinsics, &self.scene, &x_m_o, &light, &mut view.nodes);
+            object.draw(&mut view.raster, &intrinsics, &x_m_o, &light, &mut view.nodes);
         } else {
-            draw_object(&mut view.raster, &intrinsics, &self.scene, &x_m_o, &light, &mut view.nodes);
+            object.draw(&mut view.raster, &intrinsics, &x_m_o, &light, &mut view.nodes);
             landmark.draw(&mut view.raster, &intrinsics, x_m_o2);
         }
         let mut pixels = view.background.clone();
@@ -179,27 +185,42 @@ fn face_intensity(scene: &Scene, face: usize, normal_in_view: &Vector3<f64>, lig
     (255.0 * albedo * (0.85 + 0.15 * lambert)) as f32
 }
 
-/// The object's faces seen from the front; `nodes` is scratch for its nodes in the view.
-fn draw_object(
-    raster: &mut Raster,
-    intrinsics: &Intrinsics,
-    scene: &Scene,
-    x_m_o: &Pose,
-    light: &Vector3<f64>,
-    nodes: &mut Vec<Vector3<f64>>,
-) {
-    nodes.clear();
-    nodes.extend(scene.object.nodes.iter().map(|n| (x_m_o * nalgebra::Point3::from(*n)).coords));
-    let mut vertices = Vec::new();
-    for (f, face) in scene.object.faces.iter().enumerate() {
-        let normal = x_m_o.rotation * scene.object.face_normal(f);
-        // Back faces: the camera (the origin) is behind the face's plane.
-        if normal.dot(&nodes[face[0]]) >= 0.0 {
-            continue;
+/// What the object is drawn from.
+struct Object<'a> {
+    scene: &'a Scene,
+    speckles: &'a [Vec<Speckle>],
+}
+
+impl Object<'_> {
+    /// The faces seen from the front, each after its speckles (they lie on it, in front of it);
+    /// `nodes` is scratch for the nodes in the view.
+    fn draw(
+        &self,
+        raster: &mut Raster,
+        intrinsics: &Intrinsics,
+        x_m_o: &Pose,
+        light: &Vector3<f64>,
+        nodes: &mut Vec<Vector3<f64>>,
+    ) {
+        let scene = self.scene;
+        nodes.clear();
+        nodes.extend(scene.object.nodes.iter().map(|n| (x_m_o * nalgebra::Point3::from(*n)).coords));
+        let mut vertices = Vec::new();
+        for (f, face) in scene.object.faces.iter().enumerate() {
+            let normal = x_m_o.rotation * scene.object.face_normal(f);
+            // Back faces: the camera (the origin) is behind the face's plane.
+            if normal.dot(&nodes[face[0]]) >= 0.0 {
+                continue;
+            }
+            let intensity = face_intensity(scene, f, &normal, light);
+            for speckle in self.speckles.get(f).into_iter().flatten() {
+                let corners = speckle.corners.map(|c| (x_m_o * nalgebra::Point3::from(c)).coords);
+                raster.polygon(intrinsics, &corners, intensity * speckle.shade);
+            }
+            vertices.clear();
+            vertices.extend(face.iter().map(|&i| nodes[i]));
+            raster.polygon(intrinsics, &vertices, intensity);
         }
-        vertices.clear();
-        vertices.extend(face.iter().map(|&i| nodes[i]));
-        raster.polygon(intrinsics, &vertices, face_intensity(scene, f, &normal, light));
     }
 }
 

@@ -18,4 +18,4 @@ pub use error::{ErrorKind, Result, VispError};
 pub use pose::{pose_from_points, PoseEstimate};
 pub use quadprog::solve_qpi;
 pub use servo::{adaptive_gain_value, Servo, ServoInteraction};
-pub use tracker::{cblas_library, EdgeTracker, LevelOfDetail, MovingEdgeSettings};
+pub use tracker::{cblas_library, EdgeTracker, KltSettings, LevelOfDetail, MovingEdgeSettings};

@@ -1,4 +1,5 @@
-//! `vpMbGenericTracker` in edge mode: a CAD model (.cao) tracked on grayscale images.
+//! `vpMbGenericTracker` in edge mode, or ViSP's edge + KLT hybrid: a CAD model (.cao) tracked on
+//! grayscale images.
 
 use super::error::{call, Result, VispError};
 use crate::camera::Intrinsics;
@@ -84,10 +85,81 @@ pub struct LevelOfDetail {
     pub min_polygon_area_px2: f64,
 }
 
+/// KLT settings (`vpKltOpencv`), as in a tracker XML `<klt>` block.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct KltSettings {
+    pub max_features: u32,
+    /// Side of the Lucas–Kanade window, pixels (odd).
+    pub window_size: u32,
+    /// Shi–Tomasi quality level: a corner is kept above this share of the best one.
+    pub quality: f64,
+    /// Least distance between two features, pixels.
+    pub min_distance: f64,
+    /// Harris free parameter k.
+    pub harris: f64,
+    /// Side of the corner detector's block, pixels (odd).
+    pub block_size: u32,
+    pub pyramid_levels: u32,
+    /// Pixels of a face's border where no feature is taken (they would sit on its edges).
+    pub mask_border: u32,
+}
+
+impl Default for KltSettings {
+    /// The `<klt>` values of ViSP's tutorial tracker XML (`mbt/cube.xml` for the hybrid).
+    fn default() -> Self {
+        KltSettings {
+            max_features: 300,
+            window_size: 5,
+            quality: 0.015,
+            min_distance: 8.0,
+            harris: 0.01,
+            block_size: 3,
+            pyramid_levels: 3,
+            mask_border: 5,
+        }
+    }
+}
+
+impl KltSettings {
+    pub const MAX_FEATURES_RANGE: RangeInclusive<u32> = 1..=100_000;
+    pub const WINDOW_SIZE_RANGE_PX: RangeInclusive<u32> = 3..=101;
+    pub const QUALITY_RANGE: RangeInclusive<f64> = 1e-6..=0.999;
+    pub const MIN_DISTANCE_RANGE_PX: RangeInclusive<f64> = 0.0..=1000.0;
+    pub const HARRIS_RANGE: RangeInclusive<f64> = 1e-6..=0.999;
+    pub const BLOCK_SIZE_RANGE_PX: RangeInclusive<u32> = 3..=31;
+    pub const PYRAMID_LEVELS_RANGE: RangeInclusive<u32> = 0..=8;
+    pub const MASK_BORDER_RANGE_PX: RangeInclusive<u32> = 0..=1000;
+
+    /// Checks every value against its named range (OpenCV asserts on an even window); the
+    /// message names the field.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        let whole = |name: &str, value: u32, range: RangeInclusive<u32>, odd: bool| {
+            if !range.contains(&value) {
+                Err(format!("{name} = {value} is outside the allowed range {}..={}", range.start(), range.end()))
+            } else if odd && value.is_multiple_of(2) {
+                Err(format!("{name} = {value} must be odd"))
+            } else {
+                Ok(())
+            }
+        };
+        whole("max features", self.max_features, Self::MAX_FEATURES_RANGE, false)?;
+        whole("window size", self.window_size, Self::WINDOW_SIZE_RANGE_PX, true)?;
+        crate::input::in_range("quality", self.quality, Self::QUALITY_RANGE)?;
+        crate::input::in_range("min distance", self.min_distance, Self::MIN_DISTANCE_RANGE_PX)?;
+        crate::input::in_range("harris", self.harris, Self::HARRIS_RANGE)?;
+        whole("block size", self.block_size, Self::BLOCK_SIZE_RANGE_PX, true)?;
+        whole("pyramid levels", self.pyramid_levels, Self::PYRAMID_LEVELS_RANGE, false)?;
+        whole("mask border", self.mask_border, Self::MASK_BORDER_RANGE_PX, false)?;
+        Ok(())
+    }
+}
+
 pub struct EdgeTracker {
     raw: NonNull<sys::vs_tracker>,
     /// ViSP applies the level of detail to the faces loaded: kept to apply again after `load_model`.
     level_of_detail: Option<LevelOfDetail>,
+    /// The edge + KLT hybrid ([`EdgeTracker::use_klt`]).
+    klt: bool,
 }
 
 unsafe impl Send for EdgeTracker {}
@@ -104,7 +176,7 @@ impl EdgeTracker {
         let mut raw = std::ptr::null_mut();
         call("vpMbGenericTracker::vpMbGenericTracker", |e| unsafe { sys::vs_tracker_new(&mut raw, e) })?;
         NonNull::new(raw)
-            .map(|raw| EdgeTracker { raw, level_of_detail: None })
+            .map(|raw| EdgeTracker { raw, level_of_detail: None, klt: false })
             .ok_or_else(|| VispError::invalid("vpMbGenericTracker::vpMbGenericTracker", "null handle"))
     }
 
@@ -179,6 +251,57 @@ impl EdgeTracker {
             mu1: raw.mu1,
             mu2: raw.mu2,
             sample_step: raw.sample_step,
+        })
+    }
+
+    /// Makes this ViSP's edge + KLT hybrid (`EDGE_TRACKER | KLT_TRACKER`): the pose then also
+    /// rests on corners tracked inside the faces. Before [`Self::load_model`].
+    pub fn use_klt(&mut self, klt: &KltSettings) -> Result<()> {
+        const CALL: &str = "vpMbGenericTracker::setKltOpencv";
+        klt.check().map_err(|m| VispError::invalid(CALL, m))?;
+        let raw = sys::vs_klt {
+            max_features: klt.max_features,
+            window_size: klt.window_size,
+            quality: klt.quality,
+            min_distance: klt.min_distance,
+            harris: klt.harris,
+            block_size: klt.block_size,
+            pyramid_levels: klt.pyramid_levels,
+            mask_border: klt.mask_border,
+        };
+        call(CALL, |e| unsafe { sys::vs_tracker_use_klt(self.raw.as_ptr(), &raw, e) })?;
+        self.klt = true;
+        Ok(())
+    }
+
+    /// Whether this is the edge + KLT hybrid.
+    pub fn uses_klt(&self) -> bool {
+        self.klt
+    }
+
+    /// KLT points of the last frame (0 for an edge tracker).
+    pub fn klt_points(&self) -> Result<u32> {
+        let mut out = 0;
+        call("vpMbGenericTracker::getKltNbPoints", |e| unsafe {
+            sys::vs_tracker_klt_points(self.raw.as_ptr(), &mut out, e)
+        })?;
+        Ok(out)
+    }
+
+    /// The pose the next [`Self::track`] of `image` starts from (`setPose`): the moving edges
+    /// restart where the model projects at `c_m_o` and KLT points are carried there by each
+    /// face's homography, keeping their history (an `init_from_pose` would detect them anew).
+    pub fn set_pose(&mut self, image: &GrayImage, c_m_o: &Pose) -> Result<()> {
+        let m = to_row_major(c_m_o);
+        call("vpMbGenericTracker::setPose", |e| unsafe {
+            sys::vs_tracker_set_pose(
+                self.raw.as_ptr(),
+                image.pixels().as_ptr(),
+                image.width(),
+                image.height(),
+                m.as_ptr(),
+                e,
+            )
         })
     }
 

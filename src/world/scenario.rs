@@ -103,11 +103,15 @@ pub struct RenderSection {
     /// Seed of the noise.
     #[serde(default)]
     pub seed: u64,
+    /// Dark speckles printed on the object's faces, as a real object's texture: what ViSP's KLT
+    /// tracks in the hybrid tracker. Off by default: the uniform faces of §V's figures.
+    #[serde(default)]
+    pub object_texture: bool,
 }
 
 impl Default for RenderSection {
     fn default() -> Self {
-        RenderSection { noise_sigma: 0.0, blur_sigma: 0.0, seed: 0 }
+        RenderSection { noise_sigma: 0.0, blur_sigma: 0.0, seed: 0, object_texture: false }
     }
 }
 
