@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include <visp3/core/vpCameraParameters.h>
+#include <opencv2/core/mat.hpp>
+#include <opencv2/core/utility.hpp>
 #include <visp3/klt/vpKltOpencv.h>
 #include <visp3/mbt/vpMbGenericTracker.h>
 
@@ -67,6 +69,14 @@ std::mutex construction_mutex;
 // program that uses the tracker need libgslcblas itself, and the loader, which searches a
 // program's own libraries before theirs, then binds every cblas_* call to it.
 [[gnu::used, gnu::retain]] decltype(&cblas_dgemv) const gsl_cblas_dgemv = &cblas_dgemv;
+
+// KLT's OpenCV calls (goodFeaturesToTrack, calcOpticalFlowPyrLK) spread over OpenCV's TBB pool,
+// whose lock-free hand-offs no race checker can follow, and which oversubscribes the cores a
+// campaign's workers already fill. The first hybrid tracker makes OpenCV run sequentially, in
+// the calling thread, for the rest of the process. It also creates OpenCV's default matrix
+// allocator, which cv::Mat::getDefaultAllocator otherwise sets lazily, unguarded, from whichever
+// threads come first.
+std::once_flag opencv_sequential;
 
 // Runs a ViSP loader with its output captured; on failure the message carries what ViSP printed.
 template <class Load> int load_quietly(Load load, vs_error *err) {
@@ -350,6 +360,10 @@ int vs_tracker_use_klt(vs_tracker *t, const vs_klt *klt, vs_error *err) {
              "KLT settings out of range (max features >= 1, odd window >= 3, 0 < quality < 1, min distance >= 0, "
              "0 < harris < 1, odd block >= 3, pyramid levels <= 8)");
   VS_TRY {
+    std::call_once(opencv_sequential, [] {
+      cv::setNumThreads(0);
+      cv::Mat::getDefaultAllocator();
+    });
     t->tracker.setTrackerType(vpMbGenericTracker::EDGE_TRACKER | vpMbGenericTracker::KLT_TRACKER);
     vpKltOpencv settings;
     settings.setMaxFeatures(static_cast<int>(klt->max_features));
