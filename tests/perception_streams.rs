@@ -7,7 +7,7 @@ use constrained_servo::commands::track::{run, OnLoss, TrackRequest};
 use constrained_servo::geometry::{pose_to_vector, read_pose_file, Pose};
 use constrained_servo::image::GrayImage;
 use constrained_servo::perception::init_pose::{read_init_pose, InitFormat};
-use constrained_servo::perception::model_tracking::{FrameStatus, TrackingHealth};
+use constrained_servo::perception::model_tracking::{FrameStatus, TrackerKind, TrackingHealth};
 use constrained_servo::perception::stream::{open_stream, FrameRange};
 use opencv::core::{Mat, Size};
 use opencv::prelude::*;
@@ -65,6 +65,7 @@ fn request(images: String, frames: FrameRange, init: PathBuf, out: PathBuf) -> T
         health: TrackingHealth::default(),
         on_loss: OnLoss::Stop,
         truth: None,
+        tracker: TrackerKind::Edge,
     }
 }
 

@@ -3,7 +3,7 @@
 use constrained_servo::commands::track::{run, OnLoss, TrackRequest};
 use constrained_servo::geometry::{pose_from_vector, read_pose_file};
 use constrained_servo::image::GrayImage;
-use constrained_servo::perception::model_tracking::{tracker_from_files, FrameStatus, TrackingHealth};
+use constrained_servo::perception::model_tracking::{tracker_from_files, FrameStatus, TrackerKind, TrackingHealth};
 use constrained_servo::perception::stream::FrameRange;
 use constrained_servo::visp::{cblas_library, EdgeTracker, ErrorKind};
 use std::path::{Path, PathBuf};
@@ -32,6 +32,7 @@ fn cube_request(out: PathBuf) -> TrackRequest {
         health: TrackingHealth::default(),
         on_loss: OnLoss::Stop,
         truth: None,
+        tracker: TrackerKind::Edge,
     }
 }
 
@@ -124,7 +125,7 @@ fn cblas_is_gsls_which_keeps_no_state() {
 }
 
 fn loaded_tracker() -> EdgeTracker {
-    let (tracker, _) = tracker_from_files(&mbt("cube.cao"), &mbt("cube.xml"), None).expect("cube tracker");
+    let (tracker, _) = tracker_from_files(&mbt("cube.cao"), &mbt("cube.xml"), None, false).expect("cube tracker");
     tracker
 }
 
@@ -254,4 +255,34 @@ fn klt_settings_are_checked_and_chosen_before_the_model() {
     let e = tracker.use_klt(&KltSettings::default()).expect_err("after the model");
     assert!(e.message.contains("before the model is loaded"), "{}", e.message);
     assert_eq!(tracker.klt_points().expect("count"), 0);
+}
+
+/// `track --tracker hybrid` on ViSP's own cube sequence with its `cube.xml` (whose `<klt>` block
+/// sets quality 0.01 and min distance 5): every frame tracked, repeatable. Where the cylinder
+/// hides part of the cube (the last 20 frames) the edge tracker slips (its mean projection error
+/// 16.9°, 7.8 cm from the hybrid at frame 210, its overlay visibly off) while the hybrid's
+/// textured faces hold it (10.7°); before, the two agree within 12.6 mm (measured).
+#[test]
+fn hybrid_tracks_the_cube_sequence_and_holds_where_edges_slip() {
+    let edge = run(&cube_request(scratch("cube-edge"))).expect("edge");
+    let hybrid_request = |name: &str| TrackRequest { tracker: TrackerKind::Hybrid, ..cube_request(scratch(name)) };
+    let hybrid = run(&hybrid_request("cube-hybrid")).expect("hybrid");
+    assert_eq!(hybrid.rows.len(), 218);
+    assert!(hybrid.rows.iter().all(|r| r.tracked.status == FrameStatus::Ok), "a hybrid frame lost");
+    let mut worst_mm = 0.0f64;
+    for (e, h) in edge.rows.iter().zip(&hybrid.rows).take(181) {
+        let (pe, ph) = (e.tracked.c_m_o.expect("edge pose"), h.tracked.c_m_o.expect("hybrid pose"));
+        worst_mm = worst_mm.max(1e3 * (pe.translation.vector - ph.translation.vector).norm());
+    }
+    let last_error = |rows: &[constrained_servo::commands::track::TrackRow]| {
+        rows[rows.len() - 20..].iter().map(|r| r.tracked.projection_error_deg.expect("error")).sum::<f64>() / 20.0
+    };
+    let (edge_end, hybrid_end) = (last_error(&edge.rows), last_error(&hybrid.rows));
+    eprintln!("to frame 180: within {worst_mm:.1} mm; last 20 frames: edge {edge_end:.1}°, hybrid {hybrid_end:.1}°");
+    assert!(worst_mm < 20.0, "{worst_mm:.1} mm apart before the occlusion");
+    assert!(hybrid_end < 12.0 && edge_end > hybrid_end + 3.0, "edge {edge_end:.1}°, hybrid {hybrid_end:.1}°");
+    let again = run(&hybrid_request("cube-hybrid-again")).expect("hybrid again");
+    assert_eq!(std::fs::read(&hybrid.csv).expect("csv"), std::fs::read(&again.csv).expect("csv"));
+    let summary = std::fs::read_to_string(hybrid.csv.with_file_name("summary.json")).expect("summary");
+    assert!(summary.contains("\"tracker\": \"hybrid\""), "{summary}");
 }

@@ -37,6 +37,7 @@ pub struct PerceptionSettings {
 /// The edge + KLT hybrid: this project's choice for textured objects, not the paper's.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HybridSettings {
+    /// Under the tracker file's `<klt>` values.
     pub klt: KltSettings,
     /// Faces are tracked up to these angles from their normal (appear, disappear; degrees),
     /// over the tracker file's: KLT points inside a face seen at a grazing angle hold the depth
@@ -116,14 +117,15 @@ impl Perception {
         }
         let renderer = SceneRenderer::new(scene, scenario.render).map_err(setup)?;
         let mut tracker = EdgeTracker::new()?;
-        if let Some(config) = scenario.tracker_config().map_err(setup)? {
+        let config = scenario.tracker_config().map_err(setup)?;
+        if let Some(config) = &config {
             config.apply(&mut tracker)?;
         }
         tracker.set_camera(&scene.eye_in_hand.intrinsics)?;
         if let Some(hybrid) = &settings.hybrid {
             let (appear, disappear) = hybrid.face_angles_deg;
             tracker.set_face_angles(Some(appear.to_radians()), Some(disappear.to_radians()))?;
-            tracker.use_klt(&hybrid.klt)?;
+            tracker.use_klt(&config.map_or(hybrid.klt, |c| c.klt.over(&hybrid.klt)))?;
         }
         tracker.load_model(&scenario.object.model)?;
         let model = LandmarkModel::from_layout(&scene.landmark);

@@ -23,6 +23,7 @@ use crate::closed_loop::observers::Records;
 use crate::closed_loop::{HybridSettings, Method, PerceptionMode, PerceptionSettings};
 use crate::control::Gain;
 use crate::experiment::config::Experiment;
+use crate::perception::model_tracking::TrackerKind;
 use crate::plot::{line_chart, Chart, Series};
 use crate::world::scene::Scene;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -140,14 +141,6 @@ pub struct RunArgs {
     /// emptied).
     #[arg(long)]
     pub force: bool,
-}
-
-/// `--tracker`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum TrackerKind {
-    Edge,
-    Hybrid,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

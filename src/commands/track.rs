@@ -12,7 +12,8 @@ use crate::image::GrayImage;
 use crate::input::read_text;
 use crate::perception::init_pose::{homogeneous_pose, parse_yaml_pose, read_init_pose, InitFormat};
 use crate::perception::model_tracking::{
-    tracker_from_files, FieldOfView, FrameStatus, ObjectTracker, TrackedFrame, TrackerSetupError, TrackingHealth,
+    tracker_from_files, FieldOfView, FrameStatus, ObjectTracker, TrackedFrame, TrackerKind, TrackerSetupError,
+    TrackingHealth,
 };
 use crate::perception::stream::{open_stream, Frame, FrameRange, ImageStream, StreamError};
 use crate::record::{write_whole, RunEnd};
@@ -126,6 +127,12 @@ pub struct Args {
     /// (0: never), as `experiment` does with its `tracking.refresh_every`.
     #[arg(long, value_name = "N", default_value_t = TrackingHealth::default().refresh_every)]
     pub refresh_every: u32,
+    /// `edge`: ViSP's edge tracker; `hybrid`: ViSP's edge + KLT tracker (corners followed inside
+    /// the faces, for a textured object), with the tracker XML's `<klt>` values over ViSP's
+    /// tutorial ones (300 features, window 5, quality 0.015, min distance 8, Harris 0.01, block
+    /// 3, 3 levels, mask border 5).
+    #[arg(long, value_enum, default_value = "edge")]
+    pub tracker: TrackerKind,
     /// No progress bar on stderr (it is drawn only when stderr is a terminal anyway).
     #[arg(long)]
     pub quiet: bool,
@@ -173,6 +180,7 @@ pub fn main(args: Args) -> Result<(), String> {
         health,
         on_loss: args.on_loss,
         truth: args.truth,
+        tracker: args.tracker,
     };
     let session = Session::open(&request).map_err(|e| e.to_string())?;
     for warning in &session.warnings {
@@ -230,6 +238,7 @@ pub struct TrackRequest {
     pub on_loss: OnLoss,
     /// Ground-truth cMo file or folder (see `--truth`).
     pub truth: Option<PathBuf>,
+    pub tracker: TrackerKind,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -354,7 +363,8 @@ pub struct Session {
 impl Session {
     pub fn open(request: &TrackRequest) -> Result<Self, TrackError> {
         let mut stream = open_stream(&request.images, request.frames)?;
-        let (tracker, camera) = tracker_from_files(&request.model, &request.camera, None)?;
+        let (tracker, camera) =
+            tracker_from_files(&request.model, &request.camera, None, request.tracker == TrackerKind::Hybrid)?;
         let (init, init_format) = read_init_pose(&request.init, &camera)?;
         let truth = request.truth.as_deref().map(TruthPoses::read).transpose()?;
         let first = stream.next().ok_or_else(|| TrackError::NoFrame { stream: request.images.clone() })??;
@@ -647,6 +657,7 @@ fn summary_json(request: &TrackRequest, report: &TrackReport, truth: Option<&Tru
         ("lost_frames", json!(report.lost_frames())),
         ("first_lost_frame", json!(first_lost)),
         ("on_loss", json!(request.on_loss)),
+        ("tracker", json!(request.tracker)),
         ("stream", json!(request.images)),
         ("stream_kind", json!(report.stream_kind)),
         ("init", json!(request.init.display().to_string())),

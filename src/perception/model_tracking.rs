@@ -5,7 +5,7 @@ use crate::camera::{read_camera_xml, CameraFileError, Intrinsics};
 use crate::geometry::Pose;
 use crate::image::GrayImage;
 use crate::perception::tracker_config::{TrackerConfig, TrackerConfigError};
-use crate::visp::{EdgeTracker, ErrorKind, MovingEdgeSettings, VispError};
+use crate::visp::{EdgeTracker, ErrorKind, KltSettings, MovingEdgeSettings, VispError};
 use std::path::Path;
 
 #[derive(Debug, thiserror::Error)]
@@ -22,28 +22,50 @@ pub enum TrackerSetupError {
 /// (`<conf>`, as `mbt/cube.xml`) is checked in Rust and applied whole (moving edges, camera,
 /// faces, clipping, level of detail); a camera file sets the intrinsics, and the tracker
 /// configuration beside the model (`model.xml` for `model.cao`, as the experiment reads it),
-/// when there is one, the rest. `moving_edge`, when given, sets the edges over either.
+/// when there is one, the rest. `moving_edge`, when given, sets the edges over either. With
+/// `hybrid`, the tracker is ViSP's edge + KLT, with that file's `<klt>` values over
+/// [`KltSettings::default`].
 pub fn tracker_from_files(
     model: &Path,
     camera: &Path,
     moving_edge: Option<&MovingEdgeSettings>,
+    hybrid: bool,
 ) -> Result<(EdgeTracker, Intrinsics), TrackerSetupError> {
     let file = read_camera_xml(camera)?;
     let mut tracker = EdgeTracker::new()?;
     let beside_model = model.with_extension("xml");
-    if file.is_tracker_config {
-        TrackerConfig::read(camera)?.apply(&mut tracker)?;
+    let config = if file.is_tracker_config {
+        Some(TrackerConfig::read(camera)?)
     } else if beside_model.is_file() {
-        TrackerConfig::read(&beside_model)?.apply(&mut tracker)?;
+        Some(TrackerConfig::read(&beside_model)?)
     } else {
-        tracker.set_moving_edge(&MovingEdgeSettings::default())?;
+        None
+    };
+    match &config {
+        Some(config) => config.apply(&mut tracker)?,
+        None => tracker.set_moving_edge(&MovingEdgeSettings::default())?,
     }
     if let Some(me) = moving_edge {
         tracker.set_moving_edge(me)?;
     }
+    if hybrid {
+        let klt = config.map_or_else(KltSettings::default, |c| c.klt.over(&KltSettings::default()));
+        tracker.use_klt(&klt)?;
+    }
     tracker.set_camera(&file.intrinsics)?;
     tracker.load_model(model)?;
     Ok((tracker, file.intrinsics))
+}
+
+/// Which of ViSP's model-based trackers follows the object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum TrackerKind {
+    /// The edge tracker (`EDGE_TRACKER`): model edges against image gradients.
+    Edge,
+    /// The edge + KLT hybrid (`EDGE_TRACKER | KLT_TRACKER`): also corners tracked inside the
+    /// faces, for textured objects.
+    Hybrid,
 }
 
 /// When a tracked pose is trusted.

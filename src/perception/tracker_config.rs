@@ -5,12 +5,13 @@
 //! write out of bounds (a segfault), `<step>0` or `<mu1>abc` pass, and a bad value comes back
 //! as "Can't open XML file". Here every value is checked against a named range and the error
 //! names the file, the element and the range. As in ViSP, an element that is absent keeps the
-//! tracker's current value, and blocks of other trackers (`<klt>`, `<depth_normal>`, ...) are
+//! tracker's current value. The `<klt>` block is read and checked too (it is used when the
+//! program chooses the edge + KLT hybrid); blocks of other trackers (`<depth_normal>`, ...) are
 //! ignored.
 
 use crate::camera::{camera_of_document, Intrinsics, ParseError};
 use crate::input::{in_range, parse_xml, read_text, shorten, whole_in_range};
-use crate::visp::{EdgeTracker, LevelOfDetail, MovingEdgeSettings, VispError};
+use crate::visp::{EdgeTracker, KltSettings, LevelOfDetail, MovingEdgeSettings, VispError};
 use std::ops::RangeInclusive;
 use std::path::Path;
 
@@ -50,6 +51,35 @@ impl MovingEdgeValues {
     }
 }
 
+/// The KLT values a file sets (`<klt>`); `None` keeps the defaults'.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct KltValues {
+    pub mask_border: Option<u32>,
+    pub max_features: Option<u32>,
+    pub window_size: Option<u32>,
+    pub quality: Option<f64>,
+    pub min_distance: Option<f64>,
+    pub harris: Option<f64>,
+    pub block_size: Option<u32>,
+    pub pyramid_levels: Option<u32>,
+}
+
+impl KltValues {
+    /// `base` with the values this file sets.
+    pub fn over(&self, base: &KltSettings) -> KltSettings {
+        KltSettings {
+            max_features: self.max_features.unwrap_or(base.max_features),
+            window_size: self.window_size.unwrap_or(base.window_size),
+            quality: self.quality.unwrap_or(base.quality),
+            min_distance: self.min_distance.unwrap_or(base.min_distance),
+            harris: self.harris.unwrap_or(base.harris),
+            block_size: self.block_size.unwrap_or(base.block_size),
+            pyramid_levels: self.pyramid_levels.unwrap_or(base.pyramid_levels),
+            mask_border: self.mask_border.unwrap_or(base.mask_border),
+        }
+    }
+}
+
 /// Which faces are tracked (`<face>`); angles in degrees as in the file.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct FaceValues {
@@ -69,6 +99,8 @@ pub struct TrackerConfig {
     pub face: FaceValues,
     /// `<lod>`, when the file has the block.
     pub level_of_detail: Option<LevelOfDetail>,
+    /// `<klt>`: what the hybrid takes over [`KltSettings::default`].
+    pub klt: KltValues,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -135,6 +167,19 @@ pub fn parse_tracker_config(text: &str) -> Result<TrackerConfig, String> {
         me.mu2 = real(at(&["contrast", "mu2"]), "<ecm><contrast><mu2>", MovingEdgeSettings::MU_RANGE)?;
         me.sample_step =
             real(at(&["sample", "step"]), "<ecm><sample><step>", MovingEdgeSettings::SAMPLE_STEP_RANGE_PX)?;
+    }
+    if let Some(klt) = last_child(root, "klt") {
+        let k = &mut config.klt;
+        let at = |name: &str| element(klt, &[name]);
+        k.mask_border = whole(at("mask_border"), "<klt><mask_border>", KltSettings::MASK_BORDER_RANGE_PX)?;
+        k.max_features = whole(at("max_features"), "<klt><max_features>", KltSettings::MAX_FEATURES_RANGE)?;
+        k.window_size = whole(at("window_size"), "<klt><window_size>", KltSettings::WINDOW_SIZE_RANGE_PX)?;
+        k.quality = real(at("quality"), "<klt><quality>", KltSettings::QUALITY_RANGE)?;
+        k.min_distance = real(at("min_distance"), "<klt><min_distance>", KltSettings::MIN_DISTANCE_RANGE_PX)?;
+        k.harris = real(at("harris"), "<klt><harris>", KltSettings::HARRIS_RANGE)?;
+        k.block_size = whole(at("size_block"), "<klt><size_block>", KltSettings::BLOCK_SIZE_RANGE_PX)?;
+        k.pyramid_levels = whole(at("pyramid_lvl"), "<klt><pyramid_lvl>", KltSettings::PYRAMID_LEVELS_RANGE)?;
+        k.over(&KltSettings::default()).check().map_err(|m| format!("<klt>: {m}"))?;
     }
     if last_child(root, "camera").is_some() {
         let camera = camera_of_document(&doc).map_err(|e| match e {
@@ -233,6 +278,8 @@ mod tests {
         assert_eq!(config.face.angle_appear_deg, Some(65.0));
         assert_eq!(config.face.fov_clipping, Some(true));
         assert_eq!(config.level_of_detail, None);
+        let klt = config.klt.over(&KltSettings::default());
+        assert_eq!(klt, KltSettings { max_features: 300, ..KltSettings::default() });
     }
 
     #[test]
@@ -265,6 +312,13 @@ mod tests {
             ("<px>547.7</px>", "<px>1e-300</px>", "px = 1e-300", "[1, 1e6]"),
             ("<far_clipping>0.90</far_clipping>", "<far_clipping>0.01</far_clipping>", "near_clipping", "not below"),
             ("<fov_clipping>1</fov_clipping>", "<fov_clipping>yes</fov_clipping>", "fov_clipping", "0 or 1"),
+            (
+                "<max_features>300</max_features>",
+                "<max_features>0</max_features>",
+                "<klt><max_features> = 0",
+                "1..=100000",
+            ),
+            ("<max_features>300</max_features>", "<window_size>6</window_size>", "<klt>: window size = 6", "odd"),
         ];
         for (good, bad, names, range) in cases {
             let message = parse_tracker_config(&CUBE.replace(good, bad)).expect_err(bad);
