@@ -11,6 +11,7 @@
 #include <visp3/core/vpCameraParameters.h>
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 #include <visp3/klt/vpKltOpencv.h>
 #include <visp3/mbt/vpMbGenericTracker.h>
 
@@ -73,9 +74,9 @@ std::mutex construction_mutex;
 // KLT's OpenCV calls (goodFeaturesToTrack, calcOpticalFlowPyrLK) spread over OpenCV's TBB pool,
 // whose lock-free hand-offs no race checker can follow, and which oversubscribes the cores a
 // campaign's workers already fill. The first hybrid tracker makes OpenCV run sequentially, in
-// the calling thread, for the rest of the process. It also creates OpenCV's default matrix
-// allocator, which cv::Mat::getDefaultAllocator otherwise sets lazily, unguarded, from whichever
-// threads come first.
+// the calling thread, for the rest of the process. It also makes, once, the first-use
+// initialisations that OpenCV and TBB otherwise do lazily and unguarded from whichever threads
+// come first (OpenCV's default matrix allocator, TBB's cached concurrency).
 std::once_flag opencv_sequential;
 
 // Runs a ViSP loader with its output captured; on failure the message carries what ViSP printed.
@@ -363,6 +364,10 @@ int vs_tracker_use_klt(vs_tracker *t, const vs_klt *klt, vs_error *err) {
     std::call_once(opencv_sequential, [] {
       cv::setNumThreads(0);
       cv::Mat::getDefaultAllocator();
+      // KLT's image pyramid (cv::pyrDown) asks TBB for its concurrency, which TBB caches in a
+      // global on the first query, unguarded: one small pyramid here makes that first query.
+      cv::Mat pixel(8, 8, CV_8UC1, cv::Scalar(0)), half;
+      cv::pyrDown(pixel, half);
     });
     t->tracker.setTrackerType(vpMbGenericTracker::EDGE_TRACKER | vpMbGenericTracker::KLT_TRACKER);
     vpKltOpencv settings;

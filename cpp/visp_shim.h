@@ -187,6 +187,15 @@ int vs_quadprog_solve_qpi(const double *q_matrix, const double *r, size_t rows, 
  * no state, when the tracker's link took effect), NUL-terminated, truncated to capacity. */
 int vs_cblas_library(char *out, size_t capacity, vs_error *err);
 
+/* ---------------------------------------------------------------- hand-offs
+ * Happens-before annotations for helgrind and DRD (no-ops natively and without valgrind's
+ * header): everything a thread did before vs_handoff_before(token) is seen by a thread after its
+ * vs_handoff_after(token), as a channel between them guarantees. */
+void vs_handoff_before(const void *token);
+void vs_handoff_after(const void *token);
+/* 1 when the annotations were compiled in (valgrind's header was found), else 0. */
+int vs_race_annotations(void);
+
 /* ---------------------------------------------------------------- dots
  * vpDot2 blob tracking. */
 typedef struct vs_dot vs_dot;

@@ -43,7 +43,7 @@ fn main() {
     let manifest = PathBuf::from(env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
     let shim_dir = manifest.join("..").join("cpp");
     let header = shim_dir.join("visp_shim.h");
-    let sources = ["tracker.cpp", "pose.cpp", "servo.cpp", "afma6.cpp", "quadprog.cpp", "dot.cpp"];
+    let sources = ["tracker.cpp", "pose.cpp", "servo.cpp", "afma6.cpp", "quadprog.cpp", "dot.cpp", "handoff.cpp"];
 
     let mut build = cc::Build::new();
     build

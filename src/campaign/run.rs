@@ -10,6 +10,7 @@ use super::servoing::{servo, ServoingOutcome, ServoingSetup, StopReason};
 use crate::closed_loop::{LoopError, Perception, PerceptionMode, PerceptionSettings};
 use crate::perception::landmark::LandmarkQuality;
 use crate::perception::model_tracking::TrackingHealth;
+use crate::visp::{handoff_after, handoff_before};
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
 use std::fs::File;
@@ -122,6 +123,8 @@ impl Campaign<'_> {
                                 break;
                             }
                             let row = self.run_one(law, pair, interrupted);
+                            // The row's strings were made here and are read by the main thread.
+                            handoff_before(next);
                             if row.outcome.stop_reason == StopReason::Interrupted || send.send(row).is_err() {
                                 break;
                             }
@@ -129,16 +132,19 @@ impl Campaign<'_> {
                     })
                     .collect();
                 drop(send);
-                for row in receive {
+                for row in receive.iter() {
+                    handoff_after(&next);
                     writer.append(&row, self.laws)?;
                     on_row(&row);
                     rows.push(row);
                 }
                 // Joined one by one (pthread_join), so that race detectors see the workers end
-                // before the main thread reuses what they read.
+                // before the main thread reuses what they read or wrote.
                 for worker in workers {
                     worker.join().map_err(|_| std::io::Error::other("a campaign worker panicked"))?;
                 }
+                // Dropped after the joins: the workers' last sends wrote to its wakers.
+                drop(receive);
                 Ok(())
             });
             written?;
