@@ -5,8 +5,9 @@ use constrained_servo::geometry::Pose;
 use constrained_servo::perception::model_tracking::{FrameStatus, ObjectTracker, TrackingHealth};
 use constrained_servo::perception::tracker_config::TrackerConfig;
 use constrained_servo::render::scene::SceneRenderer;
-use constrained_servo::visp::EdgeTracker;
+use constrained_servo::visp::{EdgeTracker, KltSettings};
 use constrained_servo::world::robot::Robot;
+use constrained_servo::world::scenario::Scenario;
 use constrained_servo::world::scene::Scene;
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use std::path::Path;
@@ -26,6 +27,21 @@ fn camera_motion(scene: &Scene, f_m_c0: &Pose, frame: usize, frames: usize) -> P
     orbit * f_m_c0 * along_axis
 }
 
+/// The world's tracker with `hex_prism.xml`; the edge + KLT hybrid with `klt`.
+fn hex_prism_tracker(scenario: &Scenario, scene: &Scene, klt: Option<&KltSettings>) -> EdgeTracker {
+    let mut tracker = EdgeTracker::new().expect("tracker");
+    TrackerConfig::read(Path::new("data/models/hex_prism.xml"))
+        .expect("tracker settings")
+        .apply(&mut tracker)
+        .expect("applied");
+    tracker.set_camera(&scene.eye_in_hand.intrinsics).expect("camera");
+    if let Some(klt) = klt {
+        tracker.use_klt(klt).expect("klt");
+    }
+    tracker.load_model(&scenario.object.model).expect("model");
+    tracker
+}
+
 #[test]
 fn edge_tracker_follows_a_rendered_orbit() {
     let (scenario, scene) = Scene::load(Path::new("data/scenarios/world_default.toml")).expect("default scenario");
@@ -33,13 +49,7 @@ fn edge_tracker_follows_a_rendered_orbit() {
     let f_m_c0 = robot.f_m_c().expect("fMc");
     let mut renderer = SceneRenderer::new(&scene, scenario.render).expect("renderer");
 
-    let mut tracker = EdgeTracker::new().expect("tracker");
-    TrackerConfig::read(Path::new("data/models/hex_prism.xml"))
-        .expect("tracker settings")
-        .apply(&mut tracker)
-        .expect("applied");
-    tracker.set_camera(&scene.eye_in_hand.intrinsics).expect("camera");
-    tracker.load_model(&scenario.object.model).expect("model");
+    let tracker = hex_prism_tracker(&scenario, &scene, None);
 
     let frames = 300;
     let first = renderer.render_eye_in_hand(&f_m_c0).expect("render");
@@ -67,7 +77,6 @@ fn edge_tracker_follows_a_rendered_orbit() {
 /// its pose resting on KLT points in every frame as well as on the moving edges.
 #[test]
 fn hybrid_tracker_follows_the_orbit_on_the_textured_object() {
-    use constrained_servo::visp::KltSettings;
     let (mut scenario, scene) = Scene::load(Path::new("data/scenarios/world_default.toml")).expect("default scenario");
     scenario.render.object_texture = true;
     let robot = Robot::new(scenario.q_start(), scenario.robot_settings()).expect("robot");
@@ -79,15 +88,8 @@ fn hybrid_tracker_follows_the_orbit_on_the_textured_object() {
     let differing = textured_first.pixels().iter().zip(plain_first.pixels()).filter(|(a, b)| a != b).count();
     assert!(differing > 500, "the speckles change {differing} pixels");
 
-    let mut tracker = EdgeTracker::new().expect("tracker");
-    TrackerConfig::read(Path::new("data/models/hex_prism.xml"))
-        .expect("tracker settings")
-        .apply(&mut tracker)
-        .expect("applied");
-    tracker.set_camera(&scene.eye_in_hand.intrinsics).expect("camera");
-    tracker.use_klt(&KltSettings::default()).expect("klt");
+    let tracker = hex_prism_tracker(&scenario, &scene, Some(&KltSettings::default()));
     assert!(tracker.uses_klt());
-    tracker.load_model(&scenario.object.model).expect("model");
     let mut tracker = ObjectTracker::start(tracker, &textured_first, &scene.c_m_o(&f_m_c0), TrackingHealth::default())
         .expect("start");
     let frames = 300;
