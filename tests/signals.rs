@@ -178,7 +178,7 @@ fn interrupt_track(signal: &str, code: i32) {
     let mut count = 0;
     for (k, row) in rows.enumerate() {
         let fields: Vec<&str> = row.split(',').collect();
-        assert_eq!(fields.len(), 13, "row {k}: {row}");
+        assert_eq!(fields.len(), 14, "row {k}: {row}");
         assert_eq!(fields[0].parse::<usize>().ok(), Some(k), "frames in order, none missing");
         count += 1;
     }

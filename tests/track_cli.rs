@@ -62,7 +62,7 @@ fn a_broken_frame_mid_stream_keeps_the_rows_tracked() {
     let rows = rows(&out);
     let frames: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
     assert_eq!(frames, ["0", "1", "2", "3", "4", "5", "6", "7"], "the frames before the broken one stay");
-    assert!(rows.iter().all(|r| r.len() == 13 && r[9] == "ok"));
+    assert!(rows.iter().all(|r| r.len() == 14 && r[9] == "ok" && r[13] == "0"));
     let summary = summary(&out);
     assert_eq!(summary["status"], "failed", "{summary}");
     assert!(summary["detail"].as_str().is_some_and(|d| d.contains("image0008.pgm")), "{summary}");

@@ -261,7 +261,8 @@ fn klt_settings_are_checked_and_chosen_before_the_model() {
 /// sets quality 0.01 and min distance 5): every frame tracked, repeatable. Where the cylinder
 /// hides part of the cube (the last 20 frames) the edge tracker slips (its mean projection error
 /// 16.9°, 7.8 cm from the hybrid at frame 210, its overlay visibly off) while the hybrid's
-/// textured faces hold it (10.7°); before, the two agree within 12.6 mm (measured).
+/// textured faces hold it (10.7°) on at least 53 KLT points a frame; before, the two agree
+/// within 12.6 mm (measured).
 #[test]
 fn hybrid_tracks_the_cube_sequence_and_holds_where_edges_slip() {
     let edge = run(&cube_request(scratch("cube-edge"))).expect("edge");
@@ -269,6 +270,9 @@ fn hybrid_tracks_the_cube_sequence_and_holds_where_edges_slip() {
     let hybrid = run(&hybrid_request("cube-hybrid")).expect("hybrid");
     assert_eq!(hybrid.rows.len(), 218);
     assert!(hybrid.rows.iter().all(|r| r.tracked.status == FrameStatus::Ok), "a hybrid frame lost");
+    let fewest_klt = hybrid.rows.iter().map(|r| r.tracked.klt_points).min().unwrap_or(0);
+    assert!(fewest_klt >= 40, "as few as {fewest_klt} KLT points in a frame (measured: 53)");
+    assert!(edge.rows.iter().all(|r| r.tracked.klt_points == 0), "KLT points without KLT");
     let mut worst_mm = 0.0f64;
     for (e, h) in edge.rows.iter().zip(&hybrid.rows).take(181) {
         let (pe, ph) = (e.tracked.c_m_o.expect("edge pose"), h.tracked.c_m_o.expect("hybrid pose"));

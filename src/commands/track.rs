@@ -1,7 +1,7 @@
 //! `cservo track`: a recorded (or live) grayscale stream tracked from an initial pose.
 //!
 //! Writes, row by row as the frames are tracked, `DIR/poses.csv`
-//! (`frame,tx,ty,tz,tux,tuy,tuz,projection_error_deg,edge_features,status,reason,translation_error_m,rotation_error_rad`:
+//! (`frame,tx,ty,tz,tux,tuy,tuz,projection_error_deg,edge_features,status,reason,translation_error_m,rotation_error_rad,klt_points`:
 //! cMo of each frame, θu in radians; pose fields empty when the frame is lost, the reason then
 //! given; the error columns against `--truth`), then `DIR/summary.json` (how the run ended, the
 //! counts, the worst and mean errors), and with overlays one PNG per frame with the model
@@ -34,7 +34,7 @@ pub const IMAGES_HELP: &str = "The image stream: a folder of images (pgm, ppm, p
     ogv; converted to grayscale, indexed by frame from 0) or a camera (/dev/video0 or camera:0)";
 
 /// The header of `poses.csv`.
-pub const POSES_HEADER: &str = "frame,tx,ty,tz,tux,tuy,tuz,projection_error_deg,edge_features,status,reason,translation_error_m,rotation_error_rad";
+pub const POSES_HEADER: &str = "frame,tx,ty,tz,tux,tuy,tuz,projection_error_deg,edge_features,status,reason,translation_error_m,rotation_error_rad,klt_points";
 
 /// `--first`, `--last` and `--step`, shared by the commands that read a stream.
 #[derive(Debug, Clone, Copy, clap::Args)]
@@ -628,7 +628,9 @@ impl PosesFile {
             FrameStatus::Lost(reason) => ("lost", csv_text(reason)),
         };
         let truth = row.error.map(|(t, r)| format!("{t:.9},{r:.9}")).unwrap_or_else(|| ",".to_owned());
-        writeln!(self.file, "{},{pose},{error},{},{status},{reason},{truth}", row.frame, tracked.edge_features)?;
+        let frame = row.frame;
+        let (edges, klt) = (tracked.edge_features, tracked.klt_points);
+        writeln!(self.file, "{frame},{pose},{error},{edges},{status},{reason},{truth},{klt}")?;
         self.file.flush()
     }
 }

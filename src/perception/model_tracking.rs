@@ -141,6 +141,8 @@ pub struct TrackedFrame {
     pub c_m_o: Option<Pose>,
     pub projection_error_deg: Option<f64>,
     pub edge_features: u32,
+    /// KLT points the pose rests on (0 for the edge tracker, or when lost).
+    pub klt_points: u32,
     pub status: FrameStatus,
 }
 
@@ -221,6 +223,7 @@ impl ObjectTracker {
             c_m_o: Some(pose),
             projection_error_deg: Some(error),
             edge_features: features,
+            klt_points: self.tracker.klt_points()?,
             status: FrameStatus::Ok,
         })
     }
@@ -252,5 +255,5 @@ impl ObjectTracker {
 }
 
 fn lost(reason: String, projection_error_deg: Option<f64>, edge_features: u32) -> TrackedFrame {
-    TrackedFrame { c_m_o: None, projection_error_deg, edge_features, status: FrameStatus::Lost(reason) }
+    TrackedFrame { c_m_o: None, projection_error_deg, edge_features, klt_points: 0, status: FrameStatus::Lost(reason) }
 }
