@@ -7,11 +7,9 @@
 
 #if __has_include(<valgrind/helgrind.h>)
 #include <valgrind/helgrind.h>
-#define VS_HAS_RACE_ANNOTATIONS 1
 #else
 #define ANNOTATE_HAPPENS_BEFORE(token) ((void)(token))
 #define ANNOTATE_HAPPENS_AFTER(token) ((void)(token))
-#define VS_HAS_RACE_ANNOTATIONS 0
 #endif
 
 extern "C" {
@@ -19,7 +17,5 @@ extern "C" {
 void vs_handoff_before(const void *token) { ANNOTATE_HAPPENS_BEFORE(token); }
 
 void vs_handoff_after(const void *token) { ANNOTATE_HAPPENS_AFTER(token); }
-
-int vs_race_annotations(void) { return VS_HAS_RACE_ANNOTATIONS; }
 
 }  // extern "C"

@@ -193,8 +193,6 @@ int vs_cblas_library(char *out, size_t capacity, vs_error *err);
  * vs_handoff_after(token), as a channel between them guarantees. */
 void vs_handoff_before(const void *token);
 void vs_handoff_after(const void *token);
-/* 1 when the annotations were compiled in (valgrind's header was found), else 0. */
-int vs_race_annotations(void);
 
 /* ---------------------------------------------------------------- dots
  * vpDot2 blob tracking. */

@@ -125,7 +125,8 @@ fn cblas_is_gsls_which_keeps_no_state() {
 }
 
 fn loaded_tracker() -> EdgeTracker {
-    let (tracker, _) = tracker_from_files(&mbt("cube.cao"), &mbt("cube.xml"), None, false).expect("cube tracker");
+    let (tracker, _) =
+        tracker_from_files(&mbt("cube.cao"), &mbt("cube.xml"), None, TrackerKind::Edge).expect("cube tracker");
     tracker
 }
 

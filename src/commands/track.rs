@@ -363,8 +363,7 @@ pub struct Session {
 impl Session {
     pub fn open(request: &TrackRequest) -> Result<Self, TrackError> {
         let mut stream = open_stream(&request.images, request.frames)?;
-        let (tracker, camera) =
-            tracker_from_files(&request.model, &request.camera, None, request.tracker == TrackerKind::Hybrid)?;
+        let (tracker, camera) = tracker_from_files(&request.model, &request.camera, None, request.tracker)?;
         let (init, init_format) = read_init_pose(&request.init, &camera)?;
         let truth = request.truth.as_deref().map(TruthPoses::read).transpose()?;
         let first = stream.next().ok_or_else(|| TrackError::NoFrame { stream: request.images.clone() })??;

@@ -22,14 +22,14 @@ pub enum TrackerSetupError {
 /// (`<conf>`, as `mbt/cube.xml`) is checked in Rust and applied whole (moving edges, camera,
 /// faces, clipping, level of detail); a camera file sets the intrinsics, and the tracker
 /// configuration beside the model (`model.xml` for `model.cao`, as the experiment reads it),
-/// when there is one, the rest. `moving_edge`, when given, sets the edges over either. With
-/// `hybrid`, the tracker is ViSP's edge + KLT, with that file's `<klt>` values over
+/// when there is one, the rest. `moving_edge`, when given, sets the edges over either. The
+/// [`TrackerKind::Hybrid`] is ViSP's edge + KLT, with that file's `<klt>` values over
 /// [`KltSettings::default`].
 pub fn tracker_from_files(
     model: &Path,
     camera: &Path,
     moving_edge: Option<&MovingEdgeSettings>,
-    hybrid: bool,
+    kind: TrackerKind,
 ) -> Result<(EdgeTracker, Intrinsics), TrackerSetupError> {
     let file = read_camera_xml(camera)?;
     let mut tracker = EdgeTracker::new()?;
@@ -48,7 +48,7 @@ pub fn tracker_from_files(
     if let Some(me) = moving_edge {
         tracker.set_moving_edge(me)?;
     }
-    if hybrid {
+    if kind == TrackerKind::Hybrid {
         let klt = config.map_or_else(KltSettings::default, |c| c.klt.over(&KltSettings::default()));
         tracker.use_klt(&klt)?;
     }

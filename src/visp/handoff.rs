@@ -13,8 +13,3 @@ pub fn handoff_before<T>(token: &T) {
 pub fn handoff_after<T>(token: &T) {
     unsafe { sys::vs_handoff_after(token as *const T as *const std::ffi::c_void) }
 }
-
-/// Whether the annotations were compiled in (valgrind's header was found at build time).
-pub fn race_annotations() -> bool {
-    unsafe { sys::vs_race_annotations() != 0 }
-}

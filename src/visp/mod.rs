@@ -16,7 +16,7 @@ pub use afma6::Afma6;
 pub use apriltag::{AprilTagError, AprilTagFamily, DetectorSettings, TagDetection, TagDetector, TagFamily, TagPattern};
 pub use dot::Dot2;
 pub use error::{ErrorKind, Result, VispError};
-pub use handoff::{handoff_after, handoff_before, race_annotations};
+pub use handoff::{handoff_after, handoff_before};
 pub use pose::{pose_from_points, PoseEstimate};
 pub use quadprog::solve_qpi;
 pub use servo::{adaptive_gain_value, Servo, ServoInteraction};
