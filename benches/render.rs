@@ -1,6 +1,8 @@
 //! Rendering both 640×480 views per frame pair, single thread (target: at most 0.5 ms): on the
 //! experiment's world (`experiment_default.toml` names it) and on `world_default.toml`, whose
 //! figure stays comparable from version to version while the experiment's world is redesigned.
+//! Each frame is drawn over the last pair's buffers, as the closed loop does; the default world
+//! is also measured with fresh buffers every frame (`SceneRenderer::render`, the earlier figures).
 
 use constrained_servo::commands::bench::nudged;
 use constrained_servo::experiment::config::Experiment;
@@ -12,8 +14,8 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
 /// Both views from the world's start pose, moved a little every frame so that frames differ
-/// (the poses of `cservo bench`'s rendering alone).
-fn render_pair(c: &mut Criterion, name: &str, world: &Path) {
+/// (the poses of `cservo bench`'s rendering alone); over the last pair unless `fresh`.
+fn render_pair(c: &mut Criterion, name: &str, world: &Path, fresh: bool) {
     let Ok((scenario, scene)) = Scene::load(world) else {
         panic!("{} must load (run from the crate root)", world.display());
     };
@@ -21,10 +23,14 @@ fn render_pair(c: &mut Criterion, name: &str, world: &Path) {
     let Ok(f_m_c0) = robot.f_m_c() else { panic!("fMc") };
     let Ok(mut renderer) = SceneRenderer::new(&scene, scenario.render) else { panic!("renderer") };
     let mut frame = 0u32;
+    let mut last = None;
     c.bench_function(name, |b| {
         b.iter(|| {
             frame = frame.wrapping_add(1);
-            black_box(renderer.render(&nudged(&f_m_c0, frame)).map(|(a, b)| (a.pixels()[0], b.pixels()[0])).ok())
+            let pose = nudged(&f_m_c0, frame);
+            let images = if fresh { renderer.render(&pose) } else { renderer.render_over(&pose, last.take()) };
+            let Ok(images) = images else { panic!("render failed at frame {frame}") };
+            last = Some(black_box(images));
         })
     });
 }
@@ -38,8 +44,10 @@ fn experiment_world() -> PathBuf {
 }
 
 fn render_both_views(c: &mut Criterion) {
-    render_pair(c, "render eye-in-hand + eye-to-hand 640x480, experiment world", &experiment_world());
-    render_pair(c, "render eye-in-hand + eye-to-hand 640x480", Path::new("data/scenarios/world_default.toml"));
+    let default_world = Path::new("data/scenarios/world_default.toml");
+    render_pair(c, "render eye-in-hand + eye-to-hand 640x480, experiment world", &experiment_world(), false);
+    render_pair(c, "render eye-in-hand + eye-to-hand 640x480", default_world, false);
+    render_pair(c, "render eye-in-hand + eye-to-hand 640x480, fresh buffers", default_world, true);
 }
 
 criterion_group!(benches, render_both_views);

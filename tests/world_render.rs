@@ -94,3 +94,24 @@ fn annotated_copy_shows_active_points_in_orange() {
     let border = at(100, 24);
     assert!(border[0] > 200 && border[2] < 60, "safe region border in blue, got {border:?}");
 }
+
+#[test]
+fn drawing_over_an_earlier_pair_gives_the_same_images() {
+    let (_, mut fresh, f_m_c) = world(None);
+    let (_, mut reusing, _) = world(None);
+    let mut last = None;
+    for k in 0..6 {
+        // Poses that move the object and the landmark across both images, so that every pixel an
+        // earlier frame drew is drawn again or must go back to the backdrop.
+        let pose = f_m_c
+            * Pose::from_parts(
+                Translation3::new(0.02 * k as f64, -0.01 * k as f64, 0.03 * k as f64),
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.05 * k as f64),
+            );
+        let expected = fresh.render(&pose).expect("render");
+        let drawn = reusing.render_over(&pose, last.take()).expect("render over");
+        assert!(drawn.0.pixels() == expected.0.pixels(), "eye-in-hand differs at frame {k}");
+        assert!(drawn.1.pixels() == expected.1.pixels(), "eye-to-hand differs at frame {k}");
+        last = Some(drawn);
+    }
+}

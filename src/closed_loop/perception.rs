@@ -216,7 +216,8 @@ impl Perception {
             Perception::Images(p) => p,
         };
         let clock = std::time::Instant::now();
-        let (eye_in_hand, eye_to_hand) = p.renderer.render(f_m_c).map_err(setup)?;
+        // The last pair's buffers: its observers are done with it.
+        let (eye_in_hand, eye_to_hand) = p.renderer.render_over(f_m_c, p.last.take()).map_err(setup)?;
         p.timings.render += clock.elapsed().as_secs_f64();
         p.timings.frames += 1;
         let clock = std::time::Instant::now();

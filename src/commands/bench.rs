@@ -212,11 +212,14 @@ fn render_alone(scenario: &Scenario, scene: &Scene) -> Result<(f64, u32), LoopEr
     let f_m_c0 = robot.f_m_c().map_err(LoopError::setup)?;
     let mut renderer = SceneRenderer::new(scene, scenario.render).map_err(LoopError::setup)?;
     let mut rounds = Vec::with_capacity(RENDER_ROUNDS);
+    let mut last = None;
     for round in 0..RENDER_ROUNDS as u32 {
         let start = Instant::now();
         for frame in 0..RENDER_PAIRS {
-            let images = renderer.render(&nudged(&f_m_c0, round * RENDER_PAIRS + frame)).map_err(LoopError::setup)?;
-            std::hint::black_box(images);
+            // As the closed loop renders: over the last pair's buffers.
+            let pose = nudged(&f_m_c0, round * RENDER_PAIRS + frame);
+            let images = renderer.render_over(&pose, last.take()).map_err(LoopError::setup)?;
+            last = Some(std::hint::black_box(images));
         }
         rounds.push(start.elapsed().as_secs_f64() / RENDER_PAIRS as f64);
     }

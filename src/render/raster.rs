@@ -56,11 +56,17 @@ impl CellGrid {
         (self.cell * self.columns as f64, self.cell * self.rows as f64)
     }
 
-    /// Whether plane point (x, y) is on an opaque cell. The cell index is not floored: for a
-    /// non-negative q, ⌊q⌋ ≥ 0 and `q as u32` is ⌊q⌋ already.
+    /// The affine map from plane coordinates to cell coordinates (column, row): the sampler
+    /// composes it with its homography once, so that each sample costs two divisions, not four.
+    fn plane_to_cells(&self) -> Matrix3<f64> {
+        let (o, k) = (self.origin, 1.0 / self.cell);
+        Matrix3::new(k, 0.0, -o.x * k, 0.0, k, -o.y * k, 0.0, 0.0, 1.0)
+    }
+
+    /// Whether the point at cell coordinates (column, row) is on an opaque cell. The index is
+    /// not floored: for a non-negative q, ⌊q⌋ ≥ 0 and `q as u32` is ⌊q⌋ already.
     #[inline]
-    fn is_opaque(&self, x: f64, y: f64) -> bool {
-        let (column, row) = ((x - self.origin.x) / self.cell, (y - self.origin.y) / self.cell);
+    fn is_opaque(&self, column: f64, row: f64) -> bool {
         column >= 0.0
             && row >= 0.0
             && (column as u32) < self.columns
@@ -259,8 +265,9 @@ impl Raster {
         let (width, height) = (u1 - u0 + 1, v1 - v0 + 1);
         let start = self.hits.len();
         self.hits.resize(start + width * height, 0);
+        let image_to_cells = grid.plane_to_cells() * image_to_plane;
         let sampler =
-            Sampler { h: image_to_plane, n: samples, step: 1.0 / samples as f64, grid, origin: (u0, v0), width };
+            Sampler { h: &image_to_cells, n: samples, step: 1.0 / samples as f64, grid, origin: (u0, v0), width };
         let hits = &mut self.hits[start..];
         for va in (v0..=v1).step_by(DECAL_TILE) {
             for ua in (u0..=u1).step_by(DECAL_TILE) {
@@ -398,8 +405,8 @@ impl Decal {
     }
 }
 
-/// Counts the covered samples of a decal's pixels: `n × n` per pixel, mapped to the plane by
-/// the homography `h`.
+/// Counts the covered samples of a decal's pixels: `n × n` per pixel, mapped to the grid's cell
+/// coordinates by the homography `h`.
 struct Sampler<'a> {
     h: &'a Matrix3<f64>,
     n: usize,
@@ -417,14 +424,14 @@ impl Sampler<'_> {
         u as f64 - 0.5 + (j as f64 + 0.5) * self.step
     }
 
-    /// Plane point (x, y) of image point (u, v), with the homography's denominator w.
+    /// Cell coordinates (column, row) of image point (u, v), with the homography's denominator w.
     #[inline]
-    fn to_plane(&self, u: f64, v: f64) -> (f64, f64, f64) {
+    fn to_cells(&self, u: f64, v: f64) -> (f64, f64, f64) {
         let h = self.h;
         let w = h[(2, 0)] * u + h[(2, 1)] * v + h[(2, 2)];
-        let x = (h[(0, 0)] * u + h[(0, 1)] * v + h[(0, 2)]) / w;
-        let y = (h[(1, 0)] * u + h[(1, 1)] * v + h[(1, 2)]) / w;
-        (x, y, w)
+        let column = (h[(0, 0)] * u + h[(0, 1)] * v + h[(0, 2)]) / w;
+        let row = (h[(1, 0)] * u + h[(1, 1)] * v + h[(1, 2)]) / w;
+        (column, row, w)
     }
 
     /// Covered samples of pixel (u, v), each sample mapped.
@@ -433,8 +440,8 @@ impl Sampler<'_> {
         for i in 0..self.n {
             let sv = self.sample(v, i);
             for j in 0..self.n {
-                let (x, y, _) = self.to_plane(self.sample(u, j), sv);
-                hits += self.grid.is_opaque(x, y) as u32;
+                let (column, row, _) = self.to_cells(self.sample(u, j), sv);
+                hits += self.grid.is_opaque(column, row) as u32;
             }
         }
         hits
@@ -449,12 +456,10 @@ impl Sampler<'_> {
         let last = self.n - 1;
         let (u_a, u_b) = (self.sample(us.0, 0), self.sample(us.1, last));
         let (v_a, v_b) = (self.sample(vs.0, 0), self.sample(vs.1, last));
-        let grid = self.grid;
         // Cell coordinates, floored once at the end: ⌊min q⌋ = min ⌊q⌋.
         let (mut columns, mut rows) = ((f64::INFINITY, f64::NEG_INFINITY), (f64::INFINITY, f64::NEG_INFINITY));
         for (u, v) in [(u_a, v_a), (u_b, v_a), (u_a, v_b), (u_b, v_b)] {
-            let (x, y, w) = self.to_plane(u, v);
-            let (column, row) = ((x - grid.origin.x) / grid.cell, (y - grid.origin.y) / grid.cell);
+            let (column, row, w) = self.to_cells(u, v);
             if !(w > 0.0 && column.is_finite() && row.is_finite()) {
                 return None;
             }
@@ -464,7 +469,7 @@ impl Sampler<'_> {
             );
             rows = (if row < rows.0 { row } else { rows.0 }, if row > rows.1 { row } else { rows.1 });
         }
-        grid.uniform((floor(columns.0), floor(columns.1)), (floor(rows.0), floor(rows.1)))
+        self.grid.uniform((floor(columns.0), floor(columns.1)), (floor(rows.0), floor(rows.1)))
     }
 
     /// Counts the pixels `us × vs`: a tile whose corners tell is filled at once, the others are
@@ -496,12 +501,14 @@ impl Sampler<'_> {
 fn round_to_u8(value: f32) -> u8 {
     // NaN fails the comparison and gives 0, as `NaN as u8` does.
     let value = if value >= 0.0 { value.min(255.0) } else { 0.0 };
-    let nearest = (value + ROUND_F32) - ROUND_F32;
-    let whole = if nearest > value { nearest - 1.0 } else { nearest };
-    // Half away from zero; value − ⌊value⌋ is exact.
-    let rounded = if value - whole >= 0.5 { whole + 1.0 } else { whole };
-    // An integer below 2²³ plus 2²³ holds that integer in its low mantissa bits.
-    ((rounded + ROUND_F32).to_bits() & 0xff) as u8
+    // Below 2²³, adding 2²³ rounds to the nearest integer (ties to even) and holds it in the low
+    // mantissa bits.
+    let bits = (value + ROUND_F32).to_bits();
+    let nearest = f32::from_bits(bits) - ROUND_F32;
+    // Ties to even and half away from zero differ only on a tie rounded down; value − nearest
+    // is exact.
+    let tie_down = (value - nearest == 0.5) as u32;
+    ((bits + tie_down) & 0xff) as u8
 }
 
 /// Columns `lo..=hi` of row `v` where every edge distance exceeds -0.5 (the pixels touched)
@@ -658,6 +665,13 @@ mod tests {
             [-3.0f32, -0.5, -0.49, 0.0, 0.49999997, 0.5, 1.5, 2.5, 127.49, 254.5, 254.99, 255.2, 300.0, f32::NAN]
         {
             assert_eq!(round_to_u8(value), value.round().clamp(0.0, 255.0) as u8, "{value}");
+        }
+        // Every tie and its two neighbours, where ties to even and half away from zero part.
+        for k in 0..257 {
+            let tie = k as f32 + 0.5;
+            for value in [f32::from_bits(tie.to_bits() - 1), tie, f32::from_bits(tie.to_bits() + 1)] {
+                assert_eq!(round_to_u8(value), value.round().clamp(0.0, 255.0) as u8, "{value}");
+            }
         }
         let mut value = -2.0f32;
         while value < 258.0 {

@@ -116,24 +116,58 @@ impl SceneRenderer {
 
     /// The eye-in-hand image with the camera at `f_m_c`.
     pub fn render_eye_in_hand(&mut self, f_m_c: &Pose) -> Result<GrayImage, RenderError> {
-        let c_m_f = f_m_c.inverse();
-        let c_m_o2 = self.scene.c_m_o2.truth;
-        self.render_view(true, &c_m_f, &c_m_o2)
+        self.render_eye_in_hand_over(f_m_c, None)
     }
 
     /// The eye-to-hand image with the eye-in-hand camera (carrying the landmark) at `f_m_c`.
     pub fn render_eye_to_hand(&mut self, f_m_c: &Pose) -> Result<GrayImage, RenderError> {
-        let c2_m_f = self.scene.f_m_c2.truth.inverse();
-        let c2_m_o2 = self.scene.c2_m_o2(f_m_c);
-        self.render_view(false, &c2_m_f, &c2_m_o2)
+        self.render_eye_to_hand_over(f_m_c, None)
     }
 
     /// Both images: (eye-in-hand, eye-to-hand).
     pub fn render(&mut self, f_m_c: &Pose) -> Result<(GrayImage, GrayImage), RenderError> {
-        Ok((self.render_eye_in_hand(f_m_c)?, self.render_eye_to_hand(f_m_c)?))
+        self.render_over(f_m_c, None)
     }
 
-    fn render_view(&mut self, eye_in_hand: bool, x_m_f: &Pose, x_m_o2: &Pose) -> Result<GrayImage, RenderError> {
+    /// Both images, drawn over the buffers of an earlier pair the caller is done with (a stream
+    /// keeps its last frame anyway): no fresh 300 kB buffers, no page faults, per frame. The
+    /// images are the same as [`SceneRenderer::render`]'s.
+    pub fn render_over(
+        &mut self,
+        f_m_c: &Pose,
+        done_with: Option<(GrayImage, GrayImage)>,
+    ) -> Result<(GrayImage, GrayImage), RenderError> {
+        let (eye_in_hand, eye_to_hand) = done_with.map_or((None, None), |(a, b)| (Some(a), Some(b)));
+        Ok((self.render_eye_in_hand_over(f_m_c, eye_in_hand)?, self.render_eye_to_hand_over(f_m_c, eye_to_hand)?))
+    }
+
+    fn render_eye_in_hand_over(
+        &mut self,
+        f_m_c: &Pose,
+        done_with: Option<GrayImage>,
+    ) -> Result<GrayImage, RenderError> {
+        let c_m_f = f_m_c.inverse();
+        let c_m_o2 = self.scene.c_m_o2.truth;
+        self.render_view(true, &c_m_f, &c_m_o2, done_with)
+    }
+
+    fn render_eye_to_hand_over(
+        &mut self,
+        f_m_c: &Pose,
+        done_with: Option<GrayImage>,
+    ) -> Result<GrayImage, RenderError> {
+        let c2_m_f = self.scene.f_m_c2.truth.inverse();
+        let c2_m_o2 = self.scene.c2_m_o2(f_m_c);
+        self.render_view(false, &c2_m_f, &c2_m_o2, done_with)
+    }
+
+    fn render_view(
+        &mut self,
+        eye_in_hand: bool,
+        x_m_f: &Pose,
+        x_m_o2: &Pose,
+        done_with: Option<GrayImage>,
+    ) -> Result<GrayImage, RenderError> {
         let x_m_o = x_m_f * self.scene.f_m_o;
         let light = x_m_f.rotation * self.light;
         let view = if eye_in_hand { &mut self.eye_in_hand } else { &mut self.eye_to_hand };
@@ -152,11 +186,16 @@ impl SceneRenderer {
             object.draw(&mut view.raster, &intrinsics, &x_m_o, &light, &mut view.nodes);
             landmark.draw(&mut view.raster, &intrinsics, x_m_o2);
         }
-        let mut pixels = view.background.clone();
-        view.raster.resolve(&mut pixels);
         let (width, height) = (view.camera.width, view.camera.height);
-        let mut image =
-            GrayImage::from_pixels(width, height, pixels).map_err(|e| RenderError::Invalid(e.to_string()))?;
+        let mut image = match done_with {
+            Some(mut image) if (image.width(), image.height()) == (width, height) => {
+                image.pixels_mut().copy_from_slice(&view.background);
+                image
+            }
+            _ => GrayImage::from_pixels(width, height, view.background.clone())
+                .map_err(|e| RenderError::Invalid(e.to_string()))?,
+        };
+        view.raster.resolve(image.pixels_mut());
         if self.settings.blur_sigma > 0.0 {
             image = blur(&image, self.settings.blur_sigma)?;
         }
