@@ -1,7 +1,7 @@
 //! `cservo bench`: the speed figures of the README, measured in one run on the default scenario:
 //! rendering, perception per frame pair (and the edge tracker alone), the law against ViSP's
-//! `vpServo::computeControlLaw`, closed-loop iterations per second with images, and the
-//! campaign's rate. Wall-clock times on this machine, single thread except the campaign; the loop
+//! `vpServo::computeControlLaw`, closed-loop iterations per second with images, the ideal
+//! campaign's rate and a sample of the images campaign. Wall-clock times on this machine, single thread except the campaign; the loop
 //! also as its thread's on-CPU time, which other work on a shared machine does not inflate.
 
 use super::experiment::{ExperimentError, ExperimentRequest};
@@ -34,8 +34,8 @@ pub struct Args {
     /// binary carries.)
     #[arg(long)]
     pub scenario: Option<PathBuf>,
-    /// Output folder of the measured runs: DIR/case3/{log.jsonl,log_fields.json,summary.json}
-    /// (docs/formats.md). It must be new or empty: a folder holding anything is refused, so two
+    /// Output folder of the measured runs: DIR/case3/{log.jsonl,log_fields.json,summary.json},
+    /// DIR/campaign/ and DIR/campaign_images/ (the campaigns' files; docs/formats.md). It must be new or empty: a folder holding anything is refused, so two
     /// runs are never mixed (see --force).
     #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
@@ -187,7 +187,63 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
         rows.len(),
         rows.len() as f64 / wall
     );
+    images_campaign_sample(request, threads, &mut table)?;
     Ok(table)
+}
+
+/// Shards of the 9900 pairs; the first is the images campaign's sample (pose 0 to poses 1–20).
+const IMAGES_SAMPLE_SHARDS: usize = 495;
+
+/// The images campaign as `cservo campaign --perception images` runs it (edge tracker, the
+/// prediction, the velocity bound), on its first shard of [`IMAGES_SAMPLE_SHARDS`]: its wall time,
+/// and the time of all 9900 runs at that pace (a projection: the sample's runs are not the
+/// whole campaign's mix).
+fn images_campaign_sample(
+    request: &ExperimentRequest,
+    threads: usize,
+    table: &mut String,
+) -> Result<(), ExperimentError> {
+    #[derive(clap::Parser)]
+    struct Line {
+        #[command(flatten)]
+        run: super::campaign::RunArgs,
+    }
+    let out = request.out.join("campaign_images");
+    let shard = format!("0/{IMAGES_SAMPLE_SHARDS}");
+    let words = [
+        "campaign",
+        "--perception",
+        "images",
+        "--shard",
+        &shard,
+        "--threads",
+        &threads.to_string(),
+        "--scenario",
+        &request.scenario.display().to_string(),
+        "--out",
+        &out.display().to_string(),
+    ]
+    .map(str::to_owned);
+    let failed = |message: String| ExperimentError::Output { path: out.display().to_string(), message };
+    let line = <Line as clap::Parser>::try_parse_from(words).map_err(|e| failed(e.to_string()))?;
+    let start = Instant::now();
+    let (summary, _) = super::campaign::run(&line.run).map_err(failed)?;
+    let wall = start.elapsed().as_secs_f64();
+    let runs: usize = summary.laws.iter().map(|law| law.runs).sum();
+    match summary.status {
+        RunEnd::Completed => {
+            let _ = writeln!(
+                table,
+                "| images campaign, case 1, edge tracker: {runs} of the 9900 runs (pose 0 to poses 1–{runs}, {threads} threads) | {wall:.1} s; all 9900 at that pace ≈ {:.0} min |",
+                wall * 9900.0 / runs.max(1) as f64 / 60.0
+            );
+        }
+        status => {
+            let _ =
+                writeln!(table, "| images campaign sample: {} after {runs} runs | not measured |", status.describe());
+        }
+    }
+    Ok(())
 }
 
 /// Rounds and frame pairs per round of the rendering measured alone.
