@@ -128,15 +128,19 @@ pub struct LandmarkTracker {
     model: LandmarkModel,
     camera: CameraModel,
     quality: LandmarkQuality,
-    detector: TagDetector,
+    /// Checked at construction; the detector is built at its first use (its decoding table
+    /// takes tens of milliseconds, which a run that never localizes the landmark need not pay).
+    settings: DetectorSettings,
+    detector: Option<TagDetector>,
     /// The tracked dots with the pose of the last good frame; `None` until (re)initialized.
     tracked: Option<(Vec<Dot2>, Pose)>,
 }
 
 impl LandmarkTracker {
     pub fn new(model: LandmarkModel, camera: CameraModel, quality: LandmarkQuality) -> Result<Self, LandmarkError> {
-        let detector = TagDetector::new(&DetectorSettings { family: model.tag_family, ..DetectorSettings::default() })?;
-        Ok(LandmarkTracker { model, camera, quality, detector, tracked: None })
+        let settings = DetectorSettings { family: model.tag_family, ..DetectorSettings::default() };
+        settings.check()?;
+        Ok(LandmarkTracker { model, camera, quality, settings, detector: None, tracked: None })
     }
 
     pub fn model(&self) -> &LandmarkModel {
@@ -199,7 +203,11 @@ impl LandmarkTracker {
         &mut self,
         image: &GrayImage,
     ) -> Result<Result<([Vector2<f64>; 4], Pose), (Option<[Vector2<f64>; 4]>, String)>, LandmarkError> {
-        let detections = self.detector.detect(image)?;
+        let detector = match &mut self.detector {
+            Some(detector) => detector,
+            None => self.detector.insert(TagDetector::new(&self.settings)?),
+        };
+        let detections = detector.detect(image)?;
         let Some(tag) = detections.iter().find(|d| d.id == self.model.tag_id) else {
             let mut ids: Vec<u32> = detections.iter().map(|d| d.id).collect();
             ids.sort_unstable();

@@ -19,6 +19,7 @@ use crate::world::scene::Scene;
 use nalgebra::{Matrix3, Vector2, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::sync::{Arc, Mutex, PoisonError};
 
 /// Gray levels of the scene.
 pub mod shade {
@@ -48,7 +49,7 @@ pub enum RenderError {
 struct View {
     camera: CameraModel,
     raster: Raster,
-    background: Vec<u8>,
+    background: Arc<[u8]>,
     /// Scratch: the object's nodes in this view.
     nodes: Vec<Vector3<f64>>,
 }
@@ -58,7 +59,7 @@ impl View {
         Ok(View {
             camera,
             raster: Raster::new(camera.width, camera.height).map_err(RenderError::Invalid)?,
-            background: backdrop(camera.width, camera.height, phase),
+            background: shared_backdrop(camera.width, camera.height, phase),
             nodes: Vec::new(),
         })
     }
@@ -192,7 +193,7 @@ impl SceneRenderer {
                 image.pixels_mut().copy_from_slice(&view.background);
                 image
             }
-            _ => GrayImage::from_pixels(width, height, view.background.clone())
+            _ => GrayImage::from_pixels(width, height, view.background.to_vec())
                 .map_err(|e| RenderError::Invalid(e.to_string()))?,
         };
         view.raster.resolve(image.pixels_mut());
@@ -328,16 +329,33 @@ fn plane_to_image(intrinsics: &Intrinsics, x_m_o2: &Pose) -> Matrix3<f64> {
     k * m
 }
 
+/// [`backdrop`], made once a process for each size and phase: it is a pure function of them, and
+/// a campaign builds a renderer for every servoing.
+fn shared_backdrop(width: u32, height: u32, phase: f64) -> Arc<[u8]> {
+    /// Width, height and the phase's bits, with the pixels.
+    type Made = Vec<((u32, u32, u64), Arc<[u8]>)>;
+    static MADE: Mutex<Made> = Mutex::new(Vec::new());
+    let key = (width, height, phase.to_bits());
+    let mut made = MADE.lock().unwrap_or_else(PoisonError::into_inner);
+    if let Some((_, pixels)) = made.iter().find(|(k, _)| *k == key) {
+        return Arc::clone(pixels);
+    }
+    let pixels: Arc<[u8]> = backdrop(width, height, phase).into();
+    made.push((key, Arc::clone(&pixels)));
+    pixels
+}
+
 /// A dark backdrop with smooth variations and a fine fixed texture (no strong edges).
 fn backdrop(width: u32, height: u32, phase: f64) -> Vec<u8> {
     use std::f64::consts::TAU;
     let mut out = Vec::with_capacity(width as usize * height as usize);
     for v in 0..height {
+        // The terms of the row, once a row (the same values as in the sum written out whole).
+        let vf = v as f64;
+        let (row_wave, row_shade) = (1.3 * (TAU * vf / 173.0 + phase).sin(), 7.0 * (TAU * vf / 97.0 + phase).cos());
         for u in 0..width {
-            let (uf, vf) = (u as f64, v as f64);
-            let smooth = 35.0
-                + 14.0 * (TAU * uf / 211.0 + 1.3 * (TAU * vf / 173.0 + phase).sin()).sin()
-                + 7.0 * (TAU * vf / 97.0 + phase).cos();
+            let uf = u as f64;
+            let smooth = 35.0 + 14.0 * (TAU * uf / 211.0 + row_wave).sin() + row_shade;
             let hash = (u.wrapping_mul(73_856_093) ^ v.wrapping_mul(19_349_663)).wrapping_mul(2_654_435_761) >> 28;
             out.push((smooth + hash as f64 * 0.5 - 4.0).round().clamp(0.0, 255.0) as u8);
         }

@@ -271,7 +271,8 @@ impl DetectorSettings {
     /// Blur accepted, pixels.
     const SIGMA_RANGE: RangeInclusive<f32> = 0.0..=10.0;
 
-    fn check(&self) -> Result<(), AprilTagError> {
+    /// Each field against its range, naming the one at fault.
+    pub fn check(&self) -> Result<(), AprilTagError> {
         let bad = |field, value: &dyn std::fmt::Display, allowed| AprilTagError::Setting {
             field,
             value: value.to_string(),
