@@ -13,14 +13,16 @@ if ! command -v valgrind > /dev/null; then
   echo "helgrind.sh: valgrind not found: apt-get install valgrind" >&2
   exit 1
 fi
-cargo build --release --bin cservo
+# The release code without LTO (Cargo.toml's `valgrind` profile): with LTO, std's channel is
+# inlined into its callers and helgrind.supp's frames no longer name it.
+cargo build --profile valgrind --bin cservo
 rm -rf "$out"
 mkdir -p "$out"
 failed=0
 for tracker in edge hybrid; do
   log=$out/helgrind-$tracker.log
   if valgrind --tool=helgrind --suppressions=scripts/helgrind.supp --error-exitcode=3 \
-    --log-file="$log" target/release/cservo campaign --perception images --tracker "$tracker" --poses 3 \
+    --log-file="$log" target/valgrind/cservo campaign --perception images --tracker "$tracker" --poses 3 \
     --threads 2 --max-iterations 20 --out "$out/campaign-$tracker" > "$out/campaign-$tracker.stdout"; then
     echo "helgrind.sh: $tracker: $(grep -o 'ERROR SUMMARY.*' "$log")"
   else

@@ -19,7 +19,8 @@ use crate::world::scene::Scene;
 use nalgebra::{Matrix3, Vector2, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::sync::{Arc, Mutex, PoisonError};
+use std::cell::RefCell;
+use std::sync::Arc;
 
 /// Gray levels of the scene.
 pub mod shade {
@@ -329,20 +330,24 @@ fn plane_to_image(intrinsics: &Intrinsics, x_m_o2: &Pose) -> Matrix3<f64> {
     k * m
 }
 
-/// [`backdrop`], made once a process for each size and phase: it is a pure function of them, and
-/// a campaign builds a renderer for every servoing.
+/// [`backdrop`], made once a thread for each size and phase: it is a pure function of them, and
+/// a campaign builds a renderer for every servoing. Per thread, not per process: a lock shared
+/// by the campaign's workers would hide the hand-over from helgrind (std's locks are futexes).
 fn shared_backdrop(width: u32, height: u32, phase: f64) -> Arc<[u8]> {
     /// Width, height and the phase's bits, with the pixels.
-    type Made = Vec<((u32, u32, u64), Arc<[u8]>)>;
-    static MADE: Mutex<Made> = Mutex::new(Vec::new());
-    let key = (width, height, phase.to_bits());
-    let mut made = MADE.lock().unwrap_or_else(PoisonError::into_inner);
-    if let Some((_, pixels)) = made.iter().find(|(k, _)| *k == key) {
-        return Arc::clone(pixels);
+    type Made = RefCell<Vec<((u32, u32, u64), Arc<[u8]>)>>;
+    thread_local! {
+        static MADE: Made = const { RefCell::new(Vec::new()) };
     }
-    let pixels: Arc<[u8]> = backdrop(width, height, phase).into();
-    made.push((key, Arc::clone(&pixels)));
-    pixels
+    let key = (width, height, phase.to_bits());
+    MADE.with(|made| {
+        if let Some((_, pixels)) = made.borrow().iter().find(|(k, _)| *k == key) {
+            return Arc::clone(pixels);
+        }
+        let pixels: Arc<[u8]> = backdrop(width, height, phase).into();
+        made.borrow_mut().push((key, Arc::clone(&pixels)));
+        pixels
+    })
 }
 
 /// A dark backdrop with smooth variations and a fine fixed texture (no strong edges).
