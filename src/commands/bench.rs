@@ -1,8 +1,9 @@
 //! `cservo bench`: the speed figures of the README, measured in one run on the default scenario:
 //! rendering, perception per frame pair (and the edge tracker alone), the law against ViSP's
 //! `vpServo::computeControlLaw`, closed-loop iterations per second with images, the ideal
-//! campaign's rate and a sample of the images campaign. Wall-clock times on this machine, single thread except the campaign; the loop
-//! also as its thread's on-CPU time, which other work on a shared machine does not inflate.
+//! campaign's rate and a sample of the images campaign. Wall-clock times on this machine, single
+//! thread except the campaigns; the loop also as its thread's on-CPU time, which other work on a
+//! shared machine does not inflate.
 
 use super::experiment::{ExperimentError, ExperimentRequest};
 use super::run_control;
@@ -35,8 +36,9 @@ pub struct Args {
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Output folder of the measured runs: DIR/case3/{log.jsonl,log_fields.json,summary.json},
-    /// DIR/campaign/ and DIR/campaign_images/ (the campaigns' files; docs/formats.md). It must be new or empty: a folder holding anything is refused, so two
-    /// runs are never mixed (see --force).
+    /// DIR/campaign/ and DIR/campaign_images/ (the campaigns' files; docs/formats.md). It must be
+    /// new or empty: a folder holding anything is refused, so two runs are never mixed (see
+    /// --force).
     #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
     /// Replace the output of an earlier run in --out: the folder is emptied first, and only when
@@ -230,12 +232,18 @@ fn images_campaign_sample(
     let (summary, _) = super::campaign::run(&line.run).map_err(failed)?;
     let wall = start.elapsed().as_secs_f64();
     let runs: usize = summary.laws.iter().map(|law| law.runs).sum();
+    // What ran, as the campaign's own summary names it (its defaults, not restated here).
+    let (laws, tracker) = (summary.campaign.laws.join(", "), summary.campaign.tracker);
+    let (first, end) = summary.pairs_run;
+    let last = end.saturating_sub(1);
     match summary.status {
         RunEnd::Completed => {
             let _ = writeln!(
                 table,
-                "| images campaign, case 1, edge tracker: {runs} of the 9900 runs (pose 0 to poses 1–{runs}, {threads} threads) | {wall:.1} s; all 9900 at that pace ≈ {:.0} min |",
-                wall * 9900.0 / runs.max(1) as f64 / 60.0
+                "| images campaign, {laws}, {tracker:?} tracker: pairs {first}–{last} of the {} ({runs} runs, {threads} threads) | {wall:.1} s; all {} at that pace ≈ {:.0} min |",
+                summary.campaign.pairs,
+                summary.campaign.pairs,
+                wall * summary.campaign.pairs as f64 / runs.max(1) as f64 / 60.0
             );
         }
         status => {
