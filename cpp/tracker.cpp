@@ -20,6 +20,7 @@ struct vs_tracker {
   bool model_loaded = false;
   bool initialized = false;
   bool klt = false;
+  bool covariance = false;
   unsigned int width = 0;
   unsigned int height = 0;
 };
@@ -423,3 +424,29 @@ int vs_cblas_library(char *out, size_t capacity, vs_error *err) {
 }
 
 }  // extern "C"
+
+int vs_tracker_set_covariance(vs_tracker *t, int on, vs_error *err) {
+  VS_REQUIRE(t != nullptr, err, "null tracker");
+  VS_TRY {
+    t->tracker.setCovarianceComputation(on != 0);
+    t->covariance = on != 0;
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_covariance(const vs_tracker *t, double out[36], vs_error *err) {
+  VS_REQUIRE(t != nullptr && out != nullptr, err, "null tracker or output");
+  VS_REQUIRE(t->initialized, err, "tracker not initialized: no pose yet");
+  // Checked here: ViSP 3.5 would print a warning and return an empty matrix.
+  VS_REQUIRE(t->covariance, err, "covariance not computed: turn it on (setCovarianceComputation) first");
+  VS_TRY {
+    vpMatrix covariance = t->tracker.getCovarianceMatrix();
+    VS_REQUIRE(covariance.getRows() == 6 && covariance.getCols() == 6, err,
+               "no 6x6 covariance yet: track a frame with its computation on");
+    for (unsigned int i = 0; i < 6; ++i)
+      for (unsigned int j = 0; j < 6; ++j) out[6 * i + j] = covariance[i][j];
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}

@@ -117,6 +117,12 @@ int vs_tracker_klt_points(const vs_tracker *t, unsigned int *out, vs_error *err)
 int vs_tracker_set_pose(vs_tracker *t, const unsigned char *image, unsigned int width, unsigned int height,
                         const double c_m_o[16], vs_error *err);
 
+/* Computes the covariance of each pose from now on (vpMbTracker::setCovarianceComputation). */
+int vs_tracker_set_covariance(vs_tracker *t, int on, vs_error *err);
+/* The last pose's covariance (ViSP's, row-major 6x6 over the parameters of cMo: translation,
+ * then theta-u, as vpPoseVector orders them), once a frame has been tracked with it on. */
+int vs_tracker_covariance(const vs_tracker *t, double out[36], vs_error *err);
+
 /* ---------------------------------------------------------------- pose
  * vpPose from n 2D-3D pairs: points (n*3, object frame, metres), image (n*2, normalized
  * coordinates x = X/Z, y = Y/Z). DEMENTHON and LAGRANGE are tried, the one with the

@@ -246,12 +246,14 @@ fn prediction_from_the_command_keeps_the_tracker_on_more_pairs() {
 /// object, on the same 12 pairs of 4 poses (seed 1) as the test above: more pairs converge than
 /// with the edge tracker (measured: 10 of 12 against 6, both with the prediction), 8 of them
 /// within the 5 mm and 0.5° of the goal in truth (the two others, both ending at pose 1,
-/// a nearly head-on view, 7–8 mm and 0.7°), none with a visibility violation.
+/// a nearly head-on view, 7–8 mm and 0.7°), none with a visibility violation. With the object's
+/// pose fused over frames (`--object-fusion on`, ours too), all 12 converge (measured: 10 within
+/// 5 mm and 0.5°; the two others, ending at pose 1, 6–7 mm and 0.6–0.9°).
 #[test]
 fn hybrid_tracker_converges_on_more_pairs() {
     let dir = scratch("hybrid");
-    let converged_within = |tracker: &str| {
-        let out = dir.join(tracker);
+    let converged_within = |tracker: &str, fusion: &str| {
+        let out = dir.join(format!("{tracker}-{fusion}"));
         let output = cservo(&[
             "campaign",
             "--poses",
@@ -260,6 +262,8 @@ fn hybrid_tracker_converges_on_more_pairs() {
             "images",
             "--tracker",
             tracker,
+            "--object-fusion",
+            fusion,
             "--threads",
             "2",
             "--out",
@@ -269,6 +273,7 @@ fn hybrid_tracker_converges_on_more_pairs() {
         let summary: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).expect("json");
         assert_eq!(summary["campaign"]["tracker"], tracker);
+        assert_eq!(summary["campaign"]["object_fusion"], fusion == "on");
         let text = std::fs::read_to_string(out.join("runs.csv")).expect("runs.csv");
         let mut counts = (0, 0);
         for line in text.lines().skip(1) {
@@ -281,10 +286,13 @@ fn hybrid_tracker_converges_on_more_pairs() {
                 counts.1 += usize::from(metres < 0.005 && radians < 0.5f64.to_radians());
             }
         }
-        eprintln!("{tracker}: {} of 12 converged, {} within 5 mm and 0.5°", counts.0, counts.1);
+        eprintln!("{tracker}, fusion {fusion}: {} of 12 converged, {} within 5 mm and 0.5°", counts.0, counts.1);
         counts
     };
-    let (edge, hybrid) = (converged_within("edge"), converged_within("hybrid"));
+    let (edge, hybrid) = (converged_within("edge", "off"), converged_within("hybrid", "off"));
     assert!(hybrid.0 > edge.0, "converged: hybrid {hybrid:?}, edge {edge:?}");
     assert!(hybrid.1 >= 8, "hybrid: {hybrid:?}");
+    let fused = converged_within("hybrid", "on");
+    assert_eq!(fused.0, 12, "hybrid with fusion: {fused:?}");
+    assert!(fused.1 > hybrid.1, "within 5 mm and 0.5°: fused {fused:?}, hybrid {hybrid:?}");
 }

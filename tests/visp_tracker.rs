@@ -180,6 +180,28 @@ fn black_image_loses_the_object() {
 }
 
 #[test]
+fn pose_covariance_is_refused_until_computed_then_symmetric_and_positive() {
+    let mut tracker = loaded_tracker();
+    let first = GrayImage::read(&mbt("cube/image0000.pgm")).expect("first image");
+    let init = read_pose_file(&mbt("cube.0.pos")).expect("init pose");
+    tracker.init_from_pose(&first, &init).expect("init");
+    tracker.track(&GrayImage::read(&mbt("cube/image0001.pgm")).expect("image")).expect("track");
+    let err = tracker.pose_covariance().expect_err("not computed");
+    assert!(err.message.contains("setCovarianceComputation"), "{err}");
+    tracker.compute_covariance().expect("covariance on");
+    tracker.track(&GrayImage::read(&mbt("cube/image0002.pgm")).expect("image")).expect("track");
+    let covariance = tracker.pose_covariance().expect("covariance");
+    assert!((covariance - covariance.transpose()).amax() <= 1e-12 * covariance.amax());
+    let eigenvalues = nalgebra::SymmetricEigen::new(covariance).eigenvalues;
+    assert!(eigenvalues.iter().all(|&v| v > 0.0), "{eigenvalues}");
+    // A cube tracked to the pixel: standard deviations of a few millimetres and a degree at most.
+    for k in 0..3 {
+        assert!(covariance[(k, k)].sqrt() < 5e-3, "{}", covariance[(k, k)].sqrt());
+        assert!(covariance[(k + 3, k + 3)].sqrt() < 1f64.to_radians(), "{}", covariance[(k + 3, k + 3)].sqrt());
+    }
+}
+
+#[test]
 fn wrong_image_size_is_refused() {
     let mut tracker = loaded_tracker();
     let first = GrayImage::read(&mbt("cube/image0000.pgm")).expect("first image");

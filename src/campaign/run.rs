@@ -38,6 +38,7 @@ pub fn campaign_perception(landmark: LandmarkQuality) -> PerceptionSettings {
         health: TrackingHealth { max_outside_fraction: 0.0, refresh_every: 10, ..TrackingHealth::default() },
         landmark,
         hybrid: None,
+        object_fusion: false,
     }
 }
 

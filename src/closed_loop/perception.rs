@@ -8,6 +8,7 @@ use crate::image::GrayImage;
 use crate::perception::landmark::{LandmarkModel, LandmarkQuality, LandmarkTracker};
 use crate::perception::measurement::{ideal_measurement, LandmarkMeasurement, Lost, Measurement, Sensor};
 use crate::perception::model_tracking::{FieldOfView, FrameStatus, ObjectTracker, TrackingHealth};
+use crate::perception::object_fusion::ObjectFusion;
 use crate::render::scene::SceneRenderer;
 use crate::visp::{EdgeTracker, KltSettings};
 use crate::world::scenario::Scenario;
@@ -32,6 +33,9 @@ pub struct PerceptionSettings {
     /// With images, ViSP's edge + KLT hybrid instead of the edge tracker alone (KLT needs a
     /// textured object: `render.object_texture`).
     pub hybrid: Option<HybridSettings>,
+    /// With images, the object's pose fused over frames with the camera's odometry
+    /// ([`ObjectFusion`]); this project's addition, not the paper's. Off by default.
+    pub object_fusion: bool,
 }
 
 /// The edge + KLT hybrid: this project's choice for textured objects, not the paper's.
@@ -71,6 +75,9 @@ pub struct ImagePerception {
     predict_from_command: bool,
     /// The last tracked cMo, then the pose predicted from it for the next frame.
     predicted: Option<Pose>,
+    /// With [`PerceptionSettings::object_fusion`]: `fMo` fused over the frames; each frame's
+    /// tracker then starts from it, and the law reads it.
+    fusion: Option<ObjectFusion>,
     landmark: LandmarkTracker,
     dots: Vec<Point3<f64>>,
     /// The images of the last iteration (eye-in-hand, eye-to-hand), for annotated frames.
@@ -96,6 +103,10 @@ pub enum Perception {
     Ideal(TrackingHealth),
     Images(Box<ImagePerception>),
     Custom(Box<dyn Measure>),
+}
+
+fn no_fused_pose() -> Lost {
+    Lost { sensor: Sensor::EyeInHand, reason: "no fused pose".to_owned() }
 }
 
 fn setup(e: impl std::fmt::Display) -> LoopError {
@@ -127,6 +138,9 @@ impl Perception {
             tracker.set_face_angles(Some(appear.to_radians()), Some(disappear.to_radians()))?;
             tracker.use_klt(&config.map_or(hybrid.klt, |c| c.klt.over(&hybrid.klt)))?;
         }
+        if settings.object_fusion {
+            tracker.compute_covariance()?;
+        }
         tracker.load_model(&scenario.object.model)?;
         let model = LandmarkModel::from_layout(&scene.landmark);
         let landmark = LandmarkTracker::new(model, scene.eye_to_hand, settings.landmark).map_err(setup)?;
@@ -137,6 +151,7 @@ impl Perception {
             health: settings.health,
             predict_from_command: false,
             predicted: None,
+            fusion: settings.object_fusion.then(ObjectFusion::new),
             landmark,
             dots: scene.landmark.dots().iter().map(|d| Point3::from(*d)).collect(),
             last: None,
@@ -232,7 +247,12 @@ impl Perception {
                 Some(ObjectTracker::start(tracker, &eye_in_hand, &start, p.health)?.with_field_of_view(field_of_view));
         }
         let object = p.object.as_mut().ok_or_else(|| setup("object tracker not started"))?;
-        let tracked = match p.predicted.take() {
+        // With fusion, the odometry's camera pose and the fused object predict the frame.
+        let predicted = match &p.fusion {
+            Some(fusion) => fusion.c_m_o(f_m_c),
+            None => p.predicted.take(),
+        };
+        let tracked = match predicted {
             Some(predicted) => object.track_from(&eye_in_hand, &predicted)?,
             None => object.track(&eye_in_hand)?,
         };
@@ -241,7 +261,16 @@ impl Perception {
         }
         p.timings.object += clock.elapsed().as_secs_f64();
         let c_m_o = match (tracked.status, tracked.c_m_o) {
-            (FrameStatus::Ok, Some(pose)) => Ok(pose),
+            (FrameStatus::Ok, Some(pose)) => match &mut p.fusion {
+                None => Ok(pose),
+                Some(fusion) => {
+                    let covariance = object.tracker().pose_covariance()?;
+                    match fusion.fuse(f_m_c, &pose, &covariance) {
+                        Ok(_) => fusion.c_m_o(f_m_c).ok_or_else(no_fused_pose),
+                        Err(e) => Err(Lost { sensor: Sensor::EyeInHand, reason: format!("not fused: {e}") }),
+                    }
+                }
+            },
             (FrameStatus::Lost(reason), _) => Err(Lost { sensor: Sensor::EyeInHand, reason }),
             (FrameStatus::Ok, None) => Err(Lost { sensor: Sensor::EyeInHand, reason: "no pose".to_owned() }),
         };

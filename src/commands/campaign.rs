@@ -108,6 +108,14 @@ pub struct RunArgs {
     /// with ideal).
     #[arg(long, value_enum, value_name = "on|off")]
     pub tracker_prediction: Option<Switch>,
+    /// This project's addition, not the paper's: with images, the object's pose fused over the
+    /// frames (its covariance-weighted mean in the odometry frame: the object stands still and
+    /// the camera's pose is the robot's odometry, exact in this simulation), one frame each time
+    /// the camera has moved 1 cm or 1° (a view's bias is not fused again and again); each frame's
+    /// tracker starts from it, in place of `--tracker-prediction`'s, and the law reads it. Off by
+    /// default.
+    #[arg(long, value_enum, value_name = "on|off", default_value = "off")]
+    pub object_fusion: Switch,
     /// The eye-in-hand tracker with images: `edge`, ViSP's edge tracker on the uniform faces of
     /// §V's figures; `hybrid` (this project's addition), ViSP's edge + KLT tracker with faces
     /// tracked to 85°/88° from their normal, the object rendered with speckles for KLT to follow
@@ -211,6 +219,9 @@ pub struct CampaignSpec {
     /// With images, the tracker started from the pose the command predicts.
     #[serde(default)]
     pub tracker_prediction: bool,
+    /// With images, the object's pose fused over frames; absent (off) in summaries before it.
+    #[serde(default)]
+    pub object_fusion: bool,
     /// With images, the eye-in-hand tracker; absent (edge) in summaries written before it.
     #[serde(default = "edge_tracker")]
     pub tracker: TrackerKind,
@@ -282,6 +293,7 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         MaxVelocity::Unbounded => None,
     };
     let tracker_prediction = images && args.tracker_prediction.unwrap_or(Switch::On) == Switch::On;
+    let object_fusion = images && args.object_fusion == Switch::On;
     let gantry = args.law.iter().any(|&m| plant_of(m) == PlantKind::Gantry);
     let poses_from = args.poses_from.unwrap_or(if gantry { PosesFrom::Gantry } else { PosesFrom::Object });
 
@@ -355,6 +367,7 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         step_guard: args.step_guard,
         max_velocity,
         tracker_prediction,
+        object_fusion,
         tracker: args.tracker,
         max_iterations: args.max_iterations as usize,
         pairs: all_pairs.count(),
@@ -370,6 +383,7 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         mode: args.perception,
         perception: PerceptionSettings {
             hybrid: hybrid.then(HybridSettings::default),
+            object_fusion,
             ..campaign_perception(experiment.perception_settings().landmark)
         },
         pairs: pairs.clone(),
@@ -437,6 +451,12 @@ fn warn_unused(args: &RunArgs) {
     }
     if args.tracker == TrackerKind::Hybrid && args.perception == PerceptionMode::Ideal {
         warn("--tracker has no effect with --perception ideal: no tracker runs");
+    }
+    if args.object_fusion == Switch::On && args.perception == PerceptionMode::Ideal {
+        warn("--object-fusion has no effect with --perception ideal: no tracker runs");
+    }
+    if args.tracker_prediction == Some(Switch::Off) && args.object_fusion == Switch::On {
+        warn("--tracker-prediction off has no effect with --object-fusion on: each frame starts from the fused pose");
     }
     if args.tracker_prediction.is_some() && args.perception == PerceptionMode::Ideal {
         warn("--tracker-prediction has no effect with --perception ideal: no tracker runs");

@@ -191,6 +191,7 @@ impl Experiment {
                 ..LandmarkQuality::default()
             },
             hybrid: None,
+            object_fusion: false,
         }
     }
 

@@ -3,8 +3,9 @@
 
 use super::error::{call, Result, VispError};
 use crate::camera::Intrinsics;
-use crate::geometry::{from_row_major, to_row_major, Pose};
+use crate::geometry::{from_row_major, matrix6_from_row_major, to_row_major, Pose};
 use crate::image::GrayImage;
+use nalgebra::Matrix6;
 use std::ffi::CString;
 use std::ops::RangeInclusive;
 use std::path::Path;
@@ -350,6 +351,24 @@ impl EdgeTracker {
             sys::vs_tracker_edge_features(self.raw.as_ptr(), &mut out, e)
         })?;
         Ok(out)
+    }
+
+    /// Computes each pose's covariance from now on ([`Self::pose_covariance`]).
+    pub fn compute_covariance(&mut self) -> Result<()> {
+        call("vpMbTracker::setCovarianceComputation", |e| unsafe {
+            sys::vs_tracker_set_covariance(self.raw.as_ptr(), 1, e)
+        })
+    }
+
+    /// The last pose's covariance (ViSP's `getCovarianceMatrix`), over the parameters of `cMo`
+    /// in ViSP's pose-vector order (translation, then θu): the residual variance times the
+    /// inverse of the weighted normal matrix, so large along what the image hardly constrains.
+    pub fn pose_covariance(&self) -> Result<Matrix6<f64>> {
+        let mut m = [0.0; 36];
+        call("vpMbTracker::getCovarianceMatrix", |e| unsafe {
+            sys::vs_tracker_covariance(self.raw.as_ptr(), m.as_mut_ptr(), e)
+        })?;
+        Ok(matrix6_from_row_major(&m))
     }
 
     /// Visible model segments at `c_m_o` as (u1, v1, u2, v2) pixels, for overlays.
