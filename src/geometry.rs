@@ -18,13 +18,15 @@ pub fn pose_from_vector(p: &[f64; 6]) -> Pose {
 /// ViSP's pose vector (tx, ty, tz, θux, θuy, θuz) of a pose, θ in [0, π].
 pub fn pose_to_vector(pose: &Pose) -> [f64; 6] {
     let t = pose.translation.vector;
-    let tu = theta_u(&pose.rotation.to_rotation_matrix());
+    let tu = pose.rotation.scaled_axis();
     [t.x, t.y, t.z, tu.x, tu.y, tu.z]
 }
 
-/// θu of a rotation (angle times unit axis), as `vpThetaUVector`.
+/// θu of a rotation (angle times unit axis), as `vpThetaUVector`. Through the unit quaternion,
+/// whose angle is an atan2: the rotation matrix's own is the acos of its trace, NaN once rounding
+/// puts the trace past 3, as at a measured pose on the goal.
 pub fn theta_u(rotation: &Rotation3<f64>) -> Vector3<f64> {
-    rotation.scaled_axis()
+    UnitQuaternion::from_rotation_matrix(rotation).scaled_axis()
 }
 
 /// Row-major 4×4 homogeneous matrix, ViSP's layout.
@@ -180,6 +182,19 @@ pub fn parse_pose_text(text: &str) -> Result<Pose, String> {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn theta_u_is_finite_where_the_trace_rounds_past_three() {
+        // A rotation of 1e-9 rad about z whose trace rounding puts above 3: acos of it is NaN.
+        let d = 1.0 + 2.0 * f64::EPSILON;
+        let m = Matrix3::new(d, -1e-9, 0.0, 1e-9, d, 0.0, 0.0, 0.0, d);
+        let rotation = Rotation3::from_matrix_unchecked(m);
+        assert!(rotation.scaled_axis().iter().any(|v| v.is_nan()), "the matrix's own angle");
+        let tu = theta_u(&rotation);
+        assert_relative_eq!(tu, Vector3::new(0.0, 0.0, 1e-9), epsilon = 1e-15);
+        let pose = Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_rotation_matrix(&rotation));
+        assert!(pose_to_vector(&pose).iter().all(|v| v.is_finite()));
+    }
 
     #[test]
     fn pose_vector_round_trip() {

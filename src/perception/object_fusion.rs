@@ -9,7 +9,7 @@
 //! frame after frame, so a frame is fused only once the camera has moved ([`KeyframeSpacing`]).
 
 use crate::geometry::{pose_from_vector, pose_to_vector, Pose};
-use nalgebra::{Matrix6, SymmetricEigen, Translation3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Matrix6, SymmetricEigen, Vector6};
 
 /// Eigenvalues of a covariance below this share of its largest are taken as "not measured"
 /// (no information), as ViSP's pseudo-inverse drops them the other way round.
@@ -99,7 +99,7 @@ impl ObjectFusion {
 
     /// The fused `fMo`, once a frame has been fused.
     pub fn f_m_o(&self) -> Option<Pose> {
-        self.reference.map(|reference| reference * from_local(&self.estimate))
+        self.reference.map(|reference| reference * pose_from_vector(&self.estimate.into()))
     }
 
     /// The fused object seen from the camera at `f_m_c`.
@@ -121,7 +121,7 @@ impl ObjectFusion {
         let reference = self.reference.unwrap_or(f_m_c * c_m_o);
         let to_reference = |p: &Vector6<f64>| -> Vector6<f64> {
             let f_m_o = f_m_c * pose_from_vector(&(*p).into());
-            to_local(&(reference.inverse() * f_m_o))
+            Vector6::from(pose_to_vector(&(reference.inverse() * f_m_o)))
         };
         let p = Vector6::from(pose_to_vector(c_m_o));
         let measured = to_reference(&p);
@@ -150,24 +150,6 @@ impl ObjectFusion {
         self.fused += 1;
         Ok(true)
     }
-}
-
-/// (translation, θu) of a pose near the identity. θu from the quaternion (2 atan2(|v|, w)),
-/// exact at small angles where the rotation matrix's trace loses them.
-fn to_local(pose: &Pose) -> Vector6<f64> {
-    let q = pose.rotation.quaternion();
-    let (w, v) = if q.w < 0.0 { (-q.w, -q.imag()) } else { (q.w, q.imag()) };
-    let norm = v.norm();
-    let tu = if norm > 0.0 { v * (2.0 * norm.atan2(w) / norm) } else { v * 2.0 };
-    let t = pose.translation.vector;
-    Vector6::new(t.x, t.y, t.z, tu.x, tu.y, tu.z)
-}
-
-fn from_local(x: &Vector6<f64>) -> Pose {
-    Pose::from_parts(
-        Translation3::new(x[0], x[1], x[2]),
-        UnitQuaternion::from_scaled_axis(Vector3::new(x[3], x[4], x[5])),
-    )
 }
 
 /// The information of a covariance: its pseudo-inverse, nothing along what was not measured.
@@ -204,6 +186,7 @@ fn inverse_of_positive(eigen: &SymmetricEigen<f64, nalgebra::U6>) -> Matrix6<f64
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::{Translation3, UnitQuaternion, Vector3};
 
     fn pose(t: [f64; 3], tu: [f64; 3]) -> Pose {
         Pose::from_parts(
