@@ -61,10 +61,12 @@ run() {
 run track track --images "$mbt/cube/image%04d.pgm" --model "$mbt/cube.cao" --camera "$mbt/cube.xml" \
   --init "$mbt/cube.0.pos" --out "$out/track" --overlay
 run campaign campaign --perception images --poses 2 --threads 2 --out "$out/campaign"
+run campaign_fused campaign --perception images --tracker hybrid --object-fusion on --poses 2 --threads 2 \
+  --out "$out/campaign_fused"
 run experiment experiment --case 3 --perception images --out "$out/experiment" --quiet
 
 if [[ ${#failed[@]} -gt 0 ]]; then
   echo "asan.sh: FAILED: ${failed[*]}" >&2
   exit 1
 fi
-echo "asan.sh: no AddressSanitizer report in track, campaign and experiment case 3"
+echo "asan.sh: no AddressSanitizer report in track, campaign (edge; hybrid with fusion) and experiment case 3"
