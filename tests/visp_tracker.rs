@@ -130,6 +130,15 @@ fn loaded_tracker() -> EdgeTracker {
     tracker
 }
 
+/// The cube tracker started on the sequence's first image at its given pose.
+fn started_tracker() -> EdgeTracker {
+    let mut tracker = loaded_tracker();
+    let first = GrayImage::read(&mbt("cube/image0000.pgm")).expect("first image");
+    let init = read_pose_file(&mbt("cube.0.pos")).expect("init pose");
+    tracker.init_from_pose(&first, &init).expect("init");
+    tracker
+}
+
 #[test]
 fn missing_model_is_an_error_naming_the_file() {
     let mut tracker = EdgeTracker::new().expect("tracker");
@@ -170,10 +179,7 @@ fn tracking_before_init_is_refused() {
 
 #[test]
 fn black_image_loses_the_object() {
-    let mut tracker = loaded_tracker();
-    let first = GrayImage::read(&mbt("cube/image0000.pgm")).expect("first image");
-    let init = read_pose_file(&mbt("cube.0.pos")).expect("init pose");
-    tracker.init_from_pose(&first, &init).expect("init");
+    let mut tracker = started_tracker();
     let err = tracker.track(&GrayImage::filled(640, 480, 0)).expect_err("black image");
     assert_eq!(err.kind, ErrorKind::Tracking, "{err}");
     assert!(!err.message.is_empty());
@@ -181,10 +187,7 @@ fn black_image_loses_the_object() {
 
 #[test]
 fn pose_covariance_is_refused_until_computed_then_symmetric_and_positive() {
-    let mut tracker = loaded_tracker();
-    let first = GrayImage::read(&mbt("cube/image0000.pgm")).expect("first image");
-    let init = read_pose_file(&mbt("cube.0.pos")).expect("init pose");
-    tracker.init_from_pose(&first, &init).expect("init");
+    let mut tracker = started_tracker();
     tracker.track(&GrayImage::read(&mbt("cube/image0001.pgm")).expect("image")).expect("track");
     let err = tracker.pose_covariance().expect_err("not computed");
     assert!(err.message.contains("setCovarianceComputation"), "{err}");
@@ -203,10 +206,7 @@ fn pose_covariance_is_refused_until_computed_then_symmetric_and_positive() {
 
 #[test]
 fn wrong_image_size_is_refused() {
-    let mut tracker = loaded_tracker();
-    let first = GrayImage::read(&mbt("cube/image0000.pgm")).expect("first image");
-    let init = read_pose_file(&mbt("cube.0.pos")).expect("init pose");
-    tracker.init_from_pose(&first, &init).expect("init");
+    let mut tracker = started_tracker();
     let err = tracker.track(&GrayImage::filled(320, 240, 128)).expect_err("wrong size");
     assert_eq!(err.kind, ErrorKind::InvalidArgument);
     assert!(err.message.contains("320x240") && err.message.contains("640x480"), "{err}");

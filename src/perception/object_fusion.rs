@@ -45,7 +45,7 @@ pub struct ObjectFusion {
 /// How far the camera moves between two fused frames. Frames from nearly one viewpoint repeat
 /// one error (a bias of that view, not noise): fusing each would count it again and again, and
 /// the last viewpoint, where the servo lingers, would outweigh all the others.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KeyframeSpacing {
     pub translation_m: f64,
     pub rotation_deg: f64,
