@@ -113,10 +113,35 @@ fn setup(e: impl std::fmt::Display) -> LoopError {
     LoopError::setup(e)
 }
 
+/// The eye-in-hand tracker the image path uses, not started: the ViSP XML next to the model
+/// (`model.xml`) when there is one, the scene's intrinsics, the hybrid's faces and KLT when
+/// asked, the covariance when the object's pose is fused.
+pub fn eye_in_hand_tracker(
+    scenario: &Scenario,
+    scene: &Scene,
+    settings: &PerceptionSettings,
+) -> Result<EdgeTracker, LoopError> {
+    let mut tracker = EdgeTracker::new()?;
+    let config = scenario.tracker_config().map_err(setup)?;
+    if let Some(config) = &config {
+        config.apply(&mut tracker)?;
+    }
+    tracker.set_camera(&scene.eye_in_hand.intrinsics)?;
+    if let Some(hybrid) = &settings.hybrid {
+        let (appear, disappear) = hybrid.face_angles_deg;
+        tracker.set_face_angles(Some(appear.to_radians()), Some(disappear.to_radians()))?;
+        tracker.use_klt(&config.map_or(hybrid.klt, |c| c.klt.over(&hybrid.klt)))?;
+    }
+    if settings.object_fusion {
+        tracker.compute_covariance()?;
+    }
+    tracker.load_model(&scenario.object.model)?;
+    Ok(tracker)
+}
+
 impl Perception {
-    /// The perception of a run in `mode`. With images, the edge tracker reads its settings from
-    /// the ViSP XML next to the model (`model.xml`) when there is one, and starts at the true
-    /// pose of the first frame.
+    /// The perception of a run in `mode`. With images, the edge tracker
+    /// ([`eye_in_hand_tracker`]) starts at the true pose of the first frame.
     pub fn new(
         mode: PerceptionMode,
         scenario: &Scenario,
@@ -127,21 +152,7 @@ impl Perception {
             return Ok(Perception::Ideal(settings.health));
         }
         let renderer = SceneRenderer::new(scene, scenario.render).map_err(setup)?;
-        let mut tracker = EdgeTracker::new()?;
-        let config = scenario.tracker_config().map_err(setup)?;
-        if let Some(config) = &config {
-            config.apply(&mut tracker)?;
-        }
-        tracker.set_camera(&scene.eye_in_hand.intrinsics)?;
-        if let Some(hybrid) = &settings.hybrid {
-            let (appear, disappear) = hybrid.face_angles_deg;
-            tracker.set_face_angles(Some(appear.to_radians()), Some(disappear.to_radians()))?;
-            tracker.use_klt(&config.map_or(hybrid.klt, |c| c.klt.over(&hybrid.klt)))?;
-        }
-        if settings.object_fusion {
-            tracker.compute_covariance()?;
-        }
-        tracker.load_model(&scenario.object.model)?;
+        let tracker = eye_in_hand_tracker(scenario, scene, settings)?;
         let model = LandmarkModel::from_layout(&scene.landmark);
         let landmark = LandmarkTracker::new(model, scene.eye_to_hand, settings.landmark).map_err(setup)?;
         Ok(Perception::Images(Box::new(ImagePerception {
