@@ -16,6 +16,7 @@ use constrained_servo::experiment::config::Experiment;
 use constrained_servo::geometry::{exponential_map, Pose};
 use constrained_servo::perception::landmark::LandmarkQuality;
 use constrained_servo::perception::model_tracking::ObjectTracker;
+use constrained_servo::perception::object_fusion::rotation_deviation;
 use constrained_servo::render::scene::SceneRenderer;
 use constrained_servo::world::scene::Scene;
 use nalgebra::{Point3, Vector3, Vector6};
@@ -31,6 +32,10 @@ struct Args {
     /// `edge` or `hybrid`, as `cservo campaign --tracker`.
     #[arg(long, default_value = "edge")]
     tracker: String,
+    /// Faces tracked up to these angles from their normal, degrees (appear,disappear), over the
+    /// tracker's own (the model's XML, or the hybrid's 85,88).
+    #[arg(long, value_parser = parse_angles)]
+    face_angles: Option<(f64, f64)>,
     /// Frames tracked on each still image.
     #[arg(long, default_value_t = 30)]
     frames: usize,
@@ -48,6 +53,18 @@ const OFFSETS: [[f64; 6]; 3] = [
 
 /// The campaign's tolerance on the true final error: 5 mm and 0.5°.
 const TOLERANCE: (f64, f64) = (5.0, 0.5);
+
+fn parse_angles(text: &str) -> Result<(f64, f64), String> {
+    let angles: Vec<f64> = text
+        .split(',')
+        .map(|a| a.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("{text}: {e}"))?;
+    match angles[..] {
+        [appear, disappear] if 0.0 < appear && appear <= disappear && disappear < 90.0 => Ok((appear, disappear)),
+        _ => Err(format!("{text}: expected appear,disappear in degrees, 0 < appear ≤ disappear < 90")),
+    }
+}
 
 /// Distance between two poses: millimetres, degrees.
 fn distance(a: &Pose, b: &Pose) -> (f64, f64) {
@@ -75,6 +92,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..campaign_perception(LandmarkQuality::default())
     };
     let health = settings.health;
+    let new_tracker = || -> Result<_, Box<dyn std::error::Error>> {
+        let mut tracker = eye_in_hand_tracker(&scenario, &scene, &settings)?;
+        if let Some((appear, disappear)) = args.face_angles {
+            tracker.set_face_angles(Some(appear.to_radians()), Some(disappear.to_radians()))?;
+        }
+        Ok(tracker)
+    };
     let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
     let camera = scene.eye_in_hand;
     let size = (camera.width, camera.height);
@@ -93,16 +117,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut settled = Vec::with_capacity(1 + OFFSETS.len());
         let mut sigma_deg = f64::NAN;
         for start in starts {
-            let mut tracker =
-                ObjectTracker::start(eye_in_hand_tracker(&scenario, &scene, &settings)?, &image, &start, health)?;
+            let mut tracker = ObjectTracker::start(new_tracker()?, &image, &start, health)?;
             let mut pose = Some(start);
             for _ in 0..args.frames {
                 let Some(last) = pose else { break };
                 pose = tracker.track_from(&image, &last)?.c_m_o;
             }
             if settled.is_empty() && pose.is_some() {
-                let covariance = tracker.tracker().pose_covariance()?;
-                sigma_deg = covariance[(3, 3)].max(covariance[(4, 4)]).max(covariance[(5, 5)]).sqrt().to_degrees();
+                sigma_deg = rotation_deviation(&tracker.tracker().pose_covariance()?).to_degrees();
             }
             settled.push(pose.map(|p| distance(&p, c_m_o)));
         }

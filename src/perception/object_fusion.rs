@@ -6,7 +6,9 @@
 //! tracker's covariance. The information-weighted mean keeps what earlier views measured well
 //! when later ones hardly constrain it: a planar face seen head-on fixes its tilt only to second
 //! order, and the edge tracker settles degrees away there. A view's error is a bias, the same
-//! frame after frame, so a frame is fused only once the camera has moved ([`KeyframeSpacing`]).
+//! frame after frame, so a frame is fused only once the camera has moved ([`KeyframeSpacing`]),
+//! and it grows faster than the tracker's covariance says, so each view's covariance is scaled
+//! by its own rotation deviation ([`bias_scaled`]).
 
 use crate::geometry::{pose_from_vector, pose_to_vector, Pose};
 use nalgebra::{Matrix6, SymmetricEigen, Vector6};
@@ -14,6 +16,10 @@ use nalgebra::{Matrix6, SymmetricEigen, Vector6};
 /// Eigenvalues of a covariance below this share of its largest are taken as "not measured"
 /// (no information), as ViSP's pseudo-inverse drops them the other way round.
 const RELATIVE_TOLERANCE: f64 = 1e-12;
+
+/// The rotation deviation at which [`bias_scaled`] leaves a covariance as it is (0.1°). Only
+/// the ratio of two views' weights matters to the mean: this sets units, not weights.
+const REFERENCE_DEVIATION_RAD: f64 = 0.1 * std::f64::consts::PI / 180.0;
 
 /// Step of the numerical Jacobian (metres, radians): the map is smooth, near the identity.
 const JACOBIAN_STEP: f64 = 1e-6;
@@ -117,7 +123,7 @@ impl ObjectFusion {
                 return Ok(false);
             }
         }
-        let information_c = information(covariance)?;
+        let information_c = information(&bias_scaled(covariance))?;
         let reference = self.reference.unwrap_or(f_m_c * c_m_o);
         let to_reference = |p: &Vector6<f64>| -> Vector6<f64> {
             let f_m_o = f_m_c * pose_from_vector(&(*p).into());
@@ -150,6 +156,23 @@ impl ObjectFusion {
         self.fused += 1;
         Ok(true)
     }
+}
+
+/// The largest standard deviation of a pose covariance's rotation (θu) block, radians.
+pub fn rotation_deviation(covariance: &Matrix6<f64>) -> f64 {
+    let block = covariance.fixed_view::<3, 3>(3, 3);
+    SymmetricEigen::new((block + block.transpose()) * 0.5).eigenvalues.max().max(0.0).sqrt()
+}
+
+/// `covariance` scaled by its rotation deviation σθ (over [`REFERENCE_DEVIATION_RAD`]): the
+/// view's error, a bias, grows as σθ to a power of about 1.5, where a covariance predicts 1. On
+/// still images of the 100 campaign poses (`examples/goal_view_accuracy`), ViSP's σθ below 0.1°
+/// came with errors of at most 0.24°, σθ of 0.2–0.3° with 1.7–6.4°; the log-log slope of the
+/// error over σθ is 1.41 with the edge tracker, 1.56 with the hybrid. Scaled so, the variance goes
+/// as σθ³ and the deviation as σθ^1.5: the ill-conditioned views (a face seen head-on) weigh as
+/// little as their errors are large.
+pub fn bias_scaled(covariance: &Matrix6<f64>) -> Matrix6<f64> {
+    covariance * (rotation_deviation(covariance) / REFERENCE_DEVIATION_RAD)
 }
 
 /// The information of a covariance: its pseudo-inverse, nothing along what was not measured.
@@ -237,6 +260,21 @@ mod tests {
         }
         let error = f_m_o.inverse() * equal.f_m_o().expect("an estimate");
         assert!((error.rotation.angle().to_degrees() - 9.9).abs() < 0.01);
+    }
+
+    #[test]
+    fn a_view_with_twice_the_rotation_deviation_weighs_an_eighth() {
+        let f_m_o = pose([0.0, 0.0, 1.0], [0.0, 0.0, 0.0]);
+        let every_frame = KeyframeSpacing { translation_m: 0.0, rotation_deg: 0.0 };
+        let mut fusion = ObjectFusion::with_spacing(every_frame);
+        fusion.fuse(&Pose::identity(), &f_m_o, &(Matrix6::identity() * 1e-6)).expect("fused");
+        // Twice the deviation: a quarter of the information from the covariance, half again
+        // from the bias scaling; the mean lies at 1/9 of the way to the second view.
+        let shifted = pose([0.01, 0.0, 1.0], [0.0, 0.0, 0.0]);
+        fusion.fuse(&Pose::identity(), &shifted, &(Matrix6::identity() * 4e-6)).expect("fused");
+        let fused = fusion.f_m_o().expect("an estimate");
+        assert!((fused.translation.vector.x - 0.01 / 9.0).abs() < 1e-9, "{}", fused.translation.vector.x);
+        assert!((rotation_deviation(&(Matrix6::identity() * 4e-6)) - 2e-3).abs() < 1e-12);
     }
 
     #[test]
