@@ -111,9 +111,10 @@ pub struct RunArgs {
     /// This project's addition, not the paper's: with images, the object's pose fused over the
     /// frames (its covariance-weighted mean in the odometry frame: the object stands still and
     /// the camera's pose is the robot's odometry, exact in this simulation), one frame each time
-    /// the camera has moved 1 cm or 1° (a view's bias is not fused again and again); each frame's
-    /// tracker starts from it, in place of `--tracker-prediction`'s, and the law reads it. Off by
-    /// default.
+    /// the camera has moved 1 cm or 1° (a view's bias is not fused again and again), each
+    /// weighed as its bias is large (its covariance scaled by its own rotation deviation); each
+    /// frame's tracker starts from it, in place of `--tracker-prediction`'s, and the law reads
+    /// it. Off by default.
     #[arg(long, value_enum, value_name = "on|off", default_value = "off")]
     pub object_fusion: Switch,
     /// The eye-in-hand tracker with images: `edge`, ViSP's edge tracker on the uniform faces of
