@@ -164,7 +164,7 @@ pub fn rotation_deviation(covariance: &Matrix6<f64>) -> f64 {
     SymmetricEigen::new((block + block.transpose()) * 0.5).eigenvalues.max().max(0.0).sqrt()
 }
 
-/// `covariance` scaled by its rotation deviation σθ (over [`REFERENCE_DEVIATION_RAD`]): the
+/// `covariance` scaled by its rotation deviation σθ (over 0.1°, which sets only units): the
 /// view's error, a bias, grows as σθ to a power of about 1.5, where a covariance predicts 1. On
 /// still images of the 100 campaign poses (`examples/goal_view_accuracy`, edge tracker), the 58
 /// views with ViSP's σθ below 0.1° erred by at most 0.20°, and 16 of the 18 with σθ above 0.2° by
