@@ -76,8 +76,17 @@ fn within(e: (f64, f64)) -> bool {
     e.0 <= TOLERANCE.0 && e.1 <= TOLERANCE.1
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args = Args::parse();
+fn main() -> std::process::ExitCode {
+    match run(Args::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     let hybrid = match args.tracker.as_str() {
         "edge" => false,
         "hybrid" => true,
