@@ -8,7 +8,7 @@
 //! order, and the edge tracker settles degrees away there. A view's error is a bias, the same
 //! frame after frame, so a frame is fused only once the camera has moved ([`KeyframeSpacing`]),
 //! and it grows faster than the tracker's covariance says, so each view's covariance is scaled
-//! by its own rotation deviation ([`bias_scaled`]).
+//! by its own rotation deviation ([`bias_scale`]).
 
 use crate::geometry::{pose_from_vector, pose_to_vector, Pose};
 use nalgebra::{Matrix6, SymmetricEigen, Vector6};
@@ -17,7 +17,7 @@ use nalgebra::{Matrix6, SymmetricEigen, Vector6};
 /// (no information), as ViSP's pseudo-inverse drops them the other way round.
 const RELATIVE_TOLERANCE: f64 = 1e-12;
 
-/// The rotation deviation at which [`bias_scaled`] leaves a covariance as it is (0.1°). Only
+/// The rotation deviation at which [`bias_scale`] leaves a covariance as it is (0.1°). Only
 /// the ratio of two views' weights matters to the mean: this sets units, not weights.
 const REFERENCE_DEVIATION_RAD: f64 = 0.1 * std::f64::consts::PI / 180.0;
 
@@ -123,7 +123,10 @@ impl ObjectFusion {
                 return Ok(false);
             }
         }
-        let information_c = information(&bias_scaled(covariance))?;
+        // The covariance is checked as ViSP gave it; scaling by a positive factor divides its
+        // information (a factor of 0, no rotation deviation, leaves nothing measured).
+        let scale = bias_scale(covariance);
+        let information_c = information(covariance)? * if scale > 0.0 { 1.0 / scale } else { 0.0 };
         let reference = self.reference.unwrap_or(f_m_c * c_m_o);
         let to_reference = |p: &Vector6<f64>| -> Vector6<f64> {
             let f_m_o = f_m_c * pose_from_vector(&(*p).into());
@@ -164,15 +167,16 @@ pub fn rotation_deviation(covariance: &Matrix6<f64>) -> f64 {
     SymmetricEigen::new((block + block.transpose()) * 0.5).eigenvalues.max().max(0.0).sqrt()
 }
 
-/// `covariance` scaled by its rotation deviation σθ (over 0.1°, which sets only units): the
-/// view's error, a bias, grows as σθ to a power of about 1.5, where a covariance predicts 1. On
-/// still images of the 100 campaign poses (`examples/goal_view_accuracy`, edge tracker), the 58
-/// views with ViSP's σθ below 0.1° erred by at most 0.20°, and 16 of the 18 with σθ above 0.2° by
-/// more than 0.5° (up to 11°); the log-log slope of the error over σθ is 1.41. Scaled so, the
+/// The factor each view's covariance is scaled by before fusing: its rotation deviation σθ
+/// (over 0.1°, which sets only units). The view's error, a bias, grows as σθ to a power of
+/// about 1.5, where a covariance predicts 1. On still images of the 100 campaign poses
+/// (`examples/goal_view_accuracy`, edge tracker), the 58 views with ViSP's σθ below 0.1° erred
+/// by at most 0.20°, and 16 of the 18 with σθ above 0.2° by more than 0.5° (up to 11°); the
+/// log-log slope of the error over σθ is 1.41. Scaled so, the
 /// variance goes as σθ³, the deviation as σθ^1.5: the ill-conditioned views (a face seen
 /// head-on) weigh as little as their errors are large.
-pub fn bias_scaled(covariance: &Matrix6<f64>) -> Matrix6<f64> {
-    covariance * (rotation_deviation(covariance) / REFERENCE_DEVIATION_RAD)
+pub fn bias_scale(covariance: &Matrix6<f64>) -> f64 {
+    rotation_deviation(covariance) / REFERENCE_DEVIATION_RAD
 }
 
 /// The information of a covariance: its pseudo-inverse, nothing along what was not measured.
@@ -305,6 +309,13 @@ mod tests {
         indefinite[(2, 2)] = -1.0;
         assert!(matches!(
             fusion.fuse(&Pose::identity(), &Pose::identity(), &indefinite),
+            Err(FusionError::Indefinite(_))
+        ));
+        // Checked as given, before the bias scaling (a zero rotation block scales it to zero).
+        let mut no_rotation = Matrix6::zeros();
+        no_rotation[(0, 0)] = -1.0;
+        assert!(matches!(
+            fusion.fuse(&Pose::identity(), &Pose::identity(), &no_rotation),
             Err(FusionError::Indefinite(_))
         ));
         assert_eq!(fusion.f_m_o(), None);
