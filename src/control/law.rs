@@ -7,7 +7,8 @@ use super::weights::{
     adaptive_gain, adjugate_symmetric, constraint_weight, minimal_coefficients, progress, AdaptiveGain, Escape,
     EscapeSettings, MinimalWeight, Progress,
 };
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Matrix6, OMatrix, OVector, SymmetricEigen, Vector6};
 
 /// Which interaction matrix Ĵ uses (§III-A a).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
@@ -203,18 +204,41 @@ impl Workspace {
     /// 1/`tolerance`, no singular value is under the tolerance. Nearly every step takes this path,
     /// several times cheaper than the eigen-decomposition.
     fn solve_certainly_full_rank(&self, gain: f64, settings: &RankSettings) -> Option<LawSolution> {
-        let cholesky = self.normal.clone().cholesky()?;
-        let joints = self.normal.nrows();
-        let inverse_l = cholesky.l_dirty().solve_lower_triangular(&DMatrix::identity(joints, joints))?;
-        // trace N⁻¹ = ‖L⁻¹‖²_F (lower triangle only: `l_dirty` leaves the upper one unspecified).
-        let inverse_trace: f64 = (0..joints).map(|c| (c..joints).map(|r| inverse_l[(r, c)].powi(2)).sum::<f64>()).sum();
-        let condition = (self.normal.trace() * inverse_trace).sqrt();
-        if !(condition.is_finite() && condition * settings.tolerance < 1.0) {
-            return None;
-        }
-        let q_dot = cholesky.solve(&self.rhs) * (-gain);
-        Some(LawSolution { q_dot, rank: RankStatus::Full { condition } })
+        let (q_dot, condition) = if self.normal.nrows() == 6 {
+            // Six joints, the robots of §V: on the stack, unrolled (the same operations in the
+            // same order as the dynamic path, so the same bits).
+            let normal = Matrix6::from_column_slice(self.normal.as_slice());
+            let rhs = Vector6::from_column_slice(self.rhs.as_slice());
+            let (q_dot, condition) = certainly_full_rank(normal, &rhs, settings.tolerance)?;
+            (DVector::from_column_slice(q_dot.as_slice()), condition)
+        } else {
+            certainly_full_rank(self.normal.clone(), &self.rhs, settings.tolerance)?
+        };
+        Some(LawSolution { q_dot: q_dot * (-gain), rank: RankStatus::Full { condition } })
     }
+}
+
+/// N⁻¹ b by Cholesky, with the bound on κ(H Ĵ) of [`Workspace::solve_certainly_full_rank`];
+/// `None` when N is not positive definite or the bound is not below 1/`tolerance`.
+fn certainly_full_rank<D: Dim>(
+    normal: OMatrix<f64, D, D>,
+    rhs: &OVector<f64, D>,
+    tolerance: f64,
+) -> Option<(OVector<f64, D>, f64)>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    let trace = normal.trace();
+    let (joints, shape) = (normal.nrows(), normal.shape_generic().0);
+    let cholesky = normal.cholesky()?;
+    let inverse_l = cholesky.l_dirty().solve_lower_triangular(&OMatrix::<f64, D, D>::identity_generic(shape, shape))?;
+    // trace N⁻¹ = ‖L⁻¹‖²_F (lower triangle only: `l_dirty` leaves the upper one unspecified).
+    let inverse_trace: f64 = (0..joints).map(|c| (c..joints).map(|r| inverse_l[(r, c)].powi(2)).sum::<f64>()).sum();
+    let condition = (trace * inverse_trace).sqrt();
+    if !(condition.is_finite() && condition * tolerance < 1.0) {
+        return None;
+    }
+    Some((cholesky.solve(rhs), condition))
 }
 
 /// Everything the controller is configured with (see `config` for the TOML form).
@@ -629,8 +653,10 @@ fn check(groups: &[FeatureGroup]) -> Result<(usize, usize), ControlError> {
                 return Err(non_finite("desired", r, g.desired[r]));
             }
         }
-        if let Some(k) = g.jacobian.as_slice().iter().position(|v| !v.is_finite()) {
-            return Err(non_finite("jacobian", k % m, g.jacobian[k]));
+        if !all_finite(g.jacobian.as_slice()) {
+            if let Some(k) = g.jacobian.as_slice().iter().position(|v| !v.is_finite()) {
+                return Err(non_finite("jacobian", k % m, g.jacobian[k]));
+            }
         }
         if !(g.task_weight.is_finite() && g.task_weight >= 0.0) {
             return Err(non_finite("task_weight", 0, g.task_weight));
@@ -638,4 +664,12 @@ fn check(groups: &[FeatureGroup]) -> Result<(usize, usize), ControlError> {
         rows += m;
     }
     Ok((rows, joints))
+}
+
+/// Whether no value is infinite or NaN: the exponent bits of every value, or-ed without a branch
+/// (a check made on every Jacobian entry at every step; the loop vectorizes where `is_finite`
+/// with an early exit does not).
+fn all_finite(values: &[f64]) -> bool {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    !values.iter().fold(false, |any, v| any | (v.to_bits() & EXPONENT == EXPONENT))
 }
