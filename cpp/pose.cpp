@@ -6,6 +6,21 @@
 #include <visp3/core/vpPoint.h>
 #include <visp3/vision/vpPose.h>
 
+namespace {
+
+vpPose pose_of(const double *points, const double *image, size_t n) {
+  vpPose pose;
+  for (size_t i = 0; i < n; ++i) {
+    vpPoint p(points[3 * i], points[3 * i + 1], points[3 * i + 2]);
+    p.set_x(image[2 * i]);
+    p.set_y(image[2 * i + 1]);
+    pose.addPoint(p);
+  }
+  return pose;
+}
+
+}  // namespace
+
 extern "C" {
 
 int vs_pose_compute(const double *points, const double *image, size_t n, double c_m_o[16], double *residual,
@@ -13,13 +28,7 @@ int vs_pose_compute(const double *points, const double *image, size_t n, double 
   VS_REQUIRE(points != nullptr && image != nullptr && c_m_o != nullptr && residual != nullptr, err,
              "null input or output");
   VS_TRY {
-    vpPose pose;
-    for (size_t i = 0; i < n; ++i) {
-      vpPoint p(points[3 * i], points[3 * i + 1], points[3 * i + 2]);
-      p.set_x(image[2 * i]);
-      p.set_y(image[2 * i + 1]);
-      pose.addPoint(p);
-    }
+    vpPose pose = pose_of(points, image, n);
     // ViSP 3.5 has no DEMENTHON_LAGRANGE_VIRTUAL_VS: run both linear methods, keep the better
     // one as the start of the non-linear refinement. A method that throws is skipped; if
     // both throw, the last exception is the one reported.
@@ -45,6 +54,21 @@ int vs_pose_compute(const double *points, const double *image, size_t n, double 
     pose.computePose(vpPose::VIRTUAL_VS, best);
     vs::from_homogeneous(best, c_m_o);
     *residual = pose.computeResidual(best);
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_pose_refine(const double *points, const double *image, size_t n, double c_m_o[16], double *residual,
+                   vs_error *err) {
+  VS_REQUIRE(points != nullptr && image != nullptr && c_m_o != nullptr && residual != nullptr, err,
+             "null input or output");
+  VS_TRY {
+    vpPose pose = pose_of(points, image, n);
+    vpHomogeneousMatrix cMo = vs::to_homogeneous(c_m_o);
+    pose.computePose(vpPose::VIRTUAL_VS, cMo);
+    vs::from_homogeneous(cMo, c_m_o);
+    *residual = pose.computeResidual(cMo);
     return vs::ok(err);
   }
   VS_CATCH(err)

@@ -129,6 +129,10 @@ int vs_tracker_covariance(const vs_tracker *t, double out[36], vs_error *err);
  * smaller residual is refined with VIRTUAL_VS. */
 int vs_pose_compute(const double *points, const double *image, size_t n, double c_m_o[16],
                     double *residual, vs_error *err);
+/* The same pairs refined with VIRTUAL_VS alone from the guess c_m_o (in and out): a pose
+ * tracked from one frame to the next, where the last pose is already close. */
+int vs_pose_refine(const double *points, const double *image, size_t n, double c_m_o[16], double *residual,
+                   vs_error *err);
 
 /* ---------------------------------------------------------------- servo
  * vpServo, eye-in-hand, joint-space form (EYEINHAND_L_cVe_eJe), with

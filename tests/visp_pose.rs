@@ -1,7 +1,7 @@
 //! `vpPose` recovers exact poses from noise-free points; too few points is an error.
 
 use constrained_servo::geometry::{pose_from_vector, Pose};
-use constrained_servo::visp::{pose_from_points, ErrorKind};
+use constrained_servo::visp::{pose_from_points, refine_pose, ErrorKind};
 use nalgebra::{Vector2, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -99,4 +99,34 @@ fn points_that_are_not_finite_are_refused() {
 fn mismatched_counts_are_refused() {
     let err = pose_from_points(&[Vector3::zeros(); 4], &[Vector2::zeros(); 3]).expect_err("4 vs 3");
     assert_eq!(err.kind, ErrorKind::InvalidArgument);
+}
+
+/// Refined from a guess a frame's motion away (2 cm, 3°), as the landmark tracker does from its
+/// last pose, VIRTUAL_VS alone finds the exact pose; a guess that is not finite is refused before
+/// ViSP sees it.
+#[test]
+fn refined_from_a_nearby_guess() {
+    let grid: Vec<Vector3<f64>> =
+        (0..30).map(|k| Vector3::new(0.025 * (k % 6) as f64 - 0.06, 0.025 * (k / 6) as f64 - 0.05, 0.0)).collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for _ in 0..20 {
+        let truth = pose_from_vector(&[
+            rng.random_range(-0.1..0.1),
+            rng.random_range(-0.1..0.1),
+            rng.random_range(0.4..1.0),
+            rng.random_range(-0.6..0.6),
+            rng.random_range(-0.6..0.6),
+            rng.random_range(-3.0..3.0),
+        ]);
+        let nudge = pose_from_vector(&[0.02, -0.01, 0.01, 0.03, -0.03, 0.04]);
+        let estimate = refine_pose(&grid, &project(&truth, &grid), &(nudge * truth)).expect("refined pose");
+        assert_pose_close(&estimate.c_m_o, &truth, 1e-6);
+        assert!(estimate.residual < 1e-12, "residual {}", estimate.residual);
+    }
+    let mut bad = Pose::identity();
+    bad.translation.vector.z = f64::NAN;
+    let err = refine_pose(&grid, &project(&pose_from_vector(&[0.0, 0.0, 0.5, 0.0, 0.0, 0.0]), &grid), &bad)
+        .expect_err("a NaN guess is refused");
+    assert_eq!(err.kind, ErrorKind::InvalidArgument);
+    assert!(err.message.contains("guess"), "{}", err.message);
 }

@@ -9,7 +9,9 @@ use crate::camera::Intrinsics;
 use crate::geometry::Pose;
 use crate::image::GrayImage;
 use crate::perception::landmark_target::LandmarkTarget;
-use crate::visp::{pose_from_points, AprilTagError, AprilTagFamily, DetectorSettings, Dot2, TagDetector, VispError};
+use crate::visp::{
+    pose_from_points, refine_pose, AprilTagError, AprilTagFamily, DetectorSettings, Dot2, TagDetector, VispError,
+};
 use crate::world::landmark::LandmarkLayout;
 use crate::world::scenario::CameraModel;
 use nalgebra::{Point3, Vector2, Vector3};
@@ -161,6 +163,7 @@ impl LandmarkTracker {
             rms_px: None,
             status: LandmarkStatus::Lost(reason),
         };
+        let last = self.tracked.as_ref().map(|(_, pose)| *pose);
         let (from_tag, tag_corners, found) = match self.tracked.take() {
             Some((mut dots, pose)) => (false, None, self.track(image, &mut dots, &pose).map(|found| (dots, found))),
             None => {
@@ -180,7 +183,7 @@ impl LandmarkTracker {
             Err((found, reason)) => return Ok(lost(found, from_tag, tag_corners, reason)),
         };
         let all = found.iter().copied().map(Some).collect::<Vec<_>>();
-        match self.localize(&self.model.dots, &found)? {
+        match self.localize(&self.model.dots, &found, last.as_ref())? {
             Ok((pose, rms)) => {
                 self.tracked = Some((dots, pose));
                 Ok(LandmarkFrame {
@@ -367,13 +370,22 @@ impl LandmarkTracker {
     }
 
     /// Pose from all dots and its RMS reprojection error; `Err` with the reason when untrusted.
+    /// Tracked from `last`, the pose of the frame before, it is refined from that pose alone
+    /// (ViSP's virtual visual servoing, as its trackers do from frame to frame); when that fails
+    /// or is untrusted, it is found anew from the linear methods.
     fn localize(
         &self,
         points: &[Vector3<f64>],
         found: &[Vector2<f64>],
+        last: Option<&Pose>,
     ) -> Result<Result<(Pose, f64), String>, LandmarkError> {
         let intrinsics = self.camera.intrinsics;
         let normalized: Vec<Vector2<f64>> = found.iter().map(|p| intrinsics.to_normalized(p)).collect();
+        if let Some(Ok(estimate)) = last.map(|last| refine_pose(points, &normalized, last)) {
+            if let Ok(rms) = self.reprojection_rms(&estimate.c_m_o, points, found) {
+                return Ok(Ok((estimate.c_m_o, rms)));
+            }
+        }
         let estimate = match pose_from_points(points, &normalized) {
             Ok(estimate) => estimate,
             Err(e) => return Ok(Err(format!("no pose from the dots: {}", e.message.trim()))),

@@ -98,6 +98,8 @@ impl CellGrid {
 
 /// Side in pixels of the tiles a decal is first tested by (see [`Sampler::fill`]).
 const DECAL_TILE: usize = 16;
+/// Most sub-samples per pixel side a decal takes ([`Raster::textured`] uses no more).
+pub const MAX_DECAL_SAMPLES: usize = 8;
 
 /// 2⁵²: adding and subtracting it rounds a smaller f64 to an integer (to nearest).
 const ROUND_F64: f64 = 4_503_599_627_370_496.0;
@@ -245,7 +247,8 @@ impl Raster {
 
     /// A planar decal: for every pixel of the box (u_min, v_min, u_max, v_max), `n × n` samples
     /// are mapped to plane coordinates by `image_to_plane` (a homography) and `grid` says which
-    /// are covered; the covered share is drawn with `intensity`.
+    /// are covered; the covered share is drawn with `intensity`. `n` is `samples`, at most
+    /// [`MAX_DECAL_SAMPLES`].
     pub fn textured(
         &mut self,
         bbox: [f64; 4],
@@ -258,6 +261,7 @@ impl Raster {
         let v0 = bbox[1].floor().max(0.0);
         let u1 = bbox[2].ceil().min(self.width as f64 - 1.0);
         let v1 = bbox[3].ceil().min(self.height as f64 - 1.0);
+        let samples = samples.min(MAX_DECAL_SAMPLES);
         if u0 > u1 || v0 > v1 || samples == 0 {
             return;
         }
@@ -397,9 +401,12 @@ impl Decal {
         let (u0, u1) = self.columns;
         let row = &hits[(v - self.rows.0) * (u1 - u0 + 1)..][..u1 - u0 + 1];
         for ((&hits, colour), coverage) in row.iter().zip(&mut colour[u0..=u1]).zip(&mut coverage[u0..=u1]) {
-            if hits > 0 {
-                add(colour, coverage, hits as f32 * self.weight, self.intensity);
-            }
+            // `add` without its branch, so that the row vectorizes: a pixel without hits, or
+            // with no coverage left, adds 0 and changes nothing.
+            let taken = (hits as f32 * self.weight).min(1.0 - *coverage);
+            let taken = if taken > 0.0 { taken } else { 0.0 };
+            *coverage += taken;
+            *colour += taken * self.intensity;
         }
         Some((u0, u1))
     }
@@ -434,13 +441,24 @@ impl Sampler<'_> {
         (column, row, w)
     }
 
-    /// Covered samples of pixel (u, v), each sample mapped.
+    /// Covered samples of pixel (u, v), each sample mapped. The products of [`Self::to_cells`]
+    /// are made once per sample column and once per sample row, and summed in its order: the
+    /// same cell coordinates, bit for bit, for a quarter of the multiplications.
     fn pixel(&self, u: usize, v: usize) -> u32 {
+        let (h, n) = (self.h, self.n.min(MAX_DECAL_SAMPLES));
+        let mut across = [[0.0f64; 3]; MAX_DECAL_SAMPLES];
+        for (j, products) in across[..n].iter_mut().enumerate() {
+            let su = self.sample(u, j);
+            *products = [h[(0, 0)] * su, h[(1, 0)] * su, h[(2, 0)] * su];
+        }
         let mut hits = 0;
-        for i in 0..self.n {
+        for i in 0..n {
             let sv = self.sample(v, i);
-            for j in 0..self.n {
-                let (column, row, _) = self.to_cells(self.sample(u, j), sv);
+            let down = [h[(0, 1)] * sv, h[(1, 1)] * sv, h[(2, 1)] * sv];
+            for a in &across[..n] {
+                let w = a[2] + down[2] + h[(2, 2)];
+                let column = (a[0] + down[0] + h[(0, 2)]) / w;
+                let row = (a[1] + down[1] + h[(1, 2)]) / w;
                 hits += self.grid.is_opaque(column, row) as u32;
             }
         }

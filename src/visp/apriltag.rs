@@ -338,7 +338,9 @@ impl TagDetector {
         // SAFETY: constructor; null checked below.
         let raw = NonNull::new(unsafe { sys::apriltag_detector_create() })
             .ok_or(AprilTagError::Null { call: "apriltag_detector_create" })?;
-        let bits = settings.family.decode_bits();
+        // A table for more corrected bits than `max_hamming` accepts only decodes tags that
+        // `detect` then drops, and its 2-bit table takes tens of milliseconds to build.
+        let bits = settings.family.decode_bits().min(settings.max_hamming.min(2) as i32);
         // SAFETY: both handles are valid; the detector does not take ownership of the family.
         unsafe {
             let td = &mut *raw.as_ptr();

@@ -1,7 +1,7 @@
 //! `vpPose`: a camera pose from 2D–3D point pairs.
 
 use super::error::{call, Result, VispError};
-use crate::geometry::{from_row_major, Pose};
+use crate::geometry::{from_row_major, to_row_major, Pose};
 use nalgebra::{Vector2, Vector3};
 use visp_sys as sys;
 
@@ -21,31 +21,51 @@ pub struct PoseEstimate {
 /// refined by VIRTUAL_VS. At least 4 points are needed.
 pub fn pose_from_points(points: &[Vector3<f64>], image: &[Vector2<f64>]) -> Result<PoseEstimate> {
     const CALL: &str = "vpPose::computePose";
+    let (flat_points, flat_image) = flat_pairs(CALL, points, image)?;
+    let mut m = [0.0; 16];
+    let mut residual = 0.0;
+    call(CALL, |e| unsafe {
+        sys::vs_pose_compute(flat_points.as_ptr(), flat_image.as_ptr(), points.len(), m.as_mut_ptr(), &mut residual, e)
+    })?;
+    Ok(PoseEstimate { c_m_o: from_row_major(&m), residual })
+}
+
+/// The same pairs refined by VIRTUAL_VS alone from `guess`: a pose tracked from frame to frame,
+/// where the last one is close and the linear methods' start is not needed.
+pub fn refine_pose(points: &[Vector3<f64>], image: &[Vector2<f64>], guess: &Pose) -> Result<PoseEstimate> {
+    const CALL: &str = "vpPose::computePose(VIRTUAL_VS)";
+    let (flat_points, flat_image) = flat_pairs(CALL, points, image)?;
+    if !guess.translation.vector.iter().chain(guess.rotation.coords.iter()).all(|v| v.is_finite()) {
+        return Err(VispError::invalid(CALL, format!("the guess {guess:?} is not finite")));
+    }
+    let mut m = to_row_major(guess);
+    let mut residual = 0.0;
+    call(CALL, |e| unsafe {
+        sys::vs_pose_refine(flat_points.as_ptr(), flat_image.as_ptr(), points.len(), m.as_mut_ptr(), &mut residual, e)
+    })?;
+    Ok(PoseEstimate { c_m_o: from_row_major(&m), residual })
+}
+
+/// The pairs checked (as many of each, at least 4, all finite) and laid out for the shim.
+fn flat_pairs(call: &'static str, points: &[Vector3<f64>], image: &[Vector2<f64>]) -> Result<(Vec<f64>, Vec<f64>)> {
     if points.len() != image.len() {
         return Err(VispError::invalid(
-            CALL,
+            call,
             format!("{} object points but {} image points", points.len(), image.len()),
         ));
     }
     if points.len() < MIN_POSE_POINTS {
         return Err(VispError::invalid(
-            CALL,
+            call,
             format!("{} point pairs: a pose needs at least {MIN_POSE_POINTS}", points.len()),
         ));
     }
     let finite = |values: &[f64]| values.iter().all(|x| x.is_finite());
     if let Some(i) = (0..points.len()).find(|&i| !finite(points[i].as_slice()) || !finite(image[i].as_slice())) {
         return Err(VispError::invalid(
-            CALL,
+            call,
             format!("point pair {i} is not finite: object {:?}, image {:?}", points[i].as_slice(), image[i].as_slice()),
         ));
     }
-    let flat_points: Vec<f64> = points.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
-    let flat_image: Vec<f64> = image.iter().flat_map(|p| [p.x, p.y]).collect();
-    let mut m = [0.0; 16];
-    let mut residual = 0.0;
-    call("vpPose::computePose", |e| unsafe {
-        sys::vs_pose_compute(flat_points.as_ptr(), flat_image.as_ptr(), points.len(), m.as_mut_ptr(), &mut residual, e)
-    })?;
-    Ok(PoseEstimate { c_m_o: from_row_major(&m), residual })
+    Ok((points.iter().flat_map(|p| [p.x, p.y, p.z]).collect(), image.iter().flat_map(|p| [p.x, p.y]).collect()))
 }
