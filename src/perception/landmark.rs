@@ -140,7 +140,12 @@ pub struct LandmarkTracker {
 
 impl LandmarkTracker {
     pub fn new(model: LandmarkModel, camera: CameraModel, quality: LandmarkQuality) -> Result<Self, LandmarkError> {
-        let settings = DetectorSettings { family: model.tag_family, ..DetectorSettings::default() };
+        // With dots, the tag's corners only say where the dots start (each dot's centre is its
+        // whole blob's, wherever in the blob it starts), so quads are looked for at half the
+        // resolution, libapriltag's own default and four times fewer pixels; a tag alone gives
+        // the pose from its corners, found at full resolution.
+        let quad_decimate = if model.dots.is_empty() { 1.0 } else { 2.0 };
+        let settings = DetectorSettings { family: model.tag_family, quad_decimate, ..DetectorSettings::default() };
         settings.check()?;
         Ok(LandmarkTracker { model, camera, quality, settings, detector: None, tracked: None })
     }

@@ -403,7 +403,8 @@ impl Decal {
         for ((&hits, colour), coverage) in row.iter().zip(&mut colour[u0..=u1]).zip(&mut coverage[u0..=u1]) {
             // `add` without its branch, so that the row vectorizes: a pixel without hits, or
             // with no coverage left, adds 0 and changes nothing.
-            let taken = (hits as f32 * self.weight).min(1.0 - *coverage);
+            // Through i32 (hits ≤ n² fit): SSE2 converts i32 lanes to f32, not u32 ones.
+            let taken = (hits as i32 as f32 * self.weight).min(1.0 - *coverage);
             let taken = if taken > 0.0 { taken } else { 0.0 };
             *coverage += taken;
             *colour += taken * self.intensity;
