@@ -5,8 +5,8 @@ use approx::assert_relative_eq;
 use constrained_servo::control::features::{image_point, pbvs};
 use constrained_servo::control::weights::{adaptive_gain, adjugate_symmetric, minimal_weight_at, AdaptiveGain};
 use constrained_servo::control::{
-    control_law, Controller, ControllerSettings, FeatureGroup, Gain, Interaction, Limits, RankSettings, RankStatus,
-    Weighting,
+    control_law, ControlError, Controller, ControllerSettings, FeatureGroup, Gain, Interaction, Limits, RankSettings,
+    RankStatus, Weighting,
 };
 use constrained_servo::geometry::{pose_from_vector, twist_transform};
 use constrained_servo::visp::{adaptive_gain_value, Servo, ServoInteraction};
@@ -306,4 +306,26 @@ fn the_other_readings_of_the_paper_do_what_they_say() {
     // a = 0.45, so h^min = √(50 / 0.45) ≈ 10.54 (eq 42).
     assert_relative_eq!(weight(ActivationStep::Generic), 5.0, epsilon = 1e-9);
     assert_relative_eq!(weight(ActivationStep::AtLeastMinimal), (50.0f64 / 0.45).sqrt(), epsilon = 1e-9);
+}
+
+/// A Jacobian entry that is NaN or infinite anywhere (six joints, as on §V's robots, or three) is
+/// refused with its group and row named, and no command comes out of it.
+#[test]
+fn a_non_finite_jacobian_entry_is_refused_with_its_row() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for joints in [6, 3] {
+        for (row, column, bad) in [(0, 0, f64::NAN), (4, joints - 1, f64::INFINITY), (7, 1, f64::NEG_INFINITY)] {
+            let mut jacobian = random_matrix(&mut rng, 8, joints);
+            jacobian[(row, column)] = bad;
+            let group =
+                FeatureGroup::task("points", random_vector(&mut rng, 8, -1.0, 1.0), DVector::zeros(8), jacobian);
+            match Controller::new(ControllerSettings::default()).step(&[group]) {
+                Err(ControlError::NonFinite { group, row: found, what, value }) => {
+                    assert_eq!((group.as_str(), found, what), ("points", row, "jacobian"));
+                    assert!(!value.is_finite(), "{value}");
+                }
+                other => panic!("{joints} joints, {bad} at ({row}, {column}): {other:?}"),
+            }
+        }
+    }
 }
