@@ -318,8 +318,10 @@ fn command_line_values_are_blamed_on_their_option() {
 #[test]
 fn images_too_small_for_the_tag_detector_are_refused() {
     let dir = scratch("tiny");
-    // libapriltag reads out of bounds below 4 pixels on a side (segfaults below 3 rows).
-    for (width, height) in [(1u32, 1u32), (2, 2), (3, 3), (640, 2), (1, 480)] {
+    // libapriltag reads out of bounds below one 4-pixel tile of the decimated image on a side
+    // (segfaults below 3 rows); a target with dots looks for its tag at half resolution, so
+    // 8 pixels: a 7 × 7 image is refused too.
+    for (width, height) in [(1u32, 1u32), (2, 2), (3, 3), (7, 7), (640, 2), (1, 480)] {
         let frames = dir.join(format!("frames{width}x{height}"));
         std::fs::create_dir_all(&frames).expect("frames");
         let header = format!("P5\n{width} {height}\n255\n");
@@ -338,7 +340,7 @@ fn images_too_small_for_the_tag_detector_are_refused() {
                 "--out",
                 out.to_str().unwrap_or("."),
             ],
-            &["a.pgm", &format!("{width}x{height}"), "4..=32767"],
+            &["a.pgm", &format!("{width}x{height}"), "8..=32767", "quad_decimate 2"],
         );
     }
 }
