@@ -168,9 +168,11 @@ impl LandmarkTracker {
             rms_px: None,
             status: LandmarkStatus::Lost(reason),
         };
-        let last = self.tracked.as_ref().map(|(_, pose)| *pose);
-        let (from_tag, tag_corners, found) = match self.tracked.take() {
-            Some((mut dots, pose)) => (false, None, self.track(image, &mut dots, &pose).map(|found| (dots, found))),
+        // `last`: the pose of the frame before, that the dots are tracked from.
+        let (from_tag, tag_corners, last, found) = match self.tracked.take() {
+            Some((mut dots, pose)) => {
+                (false, None, Some(pose), self.track(image, &mut dots, &pose).map(|found| (dots, found)))
+            }
             None => {
                 let none = vec![None; self.model.dots.len()];
                 let (corners, prediction) = match self.detect_tag(image)? {
@@ -180,7 +182,7 @@ impl LandmarkTracker {
                 if self.model.dots.is_empty() {
                     return Ok(self.tag_alone(corners, prediction));
                 }
-                (true, Some(corners), self.initialize(image, &prediction)?)
+                (true, Some(corners), None, self.initialize(image, &prediction)?)
             }
         };
         let (dots, found) = match found {
