@@ -172,9 +172,9 @@ pub fn rotation_deviation(covariance: &Matrix6<f64>) -> f64 {
 /// about 1.5, where a covariance predicts 1. On still images of the 100 campaign poses
 /// (`examples/goal_view_accuracy`, edge tracker), the 58 views with ViSP's σθ below 0.1° erred
 /// by at most 0.20°, and 16 of the 18 with σθ above 0.2° by more than 0.5° (up to 11°); the
-/// log-log slope of the error over σθ is 1.41. Scaled so, the
-/// variance goes as σθ³, the deviation as σθ^1.5: the ill-conditioned views (a face seen
-/// head-on) weigh as little as their errors are large.
+/// log-log slope of the error over σθ is 1.41. Scaled so, the variance goes as σθ³, the
+/// deviation as σθ^1.5: the ill-conditioned views (a face seen head-on) weigh as little as
+/// their errors are large.
 pub fn bias_scale(covariance: &Matrix6<f64>) -> f64 {
     rotation_deviation(covariance) / REFERENCE_DEVIATION_RAD
 }

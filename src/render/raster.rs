@@ -432,34 +432,49 @@ impl Sampler<'_> {
         u as f64 - 0.5 + (j as f64 + 0.5) * self.step
     }
 
+    /// The homography's products with an image column u: (h00 u, h10 u, h20 u).
+    #[inline]
+    fn across(&self, u: f64) -> [f64; 3] {
+        let h = self.h;
+        [h[(0, 0)] * u, h[(1, 0)] * u, h[(2, 0)] * u]
+    }
+
+    /// The homography's products with an image row v: (h01 v, h11 v, h21 v).
+    #[inline]
+    fn down(&self, v: f64) -> [f64; 3] {
+        let h = self.h;
+        [h[(0, 1)] * v, h[(1, 1)] * v, h[(2, 1)] * v]
+    }
+
+    /// Cell coordinates (column, row) and denominator w from a column's and a row's products,
+    /// summed as h·(u, v, 1) is.
+    #[inline]
+    fn combine(&self, a: &[f64; 3], d: &[f64; 3]) -> (f64, f64, f64) {
+        let h = self.h;
+        let w = a[2] + d[2] + h[(2, 2)];
+        ((a[0] + d[0] + h[(0, 2)]) / w, (a[1] + d[1] + h[(1, 2)]) / w, w)
+    }
+
     /// Cell coordinates (column, row) of image point (u, v), with the homography's denominator w.
     #[inline]
     fn to_cells(&self, u: f64, v: f64) -> (f64, f64, f64) {
-        let h = self.h;
-        let w = h[(2, 0)] * u + h[(2, 1)] * v + h[(2, 2)];
-        let column = (h[(0, 0)] * u + h[(0, 1)] * v + h[(0, 2)]) / w;
-        let row = (h[(1, 0)] * u + h[(1, 1)] * v + h[(1, 2)]) / w;
-        (column, row, w)
+        self.combine(&self.across(u), &self.down(v))
     }
 
     /// Covered samples of pixel (u, v), each sample mapped. The products of [`Self::to_cells`]
-    /// are made once per sample column and once per sample row, and summed in its order: the
-    /// same cell coordinates, bit for bit, for a quarter of the multiplications.
+    /// are made once per sample column and once per sample row: the same cell coordinates, bit
+    /// for bit, for a quarter of the multiplications.
     fn pixel(&self, u: usize, v: usize) -> u32 {
-        let (h, n) = (self.h, self.n.min(MAX_DECAL_SAMPLES));
+        let n = self.n.min(MAX_DECAL_SAMPLES);
         let mut across = [[0.0f64; 3]; MAX_DECAL_SAMPLES];
         for (j, products) in across[..n].iter_mut().enumerate() {
-            let su = self.sample(u, j);
-            *products = [h[(0, 0)] * su, h[(1, 0)] * su, h[(2, 0)] * su];
+            *products = self.across(self.sample(u, j));
         }
         let mut hits = 0;
         for i in 0..n {
-            let sv = self.sample(v, i);
-            let down = [h[(0, 1)] * sv, h[(1, 1)] * sv, h[(2, 1)] * sv];
+            let down = self.down(self.sample(v, i));
             for a in &across[..n] {
-                let w = a[2] + down[2] + h[(2, 2)];
-                let column = (a[0] + down[0] + h[(0, 2)]) / w;
-                let row = (a[1] + down[1] + h[(1, 2)]) / w;
+                let (column, row, _) = self.combine(a, &down);
                 hits += self.grid.is_opaque(column, row) as u32;
             }
         }
