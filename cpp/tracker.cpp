@@ -15,8 +15,38 @@
 #include <visp3/klt/vpKltOpencv.h>
 #include <visp3/mbt/vpMbGenericTracker.h>
 
+namespace {
+
+// vpMbGenericTracker whose next track can skip its moving-edge search, once. A restart
+// (initFromPose) searches every site on the image it is given (once without the contrast test,
+// then with it); a track on that same image would search them all again from where they now
+// stand, and find each where it is: the site's own position has the contrast ratio 1 that the
+// search prefers. Skipping that identical search leaves the pose, the sites and the counts as
+// they were, for a third of the moving edges' work on a restarted frame.
+class RestartableTracker : public vpMbGenericTracker {
+public:
+  using vpMbGenericTracker::vpMbGenericTracker;
+
+  // Set just after a restart of the edge tracker alone, on the image the next track gets.
+  bool sites_just_searched = false;
+
+protected:
+  void preTracking(std::map<std::string, const vpImage<unsigned char> *> &images,
+                   std::map<std::string, const std::vector<vpColVector> *> &point_clouds,
+                   std::map<std::string, unsigned int> &widths,
+                   std::map<std::string, unsigned int> &heights) override {
+    if (sites_just_searched) {
+      sites_just_searched = false;
+      return;
+    }
+    vpMbGenericTracker::preTracking(images, point_clouds, widths, heights);
+  }
+};
+
+}  // namespace
+
 struct vs_tracker {
-  vpMbGenericTracker tracker{1, vpMbGenericTracker::EDGE_TRACKER};
+  RestartableTracker tracker{1, vpMbGenericTracker::EDGE_TRACKER};
   bool model_loaded = false;
   bool initialized = false;
   bool klt = false;
@@ -277,7 +307,7 @@ int vs_tracker_model_segments(const vs_tracker *t, unsigned int width, unsigned 
     vpCameraParameters cam;
     t->tracker.getCameraParameters(cam);
     // getModelForDisplay is not const in ViSP 3.5 although it does not change the tracker.
-    auto &tracker = const_cast<vpMbGenericTracker &>(t->tracker);
+    auto &tracker = const_cast<RestartableTracker &>(t->tracker);
     std::vector<std::vector<double> > model =
         tracker.getModelForDisplay(width, height, vs::to_homogeneous(c_m_o), cam, false);
     size_t n = 0;
@@ -401,14 +431,26 @@ int vs_tracker_klt_points(const vs_tracker *t, unsigned int *out, vs_error *err)
   VS_CATCH(err)
 }
 
-int vs_tracker_set_pose(vs_tracker *t, const unsigned char *image, unsigned int width, unsigned int height,
-                        const double c_m_o[16], vs_error *err) {
+int vs_tracker_track_from(vs_tracker *t, const unsigned char *image, unsigned int width, unsigned int height,
+                          const double c_m_o[16], vs_error *err) {
   VS_REQUIRE(t != nullptr && c_m_o != nullptr, err, "null tracker or pose");
   VS_REQUIRE(t->initialized, err, "tracker not initialized: call init_from_pose first");
   if (int status = require_image(t, image, width, height, err)) return status;
   VS_TRY {
     vpImage<unsigned char> I = vs::wrap_image(image, width, height);
-    t->tracker.setPose(I, vs::to_homogeneous(c_m_o));
+    const vpHomogeneousMatrix predicted = vs::to_homogeneous(c_m_o);
+    if (t->klt) {
+      // setPose carries the KLT points to the new pose; their search runs in the track.
+      t->tracker.setPose(I, predicted);
+    } else {
+      t->tracker.initFromPose(I, predicted);
+      t->tracker.sites_just_searched = true;
+    }
+    struct ClearedOnExit {
+      bool &flag;
+      ~ClearedOnExit() { flag = false; }
+    } cleared{t->tracker.sites_just_searched};
+    t->tracker.track(I);
     return vs::ok(err);
   }
   VS_CATCH(err)

@@ -111,11 +111,12 @@ typedef struct vs_klt {
 int vs_tracker_use_klt(vs_tracker *t, const vs_klt *klt, vs_error *err);
 /* KLT points the last frame's pose rests on (0 without KLT). */
 int vs_tracker_klt_points(const vs_tracker *t, unsigned int *out, vs_error *err);
-/* The pose the next track starts from, on the image it will track (vpMbGenericTracker::setPose):
- * the moving edges restart there and, with KLT, the KLT points are carried to where the new
- * pose puts them, keeping their history. */
-int vs_tracker_set_pose(vs_tracker *t, const unsigned char *image, unsigned int width, unsigned int height,
-                        const double c_m_o[16], vs_error *err);
+/* Tracks an image from a predicted pose: the moving edges restart on it where the model
+ * projects at c_m_o (initFromPose), then the track, without searching again the sites the
+ * restart has just searched. With KLT (vpMbGenericTracker::setPose) the KLT points are carried
+ * to where the new pose puts them, keeping their history, and the track searches both. */
+int vs_tracker_track_from(vs_tracker *t, const unsigned char *image, unsigned int width, unsigned int height,
+                          const double c_m_o[16], vs_error *err);
 
 /* Computes the covariance of each pose from now on (vpMbTracker::setCovarianceComputation). */
 int vs_tracker_set_covariance(vs_tracker *t, int on, vs_error *err);

@@ -313,3 +313,30 @@ fn hybrid_tracks_the_cube_sequence_and_holds_where_edges_slip() {
     let summary = std::fs::read_to_string(hybrid.csv.with_file_name("summary.json")).expect("summary");
     assert!(summary.contains("\"tracker\": \"hybrid\""), "{summary}");
 }
+
+/// A restart from a predicted pose searches the moving edges once less than `init_from_pose`
+/// then `track` on the same image, and gives their pose, error and moving edges bit for bit.
+#[test]
+fn tracking_from_a_prediction_gives_the_restart_then_track_result() {
+    let mut two_calls = started_tracker();
+    let mut one_call = started_tracker();
+    let mut predicted = read_pose_file(&mbt("cube.0.pos")).expect("init pose");
+    for frame in 1..=30 {
+        let image = GrayImage::read(&mbt(&format!("cube/image{frame:04}.pgm"))).expect("image");
+        two_calls.init_from_pose(&image, &predicted).expect("restart");
+        two_calls.track(&image).expect("track");
+        one_call.track_from(&image, &predicted).expect("track from the prediction");
+        let (a, b) = (two_calls.pose().expect("pose"), one_call.pose().expect("pose"));
+        assert_eq!(a.to_homogeneous(), b.to_homogeneous(), "frame {frame}");
+        let errors = (two_calls.projection_error().expect("error"), one_call.projection_error().expect("error"));
+        assert_eq!(errors.0.to_bits(), errors.1.to_bits(), "frame {frame}");
+        assert_eq!(two_calls.edge_features().expect("count"), one_call.edge_features().expect("count"));
+        // The next frame starts from this one's pose: a prediction with no motion.
+        predicted = b;
+    }
+    let mut nan = predicted;
+    nan.translation.vector.x = f64::NAN;
+    let err = one_call.track_from(&GrayImage::read(&mbt("cube/image0031.pgm")).expect("image"), &nan).expect_err("NaN");
+    assert_eq!(err.kind, ErrorKind::InvalidArgument);
+    assert!(err.message.contains("non-finite"), "{err}");
+}

@@ -190,10 +190,35 @@ impl ObjectTracker {
         if let Some(reason) = &self.lost {
             return Ok(lost(format!("lost earlier: {reason}"), None, 0));
         }
-        match self.tracker.track(image) {
+        let tracked = self.tracker.track(image);
+        self.judge(image, tracked, "tracker failed")
+    }
+
+    /// Tracks one image from a predicted pose (this project's addition, opt-in): the moving
+    /// edges restart on `image` where the model projects at `predicted` (e.g. the last pose moved
+    /// by the commanded camera velocity), then the pose is tracked and judged as in
+    /// [`Self::track`]. The search then covers only the prediction's error, not the whole motion
+    /// of a period. The hybrid's KLT points are carried to where `predicted` puts them and keep
+    /// their history.
+    pub fn track_from(&mut self, image: &GrayImage, predicted: &Pose) -> Result<TrackedFrame, VispError> {
+        if let Some(reason) = &self.lost {
+            return Ok(lost(format!("lost earlier: {reason}"), None, 0));
+        }
+        let tracked = self.tracker.track_from(image, predicted);
+        self.judge(image, tracked, "tracker failed from the predicted pose")
+    }
+
+    /// The frame as the health rules see it, once ViSP has tracked it (`tracked`).
+    fn judge(
+        &mut self,
+        image: &GrayImage,
+        tracked: Result<(), VispError>,
+        failure: &str,
+    ) -> Result<TrackedFrame, VispError> {
+        match tracked {
             Ok(()) => {}
             Err(e) if e.kind == ErrorKind::Tracking || e.kind == ErrorKind::Matrix => {
-                let reason = format!("tracker failed: {}", e.message.trim());
+                let reason = format!("{failure}: {}", e.message.trim());
                 self.lost = Some(reason.clone());
                 return Ok(lost(reason, None, 0));
             }
@@ -226,31 +251,6 @@ impl ObjectTracker {
             klt_points: self.tracker.klt_points()?,
             status: FrameStatus::Ok,
         })
-    }
-
-    /// Tracks one image from a predicted pose (this project's addition, opt-in): the moving
-    /// edges restart on `image` where the model projects at `predicted` (e.g. the last pose moved
-    /// by the commanded camera velocity), then [`Self::track`] as usual. The search then covers
-    /// only the prediction's error, not the whole motion of a period. The hybrid's KLT points
-    /// are carried to where `predicted` puts them and keep their history.
-    pub fn track_from(&mut self, image: &GrayImage, predicted: &Pose) -> Result<TrackedFrame, VispError> {
-        if self.lost.is_none() {
-            let restarted = if self.tracker.uses_klt() {
-                self.tracker.set_pose(image, predicted)
-            } else {
-                self.tracker.init_from_pose(image, predicted)
-            };
-            match restarted {
-                Ok(()) => {}
-                Err(e) if e.kind == ErrorKind::Tracking || e.kind == ErrorKind::Matrix => {
-                    let reason = format!("tracker failed at the predicted pose: {}", e.message.trim());
-                    self.lost = Some(reason.clone());
-                    return Ok(lost(reason, None, 0));
-                }
-                Err(e) => return Err(e),
-            }
-        }
-        self.track(image)
     }
 }
 

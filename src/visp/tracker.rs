@@ -289,13 +289,18 @@ impl EdgeTracker {
         Ok(out)
     }
 
-    /// The pose the next [`Self::track`] of `image` starts from (`setPose`): the moving edges
-    /// restart where the model projects at `c_m_o` and KLT points are carried there by each
-    /// face's homography, keeping their history (an `init_from_pose` would detect them anew).
-    pub fn set_pose(&mut self, image: &GrayImage, c_m_o: &Pose) -> Result<()> {
+    /// Tracks `image` from a predicted pose `c_m_o`: the moving edges restart where the model
+    /// projects at it (`initFromPose`) and the track does not search again the sites the restart
+    /// has just searched on the same image. With KLT (`setPose`) the KLT points are carried
+    /// there by each face's homography, keeping their history. `Err` as [`Self::track`].
+    pub fn track_from(&mut self, image: &GrayImage, c_m_o: &Pose) -> Result<()> {
+        const CALL: &str = "vpMbGenericTracker::initFromPose + track";
+        if !c_m_o.to_homogeneous().iter().all(|v| v.is_finite()) {
+            return Err(VispError::invalid(CALL, "the predicted pose cMo has a non-finite entry"));
+        }
         let m = to_row_major(c_m_o);
-        call("vpMbGenericTracker::setPose", |e| unsafe {
-            sys::vs_tracker_set_pose(
+        call(CALL, |e| unsafe {
+            sys::vs_tracker_track_from(
                 self.raw.as_ptr(),
                 image.pixels().as_ptr(),
                 image.width(),
