@@ -20,9 +20,11 @@ namespace {
 // vpMbGenericTracker whose next track can skip its moving-edge search, once. A restart
 // (initFromPose) searches every site on the image it is given (once without the contrast test,
 // then with it); a track on that same image would search them all again from where they now
-// stand, and find each where it is: the site's own position has the contrast ratio 1 that the
-// search prefers. Skipping that identical search leaves the pose, the sites and the counts as
-// they were, for a third of the moving edges' work on a restarted frame.
+// stand, and find each where it is (the site's own position has the contrast ratio 1 that the
+// search prefers), but for a site whose range holds, before it, a position of exactly its
+// convolution (a flat rendered edge): the search takes the first of them, so the site steps
+// along the tie. Skipping that search saves a third of the moving edges' work on a restarted
+// frame; it moves a run only through such ties.
 class RestartableTracker : public vpMbGenericTracker {
 public:
   using vpMbGenericTracker::vpMbGenericTracker;

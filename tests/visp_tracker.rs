@@ -315,7 +315,9 @@ fn hybrid_tracks_the_cube_sequence_and_holds_where_edges_slip() {
 }
 
 /// A restart from a predicted pose searches the moving edges once less than `init_from_pose`
-/// then `track` on the same image, and gives their pose, error and moving edges bit for bit.
+/// then `track` on the same image, and on ViSP's cube sequence gives their pose, error and
+/// moving edges bit for bit (the skipped search can only move a site along an exact tie of its
+/// convolution, which flat rendered edges have and this camera's images do not here).
 #[test]
 fn tracking_from_a_prediction_gives_the_restart_then_track_result() {
     let mut two_calls = started_tracker();
