@@ -19,6 +19,13 @@ vpPose pose_of(const double *points, const double *image, size_t n) {
   return pose;
 }
 
+// ViSP's non-linear refinement (VIRTUAL_VS) from cMo, written to c_m_o with its residual.
+void refine_into(vpPose &pose, vpHomogeneousMatrix &cMo, double c_m_o[16], double *residual) {
+  pose.computePose(vpPose::VIRTUAL_VS, cMo);
+  vs::from_homogeneous(cMo, c_m_o);
+  *residual = pose.computeResidual(cMo);
+}
+
 }  // namespace
 
 extern "C" {
@@ -51,9 +58,7 @@ int vs_pose_compute(const double *points, const double *image, size_t n, double 
       }
     }
     if (!found) return vs::fail(err, VS_POSE, 0, "no linear pose method gave a solution");
-    pose.computePose(vpPose::VIRTUAL_VS, best);
-    vs::from_homogeneous(best, c_m_o);
-    *residual = pose.computeResidual(best);
+    refine_into(pose, best, c_m_o, residual);
     return vs::ok(err);
   }
   VS_CATCH(err)
@@ -66,9 +71,7 @@ int vs_pose_refine(const double *points, const double *image, size_t n, double c
   VS_TRY {
     vpPose pose = pose_of(points, image, n);
     vpHomogeneousMatrix cMo = vs::to_homogeneous(c_m_o);
-    pose.computePose(vpPose::VIRTUAL_VS, cMo);
-    vs::from_homogeneous(cMo, c_m_o);
-    *residual = pose.computeResidual(cMo);
+    refine_into(pose, cMo, c_m_o, residual);
     return vs::ok(err);
   }
   VS_CATCH(err)

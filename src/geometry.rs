@@ -29,6 +29,12 @@ pub fn theta_u(rotation: &Rotation3<f64>) -> Vector3<f64> {
     UnitQuaternion::from_rotation_matrix(rotation).scaled_axis()
 }
 
+/// Whether every component of the pose (translation and unit quaternion) is finite: what a
+/// pose must be before ViSP is handed it.
+pub fn is_finite_pose(pose: &Pose) -> bool {
+    pose.translation.vector.iter().chain(pose.rotation.coords.iter()).all(|v| v.is_finite())
+}
+
 /// Row-major 4×4 homogeneous matrix, ViSP's layout.
 pub fn to_row_major(pose: &Pose) -> [f64; 16] {
     let m = pose.to_homogeneous();

@@ -16,6 +16,19 @@ fn project(c_m_o: &Pose, points: &[Vector3<f64>]) -> Vec<Vector2<f64>> {
         .collect()
 }
 
+/// A pose in front of the camera: x and y within 10 cm, z in `depth`, the tilts about x and y
+/// within ±`tilt` rad, any turn about the optical axis (θu components, drawn in that order).
+fn random_pose(rng: &mut ChaCha8Rng, depth: std::ops::Range<f64>, tilt: f64) -> Pose {
+    pose_from_vector(&[
+        rng.random_range(-0.1..0.1),
+        rng.random_range(-0.1..0.1),
+        rng.random_range(depth),
+        rng.random_range(-tilt..tilt),
+        rng.random_range(-tilt..tilt),
+        rng.random_range(-3.0..3.0),
+    ])
+}
+
 fn assert_pose_close(found: &Pose, truth: &Pose, tolerance: f64) {
     let t = (found.translation.vector - truth.translation.vector).norm();
     let r = (found.rotation.inverse() * truth.rotation).angle();
@@ -34,14 +47,7 @@ fn square_corners_and_centre() {
     ];
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     for _ in 0..20 {
-        let truth = pose_from_vector(&[
-            rng.random_range(-0.1..0.1),
-            rng.random_range(-0.1..0.1),
-            rng.random_range(0.3..1.0),
-            rng.random_range(-0.5..0.5),
-            rng.random_range(-0.5..0.5),
-            rng.random_range(-3.0..3.0),
-        ]);
+        let truth = random_pose(&mut rng, 0.3..1.0, 0.5);
         let estimate = pose_from_points(&square, &project(&truth, &square)).expect("pose of a square");
         assert_pose_close(&estimate.c_m_o, &truth, 1e-6);
         assert!(estimate.residual < 1e-12, "residual {}", estimate.residual);
@@ -57,14 +63,7 @@ fn thirty_random_points() {
                 Vector3::new(rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1))
             })
             .collect();
-        let truth = pose_from_vector(&[
-            rng.random_range(-0.1..0.1),
-            rng.random_range(-0.1..0.1),
-            rng.random_range(0.5..1.5),
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-3.0..3.0),
-        ]);
+        let truth = random_pose(&mut rng, 0.5..1.5, 1.0);
         let estimate = pose_from_points(&points, &project(&truth, &points)).expect("pose of 30 points");
         assert_pose_close(&estimate.c_m_o, &truth, 1e-6);
     }
@@ -110,14 +109,7 @@ fn refined_from_a_nearby_guess() {
         (0..30).map(|k| Vector3::new(0.025 * (k % 6) as f64 - 0.06, 0.025 * (k / 6) as f64 - 0.05, 0.0)).collect();
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     for _ in 0..20 {
-        let truth = pose_from_vector(&[
-            rng.random_range(-0.1..0.1),
-            rng.random_range(-0.1..0.1),
-            rng.random_range(0.4..1.0),
-            rng.random_range(-0.6..0.6),
-            rng.random_range(-0.6..0.6),
-            rng.random_range(-3.0..3.0),
-        ]);
+        let truth = random_pose(&mut rng, 0.4..1.0, 0.6);
         let nudge = pose_from_vector(&[0.02, -0.01, 0.01, 0.03, -0.03, 0.04]);
         let estimate = refine_pose(&grid, &project(&truth, &grid), &(nudge * truth)).expect("refined pose");
         assert_pose_close(&estimate.c_m_o, &truth, 1e-6);

@@ -1,7 +1,7 @@
 //! `vpPose`: a camera pose from 2D–3D point pairs.
 
 use super::error::{call, Result, VispError};
-use crate::geometry::{from_row_major, to_row_major, Pose};
+use crate::geometry::{from_row_major, is_finite_pose, to_row_major, Pose};
 use nalgebra::{Vector2, Vector3};
 use visp_sys as sys;
 
@@ -35,7 +35,7 @@ pub fn pose_from_points(points: &[Vector3<f64>], image: &[Vector2<f64>]) -> Resu
 pub fn refine_pose(points: &[Vector3<f64>], image: &[Vector2<f64>], guess: &Pose) -> Result<PoseEstimate> {
     const CALL: &str = "vpPose::computePose(VIRTUAL_VS)";
     let (flat_points, flat_image) = flat_pairs(CALL, points, image)?;
-    if !guess.translation.vector.iter().chain(guess.rotation.coords.iter()).all(|v| v.is_finite()) {
+    if !is_finite_pose(guess) {
         return Err(VispError::invalid(CALL, format!("the guess {guess:?} is not finite")));
     }
     let mut m = to_row_major(guess);

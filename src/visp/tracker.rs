@@ -3,7 +3,7 @@
 
 use super::error::{call, Result, VispError};
 use crate::camera::Intrinsics;
-use crate::geometry::{from_row_major, matrix6_from_row_major, to_row_major, Pose};
+use crate::geometry::{from_row_major, is_finite_pose, matrix6_from_row_major, to_row_major, Pose};
 use crate::image::GrayImage;
 use nalgebra::Matrix6;
 use std::ffi::CString;
@@ -295,7 +295,7 @@ impl EdgeTracker {
     /// there by each face's homography, keeping their history. `Err` as [`Self::track`].
     pub fn track_from(&mut self, image: &GrayImage, c_m_o: &Pose) -> Result<()> {
         const CALL: &str = "vpMbGenericTracker::initFromPose + track";
-        if !c_m_o.to_homogeneous().iter().all(|v| v.is_finite()) {
+        if !is_finite_pose(c_m_o) {
             return Err(VispError::invalid(CALL, "the predicted pose cMo has a non-finite entry"));
         }
         let m = to_row_major(c_m_o);
