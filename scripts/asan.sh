@@ -27,7 +27,8 @@ if [[ ! -d $target/release && -d target/release ]]; then
   mkdir -p "$target"
   cp -a target/release "$target/"
 fi
-VISP_SYS_SANITIZE=address cargo build --release --bin cservo --target-dir "$target"
+# Without the default mimalloc: ASan must see every allocation, which it does through malloc.
+VISP_SYS_SANITIZE=address cargo build --release --bin cservo --no-default-features --features visp --target-dir "$target"
 bin=$target/release/cservo
 if ! readelf -d "$bin" | grep -q 'libasan'; then
   echo "asan.sh: $bin does not link libasan: the sanitized build did not take effect" >&2

@@ -15,7 +15,8 @@ if ! command -v valgrind > /dev/null; then
 fi
 # The release code without LTO (Cargo.toml's `valgrind` profile): with LTO, std's channel is
 # inlined into its callers and helgrind.supp's frames no longer name it.
-cargo build --profile valgrind --bin cservo
+# Without the default mimalloc: valgrind replaces glibc's malloc to watch every allocation.
+cargo build --profile valgrind --bin cservo --no-default-features --features visp
 rm -rf "$out"
 mkdir -p "$out"
 failed=0

@@ -5,6 +5,13 @@ use clap::{Parser, Subcommand};
 use constrained_servo::commands::{bench, campaign, compare, experiment, landmark, run_control, toy, track};
 use std::process::ExitCode;
 
+/// mimalloc for the whole process: with its `override`, ViSP's C++ allocations too, which every
+/// moving-edge search makes and frees (about a tenth of the images campaign's processor time
+/// in glibc's allocator). The feature `mimalloc`, on by default.
+#[cfg(feature = "mimalloc")]
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[derive(Parser)]
 #[command(
     name = "cservo",
