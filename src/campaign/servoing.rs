@@ -58,6 +58,7 @@ impl ServoingSetup {
             plant: plant_of(method),
             controller: ControllerSettings {
                 progress: experiment.controller.progress,
+                band: experiment.controller.band,
                 ..ControllerSettings::default()
             },
             tasks: experiment.task_settings(),

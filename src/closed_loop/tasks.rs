@@ -10,7 +10,7 @@ use crate::geometry::Pose;
 use crate::perception::measurement::LandmarkMeasurement;
 use crate::tasks::{
     eye_to_hand_group, fill_eye_to_hand, fill_pbvs, fill_points, image_points_task, joint_group, observe, pbvs_group,
-    visibility_group, Case, ImageBounds, Positioning,
+    visibility_group, Case, ImageBounds, JointReference, Positioning,
 };
 use crate::world::scenario::CameraModel;
 use crate::world::scene::Scene;
@@ -32,6 +32,8 @@ pub struct TaskSettings {
     pub eye_to_hand_inset_px: f64,
     /// Which interaction matrix Ĵ uses: desired-point Jacobians are kept only when needed.
     pub interaction: Interaction,
+    /// The joint features' s* (the centre of their range by default).
+    pub joint_reference: JointReference,
 }
 
 impl Default for TaskSettings {
@@ -45,6 +47,7 @@ impl Default for TaskSettings {
             joints: RatioConstraintConfig { rho: 0.1, rho_a: Some(0.05), weighting: Weighting::Minimal },
             eye_to_hand_inset_px: 0.0,
             interaction: Interaction::Current,
+            joint_reference: JointReference::default(),
         }
     }
 }
@@ -62,6 +65,8 @@ pub struct Targets {
     pub desired_dots: Vec<Vector3<f64>>,
     /// The joints at the goal, when the case uses them.
     pub q_desired: Option<DVector<f64>>,
+    /// The joint features' s* ([`TaskSettings::joint_reference`]), when the case uses them.
+    pub joint_reference: Option<DVector<f64>>,
     pub eye_in_hand_limits: Vec<Limits>,
     pub eye_to_hand_limits: Vec<Limits>,
     pub joint_limits: Vec<Limits>,
@@ -100,7 +105,7 @@ impl Targets {
             dots.len(),
             &settings.eye_to_hand,
         )?;
-        let (q_desired, joint_limits) = if case.uses_joints() {
+        let (q_desired, joint_reference, joint_limits) = if case.uses_joints() {
             let q = match q_goal {
                 Some(q) => Some(*q),
                 None => plant.joints_at(&f_m_cd)?,
@@ -114,9 +119,14 @@ impl Targets {
             let limits = plant.joint_limits().ok_or_else(|| LoopError::setup("the plant has no joint limits"))?;
             let bounds: Vec<(f64, f64)> = (0..6).map(|i| (limits.lower[i], limits.upper[i])).collect();
             let joint_limits = settings.joints.limits("joints", &bounds).map_err(LoopError::setup)?;
-            (Some(DVector::from_column_slice(q.as_slice())), joint_limits)
+            let q_desired = DVector::from_column_slice(q.as_slice());
+            let reference = match settings.joint_reference {
+                JointReference::Centre => DVector::from_iterator(6, bounds.iter().map(|(l, u)| 0.5 * (l + u))),
+                JointReference::Goal => q_desired.clone(),
+            };
+            (Some(q_desired), Some(reference), joint_limits)
         } else {
-            (None, Vec::new())
+            (None, None, Vec::new())
         };
         Ok(Targets {
             cd_m_o,
@@ -125,6 +135,7 @@ impl Targets {
             dots,
             desired_dots,
             q_desired,
+            joint_reference,
             eye_in_hand_limits,
             eye_to_hand_limits,
             joint_limits,
@@ -179,8 +190,8 @@ impl Tasks {
                 settings.eye_to_hand.weighting,
             ));
         }
-        if let (true, Some(q_desired)) = (case.uses_joints(), &targets.q_desired) {
-            groups.push(joint_group(q_desired, q_desired, targets.joint_limits.clone(), settings.joints.weighting));
+        if let (true, Some(reference)) = (case.uses_joints(), &targets.joint_reference) {
+            groups.push(joint_group(reference, reference, targets.joint_limits.clone(), settings.joints.weighting));
         }
         if settings.interaction == Interaction::Current {
             for group in &mut groups {

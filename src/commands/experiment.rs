@@ -1,10 +1,11 @@
 //! `cservo experiment`: the cases of §V in closed loop, with their records, figures and table.
 
 use super::run_control;
-use crate::closed_loop::observers::{Replay, Streams};
+use crate::closed_loop::observers::{progress_bar, Replay, Streams};
 use crate::closed_loop::{LoopError, Method, Perception, PerceptionMode};
 use crate::experiment::config::{Experiment, ExperimentConfigError};
 use crate::experiment::figures::{case_figures, trajectories};
+use crate::experiment::perturb::{hold_rates, table as perturb_table, Tolerances, WorldRows};
 use crate::experiment::run::{record_failure, run_case, CaseRun, Outputs};
 use crate::plot::PlotError;
 use crate::record::{write_whole, RunEnd};
@@ -61,6 +62,15 @@ pub struct Args {
     /// model, the initial pose, the true and the measured poses per frame, replay.sh).
     #[arg(long)]
     pub save_streams: bool,
+    /// Run cases 0–3 with ideal perception on the world as given and on N worlds nudged
+    /// within stated tolerances (start ± 1 cm / ± 2°, object and eye-to-hand camera ± 1 cm /
+    /// ± 1°, joint limits ± 5 % of their range, landmark ± 5 mm), and report how often each
+    /// event of §V holds: DIR/perturb.csv (a row per world and event), DIR/perturb.md.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    pub perturb: Option<u64>,
+    /// Seed of the perturbed worlds (with --perturb).
+    #[arg(long, value_name = "SEED", default_value_t = 1, requires = "perturb")]
+    pub seed: u64,
     /// No progress bar on stderr (it is drawn only when stderr is a terminal anyway).
     #[arg(long)]
     pub quiet: bool,
@@ -105,7 +115,33 @@ pub fn main(args: Args) -> Result<(), String> {
         run_control::warn(&warning);
     }
     run_control::prepare_out(&request.out, args.force)?;
+    if let Some(count) = args.perturb {
+        return perturbed(&loaded, &request.out, count as usize, args.seed, !args.quiet);
+    }
     let (_, table) = run_loaded(&request, &loaded, !args.quiet).map_err(|e| e.to_string())?;
+    super::print_report(&table);
+    Ok(())
+}
+
+/// `--perturb`: the events' hold rates on `count` nudged worlds, printed and written to `out`.
+fn perturbed(loaded: &Loaded, out: &Path, count: usize, seed: u64, progress: bool) -> Result<(), String> {
+    let rows_path = out.join("perturb.csv");
+    let mut rows = WorldRows::create(&rows_path).map_err(|e| e.to_string())?;
+    let bar = progress_bar(Some(count as u64), "perturbed", "worlds", progress);
+    let rates = hold_rates(
+        &loaded.experiment,
+        &loaded.scenario,
+        &Tolerances::default(),
+        count,
+        seed,
+        &out.join("scratch"),
+        &mut rows,
+        |_| bar.inc(1),
+    )
+    .map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    let table = perturb_table(&rates);
+    write_table(&out.join("perturb.md"), &table).map_err(|e| e.to_string())?;
     super::print_report(&table);
     Ok(())
 }
@@ -115,7 +151,10 @@ pub fn main(args: Args) -> Result<(), String> {
 pub fn ignored_options(args: &Args, loaded: &Loaded) -> Vec<String> {
     let mut ignored = Vec::new();
     let no_images = "under ideal perception: no image is rendered";
-    if loaded.mode == PerceptionMode::Ideal {
+    if args.perturb.is_some() && args.case.0.len() != Case::ALL.len() {
+        ignored.push("--case is ignored with --perturb: the events need all four cases".to_owned());
+    }
+    if loaded.mode == PerceptionMode::Ideal || args.perturb.is_some() {
         if args.frame_every.is_some() {
             ignored.push(format!("--frame-every is ignored {no_images}, so no frames or video are written"));
         }

@@ -3,7 +3,7 @@
 
 use super::group::{Limits, Weighting};
 use super::law::{ActivationStep, ControllerSettings, Gain, GainNorm, Interaction, RankSettings};
-use super::weights::{AdaptiveGain, EscapeSettings, Progress};
+use super::weights::{AdaptiveGain, BandReading, EscapeSettings, Progress};
 use serde::Deserialize;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -59,6 +59,8 @@ pub struct ControllerConfig {
     pub gain_norm: GainNorm,
     /// The weight beyond s^a with the minimal weighting (§III-C5).
     pub activation_step: ActivationStep,
+    /// How eq 44 and eq 49 read their bands: `normalised` (default, Fig. 3's curve) or `literal`.
+    pub band: BandReading,
 }
 
 impl Default for ControllerConfig {
@@ -74,6 +76,7 @@ impl Default for ControllerConfig {
             damping: s.rank.damping,
             gain_norm: s.gain_norm,
             activation_step: s.activation_step,
+            band: s.band,
         }
     }
 }
@@ -139,6 +142,7 @@ impl ControllerConfig {
             rank: RankSettings { tolerance: self.rank_tolerance, damping: self.damping },
             gain_norm: self.gain_norm,
             activation_step: self.activation_step,
+            band: self.band,
         })
     }
 }

@@ -4,8 +4,8 @@
 use super::error::ControlError;
 use super::group::{FeatureGroup, Weighting};
 use super::weights::{
-    adaptive_gain, adjugate_symmetric, constraint_weight, minimal_coefficients, progress, AdaptiveGain, Escape,
-    EscapeSettings, MinimalWeight, Progress,
+    adaptive_gain, adjugate_symmetric, constraint_weight, minimal_coefficients, progress, AdaptiveGain, BandReading,
+    Escape, EscapeSettings, MinimalWeight, Progress,
 };
 use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Matrix6, OMatrix, OVector, SymmetricEigen, Vector6};
@@ -256,6 +256,8 @@ pub struct ControllerSettings {
     pub gain_norm: GainNorm,
     /// The weight beyond s^a with the minimal weighting.
     pub activation_step: ActivationStep,
+    /// How eq 44 and eq 49 read their bands.
+    pub band: BandReading,
 }
 
 impl Default for ControllerSettings {
@@ -269,6 +271,7 @@ impl Default for ControllerSettings {
             rank: RankSettings::default(),
             gain_norm: GainNorm::default(),
             activation_step: ActivationStep::default(),
+            band: BandReading::default(),
         }
     }
 }
@@ -401,7 +404,7 @@ impl Controller {
             .map(|g| g.value.iter().zip(g.desired.iter()).map(|(s, d)| (s - d) * (s - d)).sum::<f64>())
             .sum::<f64>()
             .sqrt();
-        let xi = settings.progress.map_or(1.0, |p| progress(task_error_norm, &p));
+        let xi = settings.progress.map_or(1.0, |p| progress(task_error_norm, &p, settings.band));
 
         let mut crossings = Vec::new();
         let mut pending = Vec::new();
@@ -420,14 +423,20 @@ impl Controller {
                         crossings.push(BoundCrossing { group: g, row: r, value: s, margin: limits.margin(s) });
                     }
                     if constraint.weighting == Weighting::Minimal && limits.in_activation(s) {
-                        let mu = super::weights::injection(s, limits);
+                        let mu = super::weights::injection(s, limits, settings.band);
                         if mu > 0.0 {
                             pending.push((g, r, i, mu, None));
                             self.constraint[i] = self.previous_constraint[i];
                         }
                     } else {
-                        self.constraint[i] =
-                            constraint_weight(s, limits, constraint.weighting, None, settings.max_weight);
+                        self.constraint[i] = constraint_weight(
+                            s,
+                            limits,
+                            constraint.weighting,
+                            None,
+                            settings.max_weight,
+                            settings.band,
+                        );
                         if constraint.weighting == Weighting::Minimal
                             && settings.activation_step == ActivationStep::AtLeastMinimal
                         {

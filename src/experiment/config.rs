@@ -8,7 +8,7 @@ use crate::control::{ControllerSettings, Weighting};
 use crate::geometry::{pose_from_vector, Pose};
 use crate::perception::landmark::LandmarkQuality;
 use crate::perception::model_tracking::TrackingHealth;
-use crate::tasks::Positioning;
+use crate::tasks::{JointReference, Positioning};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -58,6 +58,9 @@ pub struct ExperimentConfig {
 pub struct TasksConfig {
     /// `"pbvs"` (§V-A) or `"image_points"` (IBVS on the object's nodes, Fig. 7).
     pub positioning: Positioning,
+    /// The joint features' s*: `"centre"` of their range (default) or `"goal"` (the joints at
+    /// the desired pose, where eq 49 can change nothing).
+    pub joint_reference: JointReference,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -165,6 +168,7 @@ impl Experiment {
             joints: self.config.joints,
             eye_to_hand_inset_px: self.config.eye_to_hand_inset_px,
             interaction: self.controller.interaction,
+            joint_reference: self.config.tasks.joint_reference,
         }
     }
 

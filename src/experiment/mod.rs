@@ -7,7 +7,11 @@
 //! | one case (§V-A to §V-D) or a law of `cservo compare` in closed loop | [`run::run_method`] |
 //! | Figs 14, 15, 18, 19 (weights, λ, velocity, PBVS error, joints) | [`figures::case_figures`] |
 //! | Fig. 20 (camera paths seen from the eye-to-hand camera) | [`figures::trajectories`] |
+//! | §V's events, each with its margin | [`events::check_events`] |
+//! | the events on worlds nudged within tolerances | [`perturb::hold_rates`] |
 
 pub mod config;
+pub mod events;
 pub mod figures;
+pub mod perturb;
 pub mod run;

@@ -68,6 +68,14 @@ pub struct CaseFacts {
     /// Smallest distance of a joint to its experiment limit (m for q1–q3, rad for q4–q6;
     /// negative: passed).
     pub joint_min_margin: f64,
+    /// The same per joint, q1 first.
+    pub joint_min_margins: [f64; 6],
+    /// Smallest over the run of the ⌈n/3⌉-th smallest dot margin: a third of the landmark's
+    /// dots are at least this far inside the eye-to-hand image (negative: outside), pixels.
+    pub eye_to_hand_third_min_margin_px: f64,
+    /// Largest distance from the eye-in-hand camera to the object's origin minus the start
+    /// distance, metres (the camera "moves away from the object", §V-B).
+    pub object_distance_growth_m: f64,
     /// Every constraint the case uses held over the iterations that ran (no feature beyond its
     /// bound, no sensor lost).
     pub constraints_held: bool,
@@ -346,6 +354,9 @@ fn case_facts(
         eye_in_hand_min_margin_px: facts.eye_in_hand_min_margin_px,
         eye_to_hand_min_margin_px: facts.eye_to_hand_min_margin_px,
         joint_min_margin: facts.joint_min_margin,
+        joint_min_margins: facts.joint_min_margins,
+        eye_to_hand_third_min_margin_px: facts.eye_to_hand_third_min_margin_px,
+        object_distance_growth_m: facts.object_distance_growth_m(),
         constraints_held,
         mean_law_s: ending.law_seconds.map(per_command),
         mean_iteration_s: per_command(ending.loop_seconds),

@@ -15,7 +15,7 @@
 
 mod case;
 
-pub use case::{Case, Positioning};
+pub use case::{Case, JointReference, Positioning};
 
 use crate::camera::Intrinsics;
 use crate::control::features::{eye_to_hand_point, image_point, pbvs};
@@ -154,11 +154,12 @@ pub fn fill_eye_to_hand(
     fill_points(group, points, desired, &apparent);
 }
 
-/// Joint positions s = q, s* = `q_desired`, Ĵ = I (§V-D), as a constraint with the progress
-/// parameter (the desired pose may lie outside the joints' safe interval, §IV-B).
+/// Joint positions s = q, s* = `reference` ([`JointReference`]), Ĵ = I (§V-D), as a constraint
+/// with the progress parameter (the desired pose may lie outside the joints' safe interval,
+/// §IV-B).
 pub fn joint_group(
     q: &DVector<f64>,
-    q_desired: &DVector<f64>,
+    reference: &DVector<f64>,
     limits: Vec<Limits>,
     weighting: Weighting,
 ) -> FeatureGroup {
@@ -166,7 +167,7 @@ pub fn joint_group(
     FeatureGroup::task(
         "joints",
         q.clone(),
-        q_desired.clone(),
+        reference.clone(),
         crate::control::features::joint_position::jacobian(joints),
     )
     .constrained(limits, weighting)

@@ -20,7 +20,7 @@
 
 use super::scenario::{invalid_error, parse_error, ScenarioError, MAX_COORDINATE, MAX_ITERATIONS};
 use crate::control::config::{invalid, ConfigError, RatioConstraintConfig};
-use crate::control::weights::{constraint_weight, generic_weight};
+use crate::control::weights::{constraint_weight, generic_weight, BandReading};
 use crate::control::{ControllerSettings, Limits, Weighting};
 use serde::Deserialize;
 
@@ -108,11 +108,20 @@ impl WeightCurve {
         }
     }
 
-    /// The weight at s ([`constraint_weight`] with the minimal weighting, §III-C5).
+    /// The weight at s ([`constraint_weight`] with the minimal weighting, §III-C5; eq 44's band
+    /// read the controller's default way, which on Fig. 6's 2-unit bands is also the literal one).
     pub fn sample(&self, s: f64) -> WeightSample {
+        let h_min = Some(self.h_min_at(s));
         WeightSample {
             s,
-            weight: constraint_weight(s, &self.limits, Weighting::Minimal, Some(self.h_min_at(s)), self.max_weight),
+            weight: constraint_weight(
+                s,
+                &self.limits,
+                Weighting::Minimal,
+                h_min,
+                self.max_weight,
+                BandReading::default(),
+            ),
             generic: generic_weight(s, &self.limits, self.max_weight),
         }
     }

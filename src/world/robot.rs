@@ -62,12 +62,18 @@ pub struct Robot {
 }
 
 impl Robot {
+    /// vpAfma6's physical joint limits, without a robot.
+    pub fn afma6_limits() -> Result<JointLimits, RobotError> {
+        let (lower, upper) = Afma6::new()?.joint_limits()?;
+        Ok(JointLimits { lower, upper })
+    }
+
     /// A robot at joint positions `q`. Fails when `q` or the experiment limits are outside the
     /// physical ones, or a setting is not positive and finite.
     pub fn new(q: Vector6<f64>, settings: RobotSettings) -> Result<Self, RobotError> {
         let model = Afma6::new()?;
-        let (lower, upper) = model.joint_limits()?;
-        let physical = JointLimits { lower, upper };
+        let physical = Self::afma6_limits()?;
+        let JointLimits { lower, upper } = physical;
         if !(settings.period.is_finite() && settings.period > 0.0) {
             return Err(RobotError::Invalid(format!("period {} s is not positive", settings.period)));
         }

@@ -37,6 +37,16 @@ pub struct Facts {
     pub eye_to_hand_min_margin_px: f64,
     /// Smallest signed distance of a joint to its limit (m or rad; negative: passed).
     pub joint_min_margin: f64,
+    /// The same for each joint (q1 first).
+    pub joint_min_margins: [f64; 6],
+    /// Smallest over the run of the margin that a third of the landmark's dots are beyond:
+    /// the ⌈n/3⌉-th smallest signed dot margin of an iteration, pixels (−10: a third of the
+    /// dots 10 px or more outside the eye-to-hand image).
+    pub eye_to_hand_third_min_margin_px: f64,
+    /// Distance from the eye-in-hand camera to the object frame's origin, at the first
+    /// iteration and at its largest, metres ("moves away from the object", §V-B).
+    pub object_distance_start_m: Option<f64>,
+    pub object_distance_max_m: f64,
     /// Iterations with a node outside the image, a dot outside the image, a joint past its limit.
     pub eye_in_hand_violations: usize,
     pub eye_to_hand_violations: usize,
@@ -58,6 +68,10 @@ impl Facts {
             eye_in_hand_min_margin_px: f64::INFINITY,
             eye_to_hand_min_margin_px: f64::INFINITY,
             joint_min_margin: f64::INFINITY,
+            joint_min_margins: [f64::INFINITY; 6],
+            eye_to_hand_third_min_margin_px: f64::INFINITY,
+            object_distance_start_m: None,
+            object_distance_max_m: 0.0,
             eye_in_hand_violations: 0,
             eye_to_hand_violations: 0,
             joint_violations: 0,
@@ -68,6 +82,11 @@ impl Facts {
     /// The first joint that passed its limit.
     pub fn joint_limit_passed(&self) -> Option<JointPass> {
         self.joints_passed.first().copied()
+    }
+
+    /// How far the camera moved away from the object beyond its start distance, metres.
+    pub fn object_distance_growth_m(&self) -> f64 {
+        self.object_distance_start_m.map_or(0.0, |start| self.object_distance_max_m - start)
     }
 
     /// The largest weight over every constraint group (0 when none).
@@ -86,8 +105,20 @@ impl Observer for Facts {
             self.eye_in_hand_violations += 1;
             self.object_left_view_at.get_or_insert(k);
         }
+        let distance = truth.c_m_o.translation.vector.norm();
+        self.object_distance_start_m.get_or_insert(distance);
+        self.object_distance_max_m = self.object_distance_max_m.max(distance);
         if !truth.dots.is_empty() {
-            let margin = self.eye_to_hand.intrinsics.border_margin(&truth.dots, size(&self.eye_to_hand));
+            let intrinsics = &self.eye_to_hand.intrinsics;
+            let mut margins: Vec<f64> = truth
+                .dots
+                .iter()
+                .map(|d| intrinsics.border_margin(std::iter::once(d), size(&self.eye_to_hand)))
+                .collect();
+            margins.sort_by(f64::total_cmp);
+            let third = margins[truth.dots.len().div_ceil(3) - 1];
+            self.eye_to_hand_third_min_margin_px = self.eye_to_hand_third_min_margin_px.min(third);
+            let margin = margins[0];
             self.eye_to_hand_min_margin_px = self.eye_to_hand_min_margin_px.min(margin);
             if margin < 0.0 {
                 self.eye_to_hand_violations += 1;
@@ -99,6 +130,7 @@ impl Observer for Facts {
             for j in 0..6 {
                 let margin = (q[j] - limits.lower[j]).min(limits.upper[j] - q[j]);
                 self.joint_min_margin = self.joint_min_margin.min(margin);
+                self.joint_min_margins[j] = self.joint_min_margins[j].min(margin);
                 if margin < 0.0 {
                     violated = true;
                     if !self.joints_passed.iter().any(|p| p.joint == j + 1) {

@@ -1,3 +1,5 @@
+use super::sigmoid::{band_sigmoid, BandReading};
+
 /// Thresholds of the progress parameter (eq 49): constraints ignored below `e0`, full above `e1`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
@@ -6,16 +8,11 @@ pub struct Progress {
     pub e1: f64,
 }
 
-/// eq 49: ξ(‖e_t‖), 0 when ‖e_t‖ ≤ e0, 1 when ‖e_t‖ ≥ e1, a smooth sigmoid between.
-pub fn progress(task_error_norm: f64, thresholds: &Progress) -> f64 {
+/// eq 49: ξ(‖e_t‖), 0 when ‖e_t‖ ≤ e0, 1 when ‖e_t‖ ≥ e1, a smooth sigmoid between, its band
+/// [e0, e1] read as `reading` says (eq 44's form: x = ‖e_t‖ − e0, w = e1 − e0).
+pub fn progress(task_error_norm: f64, thresholds: &Progress, reading: BandReading) -> f64 {
     let Progress { e0, e1 } = *thresholds;
-    if task_error_norm <= e0 {
-        0.0
-    } else if task_error_norm >= e1 {
-        1.0
-    } else {
-        0.5 * (1.0 + (1.0 / (e1 - task_error_norm) - 1.0 / (task_error_norm - e0)).tanh())
-    }
+    band_sigmoid(task_error_norm - e0, e1 - e0, reading)
 }
 
 #[cfg(test)]
@@ -25,9 +22,12 @@ mod tests {
     #[test]
     fn fades_between_e0_and_e1() {
         let p = Progress { e0: 0.1, e1: 0.5 };
-        assert_eq!(progress(0.05, &p), 0.0);
-        assert_eq!(progress(0.6, &p), 1.0);
-        assert!((progress(0.3, &p) - 0.5).abs() < 1e-15);
-        assert!(progress(0.2, &p) < progress(0.4, &p));
+        for reading in [BandReading::Normalised, BandReading::Literal] {
+            assert_eq!(progress(0.05, &p, reading), 0.0);
+            assert_eq!(progress(0.1, &p, reading), 0.0);
+            assert_eq!(progress(0.6, &p, reading), 1.0);
+            assert!((progress(0.3, &p, reading) - 0.5).abs() < 1e-15);
+            assert!(progress(0.2, &p, reading) < progress(0.4, &p, reading));
+        }
     }
 }

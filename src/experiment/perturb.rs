@@ -1,0 +1,226 @@
+//! The four cases of §V on worlds nudged within stated tolerances (`cservo experiment
+//! --perturb N`): how often each event of [`super::events`] holds when the world is not exactly
+//! the one it was designed on.
+//!
+//! Each world draws, uniformly and independently per axis: the start joints (q1–q3 ± 1 cm,
+//! q4–q6 ± 2°: the gantry's effector moved by as much); the object and the eye-to-hand camera
+//! (± 1 cm per axis, ± 1° per θu component; the eye-in-hand camera is vpAfma6's fixed tool, so
+//! the object moves instead, and the goal with it); every experiment joint limit (± 5 % of its
+//! range); the landmark on the camera (± 5 mm per axis). Calibration errors stay as the world
+//! file gives them, relative to the moved poses. Perception is ideal.
+
+use super::config::Experiment;
+use super::events::{check_events, EventCheck};
+use super::run::{run_case, CaseRun, Outputs};
+use crate::closed_loop::{LoopError, Perception, PerceptionMode};
+use crate::tasks::Case;
+use crate::world::robot::{JointLimits, Robot};
+use crate::world::scenario::Scenario;
+use crate::world::scene::Scene;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// `perturb.csv`: one world's rows appended in one write, cut back to the last whole world if
+/// the write fails (a full disk), so the file only ever holds whole rows.
+pub struct WorldRows {
+    path: PathBuf,
+    file: File,
+    length: u64,
+}
+
+impl WorldRows {
+    /// The header of `perturb.csv`.
+    pub const HEADER: &'static str = "world,case,event,holds,measured\n";
+
+    pub fn create(path: &Path) -> Result<Self, LoopError> {
+        let fail = |e: std::io::Error| LoopError::setup(format!("{}: {e}", path.display()));
+        let mut file = File::create(path).map_err(fail)?;
+        file.write_all(Self::HEADER.as_bytes()).map_err(fail)?;
+        Ok(WorldRows { path: path.to_path_buf(), file, length: Self::HEADER.len() as u64 })
+    }
+
+    fn append(&mut self, text: &str) -> Result<(), LoopError> {
+        match self.file.write_all(text.as_bytes()) {
+            Ok(()) => {
+                self.length += text.len() as u64;
+                Ok(())
+            }
+            Err(e) => {
+                let _ = self.file.set_len(self.length);
+                Err(LoopError::setup(format!("{}: {e}", self.path.display())))
+            }
+        }
+    }
+}
+
+/// The tolerances of one perturbed world.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Tolerances {
+    /// Start joints q1–q3, metres; q4–q6, degrees.
+    pub start_m: f64,
+    pub start_deg: f64,
+    /// The object and the eye-to-hand camera, per axis, metres and degrees.
+    pub camera_m: f64,
+    pub camera_deg: f64,
+    /// Each experiment joint limit, as a share of its range.
+    pub joint_limit_share: f64,
+    /// The landmark's position on the camera, per axis, metres.
+    pub landmark_m: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            start_m: 0.01,
+            start_deg: 2.0,
+            camera_m: 0.01,
+            camera_deg: 1.0,
+            joint_limit_share: 0.05,
+            landmark_m: 0.005,
+        }
+    }
+}
+
+/// `scenario` nudged within `tolerances` by `rng`; the experiment limits stay inside
+/// `physical` (a limit nudged past it is held at it).
+pub fn perturb(scenario: &Scenario, tolerances: &Tolerances, physical: &JointLimits, rng: &mut ChaCha8Rng) -> Scenario {
+    let mut s = scenario.clone();
+    let mut within = |bound: f64| rng.random_range(-bound..=bound);
+    for j in 0..3 {
+        s.robot.q_start[j] += within(tolerances.start_m);
+        s.robot.q_start[j + 3] += within(tolerances.start_deg.to_radians());
+    }
+    let mut nudge = |pose: &mut [f64; 6], metres: f64, degrees: f64| {
+        for k in 0..3 {
+            pose[k] += within(metres);
+        }
+        for k in 3..6 {
+            pose[k] += within(degrees.to_radians());
+        }
+    };
+    nudge(&mut s.object.f_m_o, tolerances.camera_m, tolerances.camera_deg);
+    nudge(&mut s.eye_to_hand.f_m_c2, tolerances.camera_m, tolerances.camera_deg);
+    nudge(&mut s.landmark.c_m_o2, tolerances.landmark_m, 0.0);
+    let (lower, upper) = (scenario.robot.experiment_q_min, scenario.robot.experiment_q_max);
+    for j in 0..6 {
+        let range = upper[j] - lower[j];
+        s.robot.experiment_q_min[j] = (lower[j] + range * within(tolerances.joint_limit_share)).max(physical.lower[j]);
+        s.robot.experiment_q_max[j] = (upper[j] + range * within(tolerances.joint_limit_share)).min(physical.upper[j]);
+    }
+    s
+}
+
+/// The events of one world's four cases.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct WorldEvents {
+    /// 0 for the world as the file gives it.
+    pub world: usize,
+    pub checks: Vec<EventCheck>,
+}
+
+/// Runs cases 0–3 with ideal perception on `scenario`, their records in `scratch` (emptied
+/// after), and checks the events.
+pub fn world_events(
+    experiment: &Experiment,
+    scenario: &Scenario,
+    scratch: &Path,
+    world: usize,
+) -> Result<WorldEvents, LoopError> {
+    let scene = Scene::from_scenario(scenario).map_err(|e| LoopError::setup(e.to_string()))?;
+    let mut runs: Vec<Option<CaseRun>> = Vec::new();
+    let mut failures: Vec<Option<String>> = Vec::new();
+    for case in Case::ALL {
+        let dir = scratch.join(format!("case{}", case.number()));
+        let mut perception =
+            Perception::new(PerceptionMode::Ideal, scenario, &scene, &experiment.perception_settings())?;
+        // A world where a case fails (a goal out of reach, say) counts its events as not held.
+        let run = run_case(experiment, scenario, &scene, case, &mut perception, Outputs::record(&dir), false);
+        failures.push(run.as_ref().err().map(|e| format!("the case failed: {e}")));
+        runs.push(run.ok());
+    }
+    let _ = std::fs::remove_dir_all(scratch);
+    let limits = scenario.robot_settings().experiment_limits;
+    let refs = [runs[0].as_ref(), runs[1].as_ref(), runs[2].as_ref(), runs[3].as_ref()];
+    let mut checks = check_events(refs, &limits);
+    for check in &mut checks {
+        if let Some(failure) = &failures[usize::from(check.case)] {
+            check.measured.clone_from(failure);
+        }
+    }
+    Ok(WorldEvents { world, checks })
+}
+
+/// How often each event held over the perturbed worlds.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct HoldRate {
+    pub case: u8,
+    pub id: &'static str,
+    pub held: usize,
+    pub worlds: usize,
+    /// On the world as the file gives it.
+    pub on_default: bool,
+}
+
+/// The default world (0) and `count` perturbed ones drawn from `seed`; one CSV row per world
+/// and event into `rows` as each world finishes.
+pub fn hold_rates(
+    experiment: &Experiment,
+    scenario: &Scenario,
+    tolerances: &Tolerances,
+    count: usize,
+    seed: u64,
+    scratch: &Path,
+    rows: &mut WorldRows,
+    mut progress: impl FnMut(usize),
+) -> Result<Vec<HoldRate>, LoopError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let physical = Robot::afma6_limits().map_err(|e| LoopError::setup(e.to_string()))?;
+    let default = world_events(experiment, scenario, scratch, 0)?;
+    let mut rates: Vec<HoldRate> = default
+        .checks
+        .iter()
+        .map(|c| HoldRate { case: c.case, id: c.id, held: 0, worlds: 0, on_default: c.holds })
+        .collect();
+    write_rows(rows, &default)?;
+    for world in 1..=count {
+        let nudged = perturb(scenario, tolerances, &physical, &mut rng);
+        let events = world_events(experiment, &nudged, scratch, world)?;
+        for (rate, check) in rates.iter_mut().zip(&events.checks) {
+            rate.worlds += 1;
+            rate.held += usize::from(check.holds);
+        }
+        write_rows(rows, &events)?;
+        progress(world);
+    }
+    Ok(rates)
+}
+
+fn write_rows(rows: &mut WorldRows, events: &WorldEvents) -> Result<(), LoopError> {
+    let mut text = String::new();
+    for c in &events.checks {
+        let measured = c.measured.replace('"', "'");
+        text.push_str(&format!("{},{},{},{},\"{measured}\"\n", events.world, c.case, c.id, u8::from(c.holds)));
+    }
+    rows.append(&text)
+}
+
+/// The hold rates as a markdown table.
+pub fn table(rates: &[HoldRate]) -> String {
+    let mut out =
+        String::from("| case | event | holds on the default world | holds on perturbed worlds |\n|---|---|---|---|\n");
+    for r in rates {
+        let share = if r.worlds == 0 { 0.0 } else { 100.0 * r.held as f64 / r.worlds as f64 };
+        out.push_str(&format!(
+            "| {} | {} | {} | {} of {} ({share:.0} %) |\n",
+            r.case,
+            r.id,
+            if r.on_default { "yes" } else { "no" },
+            r.held,
+            r.worlds
+        ));
+    }
+    out
+}
