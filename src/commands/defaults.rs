@@ -7,8 +7,10 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 /// Every default file, by its path under `data/`.
-const FILES: [(&str, &str); 6] = [
+const FILES: [(&str, &str); 8] = [
     ("scenarios/experiment_default.toml", include_str!("../../data/scenarios/experiment_default.toml")),
+    ("scenarios/fig7_joint_limits.toml", include_str!("../../data/scenarios/fig7_joint_limits.toml")),
+    ("scenarios/fig7_world.toml", include_str!("../../data/scenarios/fig7_world.toml")),
     ("scenarios/paper_world.toml", include_str!("../../data/scenarios/paper_world.toml")),
     ("scenarios/world_default.toml", include_str!("../../data/scenarios/world_default.toml")),
     ("models/hex_prism.cao", include_str!("../../data/models/hex_prism.cao")),
@@ -56,6 +58,11 @@ pub fn data_dir() -> Result<&'static Path, String> {
 /// `paper_world.toml`).
 pub fn experiment() -> Result<PathBuf, String> {
     Ok(data_dir()?.join("scenarios/experiment_default.toml"))
+}
+
+/// Fig. 7's experiment (`data/scenarios/fig7_joint_limits.toml`, world `fig7_world.toml`).
+pub fn fig7_experiment() -> Result<PathBuf, String> {
+    Ok(data_dir()?.join("scenarios/fig7_joint_limits.toml"))
 }
 
 /// The default target of `cservo landmark` (`data/targets/paper_landmark.toml`, the landmark

@@ -7,6 +7,7 @@ use crate::experiment::config::{Experiment, ExperimentConfigError};
 use crate::experiment::figures::{case_figures, trajectories};
 use crate::experiment::perturb::{hold_rates, table as perturb_table, Tolerances, WorldRows};
 use crate::experiment::run::{record_failure, run_case, CaseRun, Outputs};
+use crate::experiment::{ablation, injection_figure};
 use crate::plot::PlotError;
 use crate::record::{write_whole, RunEnd};
 use crate::render::frames::FrameWriter;
@@ -68,6 +69,12 @@ pub struct Args {
     /// event of §V holds: DIR/perturb.csv (a row per world and event), DIR/perturb.md.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=10_000))]
     pub perturb: Option<u64>,
+    /// Run each mechanism of the method switched off (or read the other way) with ideal
+    /// perception, beside the default, and report what changes: DIR/ablation.md,
+    /// DIR/ablation.json. Case 3 of the experiment for the joint weighting, eq 49, eq 50 and
+    /// eq 44's band; Fig. 7's experiment for Algorithm 1.
+    #[arg(long, conflicts_with = "perturb")]
+    pub ablation: bool,
     /// Seed of the perturbed worlds (with --perturb).
     #[arg(long, value_name = "SEED", default_value_t = 1, requires = "perturb")]
     pub seed: u64,
@@ -118,6 +125,9 @@ pub fn main(args: Args) -> Result<(), String> {
     if let Some(count) = args.perturb {
         return perturbed(&loaded, &request.out, count as usize, args.seed, !args.quiet);
     }
+    if args.ablation {
+        return ablated(&loaded, &request.out);
+    }
     let (_, table) = run_loaded(&request, &loaded, !args.quiet).map_err(|e| e.to_string())?;
     super::print_report(&table);
     Ok(())
@@ -146,6 +156,23 @@ fn perturbed(loaded: &Loaded, out: &Path, count: usize, seed: u64, progress: boo
     Ok(())
 }
 
+/// `--ablation`: every mechanism switched off beside the default, printed and written to `out`.
+fn ablated(loaded: &Loaded, out: &Path) -> Result<(), String> {
+    let fig7 = Experiment::read(&super::defaults::fig7_experiment()?).map_err(|e| e.to_string())?;
+    let mut rows = Vec::new();
+    for variant in ablation::variants(&loaded.experiment, &fig7) {
+        let row = ablation::run_variant(&variant, &out.join("scratch"))
+            .map_err(|e| format!("{} ({}): {e}", variant.mechanism, variant.variant))?;
+        rows.push(row);
+    }
+    let json = serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?;
+    write_table(&out.join("ablation.json"), &(json + "\n")).map_err(|e| e.to_string())?;
+    let table = ablation::table(&rows);
+    write_table(&out.join("ablation.md"), &table).map_err(|e| e.to_string())?;
+    super::print_report(&table);
+    Ok(())
+}
+
 /// The options given that change nothing in this run, each with why (they are warned about,
 /// never silently dropped).
 pub fn ignored_options(args: &Args, loaded: &Loaded) -> Vec<String> {
@@ -154,7 +181,10 @@ pub fn ignored_options(args: &Args, loaded: &Loaded) -> Vec<String> {
     if args.perturb.is_some() && args.case.0.len() != Case::ALL.len() {
         ignored.push("--case is ignored with --perturb: the events need all four cases".to_owned());
     }
-    if loaded.mode == PerceptionMode::Ideal || args.perturb.is_some() {
+    if args.ablation && args.case.0.len() != Case::ALL.len() {
+        ignored.push("--case is ignored with --ablation: each mechanism runs on its own case".to_owned());
+    }
+    if loaded.mode == PerceptionMode::Ideal || args.perturb.is_some() || args.ablation {
         if args.frame_every.is_some() {
             ignored.push(format!("--frame-every is ignored {no_images}, so no frames or video are written"));
         }
@@ -273,8 +303,9 @@ pub fn run_loaded(
     }
     let paper_task = loaded.experiment.config.tasks.positioning == Positioning::Pbvs;
     let table = table(&runs, failure.as_ref().and_then(|(row, _)| row.as_ref()), paper_task);
-    let written =
-        write_table(&request.out.join("cases.md"), &table).and_then(|()| draw_trajectories(&runs, scene, &request.out));
+    let written = write_table(&request.out.join("cases.md"), &table)
+        .and_then(|()| draw_trajectories(&runs, scene, &request.out))
+        .and_then(|()| draw_injection(loaded, &request.out));
     match failure {
         Some((_, error)) => Err(error),
         None => written.map(|()| (runs, table)),
@@ -345,6 +376,15 @@ pub(crate) fn draw_trajectories(runs: &[CaseRun], scene: &Scene, out: &Path) -> 
         return Ok(());
     }
     Ok(trajectories(runs, scene, &out.join("trajectories.png"))?)
+}
+
+/// Fig. 3 (eq 44 across the band, both readings) for the experiment's bands, into
+/// `DIR/fig3_injection.png`.
+fn draw_injection(loaded: &Loaded, out: &Path) -> Result<(), ExperimentError> {
+    let config = &loaded.experiment.config;
+    let rho_a = config.joints.rho_a.unwrap_or(config.joints.rho);
+    let bands = injection_figure::bands(&loaded.scenario, config.joints.rho, rho_a, config.visibility.rho);
+    Ok(injection_figure::draw(&out.join("fig3_injection.png"), &bands)?)
 }
 
 /// Writes a table whole.

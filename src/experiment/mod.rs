@@ -9,9 +9,13 @@
 //! | Fig. 20 (camera paths seen from the eye-to-hand camera) | [`figures::trajectories`] |
 //! | §V's events, each with its margin | [`events::check_events`] |
 //! | the events on worlds nudged within tolerances | [`perturb::hold_rates`] |
+//! | each mechanism switched off | [`ablation::variants`], [`ablation::run_variant`] |
+//! | Fig. 3 (eq 44 across the band, both readings) | [`injection_figure::draw`] |
 
+pub mod ablation;
 pub mod config;
 pub mod events;
 pub mod figures;
+pub mod injection_figure;
 pub mod perturb;
 pub mod run;

@@ -33,7 +33,7 @@ pub struct WorldRows {
 
 impl WorldRows {
     /// The header of `perturb.csv`.
-    pub const HEADER: &'static str = "world,case,event,holds,measured\n";
+    pub const HEADER: &'static str = "world,case,event,holds,margin,measured\n";
 
     pub fn create(path: &Path) -> Result<Self, LoopError> {
         let fail = |e: std::io::Error| LoopError::setup(format!("{}: {e}", path.display()));
@@ -141,16 +141,47 @@ pub fn world_events(
         failures.push(run.as_ref().err().map(|e| format!("the case failed: {e}")));
         runs.push(run.ok());
     }
+    // Case 3 once more without the progress parameter: eq 49 is at work when, without it, the
+    // run does not reach the goal (§IV-B: a desired position in the joints' unsafe area).
+    let mut without = experiment.clone();
+    without.controller.progress = None;
+    let mut perception = Perception::new(PerceptionMode::Ideal, scenario, &scene, &experiment.perception_settings())?;
+    let dir = scratch.join("case3_without_eq49");
+    let no_progress =
+        run_case(&without, scenario, &scene, Case::JointLimits, &mut perception, Outputs::record(&dir), false).ok();
     let _ = std::fs::remove_dir_all(scratch);
     let limits = scenario.robot_settings().experiment_limits;
     let refs = [runs[0].as_ref(), runs[1].as_ref(), runs[2].as_ref(), runs[3].as_ref()];
-    let mut checks = check_events(refs, &limits);
+    let goal_distance = experiment.desired_c_m_o.translation.vector.norm();
+    let mut checks = check_events(refs, &limits, goal_distance);
+    checks.push(eq49_check(runs[3].as_ref(), no_progress.as_ref()));
     for check in &mut checks {
         if let Some(failure) = &failures[usize::from(check.case)] {
             check.measured.clone_from(failure);
         }
     }
     Ok(WorldEvents { world, checks })
+}
+
+/// Case 3 without eq 49 ends this far from the goal at least, metres.
+pub const WITHOUT_EQ49_M: f64 = 0.002;
+
+/// eq 49 at work: case 3 reaches the goal with it (that is `case3_all_held`'s) and stays at
+/// least [`WITHOUT_EQ49_M`] from it without it.
+fn eq49_check(with: Option<&CaseRun>, without: Option<&CaseRun>) -> EventCheck {
+    let id = "case3_needs_eq49";
+    let Some(without) = without else {
+        return EventCheck { case: 3, id, holds: false, margin: -1.0, measured: "the run without eq 49 failed".into() };
+    };
+    let error = without.facts.final_translation_error_m.unwrap_or(0.0);
+    let reached = with.is_some_and(|r| r.facts.converged);
+    let margin = if reached { ((error - WITHOUT_EQ49_M) / WITHOUT_EQ49_M).clamp(-1.0, 1.0) } else { -1.0 };
+    let measured = format!(
+        "with eq 49 converged {reached}; without: {:.1} mm from the goal, {}",
+        1e3 * error,
+        without.facts.stop_reason
+    );
+    EventCheck { case: 3, id, holds: margin >= 0.0, margin, measured }
 }
 
 /// How often each event held over the perturbed worlds.
@@ -202,7 +233,8 @@ fn write_rows(rows: &mut WorldRows, events: &WorldEvents) -> Result<(), LoopErro
     let mut text = String::new();
     for c in &events.checks {
         let measured = c.measured.replace('"', "'");
-        text.push_str(&format!("{},{},{},{},\"{measured}\"\n", events.world, c.case, c.id, u8::from(c.holds)));
+        let (world, holds, margin) = (events.world, u8::from(c.holds), c.margin);
+        text.push_str(&format!("{world},{},{},{holds},{margin:.4},\"{measured}\"\n", c.case, c.id));
     }
     rows.append(&text)
 }

@@ -73,9 +73,10 @@ pub struct CaseFacts {
     /// Smallest over the run of the ⌈n/3⌉-th smallest dot margin: a third of the landmark's
     /// dots are at least this far inside the eye-to-hand image (negative: outside), pixels.
     pub eye_to_hand_third_min_margin_px: f64,
-    /// Largest distance from the eye-in-hand camera to the object's origin minus the start
-    /// distance, metres (the camera "moves away from the object", §V-B).
-    pub object_distance_growth_m: f64,
+    /// Distance from the eye-in-hand camera to the object's origin at the start and at its
+    /// largest, metres (the camera "moves away from the object", §V-B).
+    pub object_distance_start_m: Option<f64>,
+    pub object_distance_max_m: f64,
     /// Every constraint the case uses held over the iterations that ran (no feature beyond its
     /// bound, no sensor lost).
     pub constraints_held: bool,
@@ -356,7 +357,8 @@ fn case_facts(
         joint_min_margin: facts.joint_min_margin,
         joint_min_margins: facts.joint_min_margins,
         eye_to_hand_third_min_margin_px: facts.eye_to_hand_third_min_margin_px,
-        object_distance_growth_m: facts.object_distance_growth_m(),
+        object_distance_start_m: facts.object_distance_start_m,
+        object_distance_max_m: facts.object_distance_max_m,
         constraints_held,
         mean_law_s: ending.law_seconds.map(per_command),
         mean_iteration_s: per_command(ending.loop_seconds),

@@ -84,11 +84,6 @@ impl Facts {
         self.joints_passed.first().copied()
     }
 
-    /// How far the camera moved away from the object beyond its start distance, metres.
-    pub fn object_distance_growth_m(&self) -> f64 {
-        self.object_distance_start_m.map_or(0.0, |start| self.object_distance_max_m - start)
-    }
-
     /// The largest weight over every constraint group (0 when none).
     pub fn max_constraint_weight(&self) -> f64 {
         self.max_weights.iter().map(|(_, w)| *w).fold(0.0, f64::max)

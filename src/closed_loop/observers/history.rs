@@ -10,6 +10,8 @@ use std::collections::BTreeMap;
 pub struct History {
     /// Joints at every iteration (zeros for a plant without joints).
     pub q: Vec<Vector6<f64>>,
+    /// The joint command sent to the plant, per command.
+    pub q_dot: Vec<Vector6<f64>>,
     /// Camera twist in the camera frame (v, ω), per command.
     pub camera_velocity: Vec<Vector6<f64>>,
     /// True s_3d − s*_3d at every iteration.
@@ -44,6 +46,7 @@ impl Observer for History {
         self.lambda.push(command.lambda);
         self.alpha.push(command.step.as_ref().map_or(1.0, |s| s.alpha));
         self.camera_velocity.push(command.camera_velocity);
+        self.q_dot.push(command.q_dot);
         Ok(())
     }
 }
