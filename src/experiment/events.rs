@@ -54,7 +54,8 @@ pub struct EventCheck {
     /// `margin >= 0`.
     pub holds: bool,
     /// Signed, in units of the event's own threshold: 0 on the threshold, 1 a whole threshold
-    /// beyond it (clipped to [−1, 1]); negative when the event does not hold.
+    /// beyond it, negative when the event does not hold (clipped to [−5, 1], −5 when what
+    /// decides it was not measured).
     pub margin: f64,
     /// The measured quantity, in words with its unit.
     pub measured: String,
@@ -73,14 +74,18 @@ fn at(series: &[f64], k: usize) -> f64 {
     series.get(k).copied().unwrap_or(0.0)
 }
 
-/// `value` beyond `threshold` (above it when `above`), in units of `scale`, clipped to [−1, 1].
+/// The margin of what was not measured (a case that did not run, an event that never came).
+pub const UNMEASURED: f64 = -5.0;
+
+/// `value` beyond `threshold` (above it when `above`), in units of `scale`, clipped to
+/// [[`UNMEASURED`], 1].
 fn beyond(value: f64, threshold: f64, scale: f64, above: bool) -> f64 {
     let d = if above { value - threshold } else { threshold - value };
     let m = d / scale;
     if m.is_nan() {
-        -1.0
+        UNMEASURED
     } else {
-        m.clamp(-1.0, 1.0)
+        m.clamp(UNMEASURED, 1.0)
     }
 }
 
@@ -98,17 +103,17 @@ pub fn check_events(runs: [Option<&CaseRun>; 4], limits: &JointLimits, goal_dist
         Some(r) => {
             let left = r.facts.object_left_view_at.or(r.facts.object_lost_at);
             let margin =
-                left.map_or(-1.0, |k| beyond(k as f64, EARLY_ITERATIONS as f64, EARLY_ITERATIONS as f64, false));
+                left.map_or(UNMEASURED, |k| beyond(k as f64, EARLY_ITERATIONS as f64, EARLY_ITERATIONS as f64, false));
             push(0, "case0_object_leaves_early", margin, left.map_or("never left".into(), |k| format!("left at {k}")));
         }
-        None => push(0, "case0_object_leaves_early", -1.0, missing()),
+        None => push(0, "case0_object_leaves_early", UNMEASURED, missing()),
     }
 
     match runs[1] {
         Some(r) => {
             let f = &r.facts;
             let node = f.eye_in_hand_min_margin_px;
-            let held = if f.converged { beyond(node, 0.0, VIEW_MARGIN_PX, true) } else { -1.0 };
+            let held = if f.converged { beyond(node, 0.0, VIEW_MARGIN_PX, true) } else { UNMEASURED };
             push(1, "case1_object_held", held, format!("converged {}, node margin {node:.1} px", f.converged));
             let farthest = f.object_distance_start_m.unwrap_or(f64::INFINITY).max(goal_distance_m);
             let growth = f.object_distance_max_m - farthest;
@@ -128,7 +133,7 @@ pub fn check_events(runs: [Option<&CaseRun>; 4], limits: &JointLimits, goal_dist
         }
         None => {
             for id in ["case1_object_held", "case1_backs_away", "case1_landmark_leaves"] {
-                push(1, id, -1.0, missing());
+                push(1, id, UNMEASURED, missing());
             }
         }
     }
@@ -137,7 +142,7 @@ pub fn check_events(runs: [Option<&CaseRun>; 4], limits: &JointLimits, goal_dist
         Some(r) => {
             let f = &r.facts;
             let views = f.eye_in_hand_min_margin_px.min(f.eye_to_hand_min_margin_px);
-            let held = if f.converged { beyond(views, 0.0, VIEW_MARGIN_PX, true) } else { -1.0 };
+            let held = if f.converged { beyond(views, 0.0, VIEW_MARGIN_PX, true) } else { UNMEASURED };
             let measured = format!(
                 "converged {}, node {:.1} px, dot {:.1} px",
                 f.converged, f.eye_in_hand_min_margin_px, f.eye_to_hand_min_margin_px
@@ -154,7 +159,7 @@ pub fn check_events(runs: [Option<&CaseRun>; 4], limits: &JointLimits, goal_dist
             push(
                 2,
                 "case2_pass_caused_by_landmark",
-                case1.map_or(-1.0, |m| beyond(m, JOINT_PASS_M, JOINT_PASS_M, true)),
+                case1.map_or(UNMEASURED, |m| beyond(m, JOINT_PASS_M, JOINT_PASS_M, true)),
                 case1.map_or(missing(), |m| format!("case 1's q2 margin {:.1} mm", 1e3 * m)),
             );
             // The first iteration past the limit and the two commands before it (the command of
@@ -170,7 +175,7 @@ pub fn check_events(runs: [Option<&CaseRun>; 4], limits: &JointLimits, goal_dist
             push(
                 2,
                 "case2_pass_while_views_compete",
-                weaker.map_or(-1.0, |w| beyond(w, WEIGHT_UP, WEIGHT_UP, true)),
+                weaker.map_or(UNMEASURED, |w| beyond(w, WEIGHT_UP, WEIGHT_UP, true)),
                 measured,
             );
         }
@@ -178,7 +183,7 @@ pub fn check_events(runs: [Option<&CaseRun>; 4], limits: &JointLimits, goal_dist
             for id in
                 ["case2_views_held", "case2_q2_pass", "case2_pass_caused_by_landmark", "case2_pass_while_views_compete"]
             {
-                push(2, id, -1.0, missing());
+                push(2, id, UNMEASURED, missing());
             }
         }
     }
@@ -187,7 +192,7 @@ pub fn check_events(runs: [Option<&CaseRun>; 4], limits: &JointLimits, goal_dist
         Some(r) => case3_checks(r, &mut push),
         None => {
             for id in CASE3_IDS {
-                push(3, id, -1.0, missing());
+                push(3, id, UNMEASURED, missing());
             }
         }
     }
@@ -213,7 +218,7 @@ fn case3_checks(r: &CaseRun, push: &mut impl FnMut(u8, &'static str, f64, String
     let held = if f.constraints_held && f.converged {
         beyond(views, 0.0, VIEW_MARGIN_PX, true).min(beyond(f.joint_min_margin, 0.0, JOINT_PASS_M, true))
     } else {
-        -1.0
+        UNMEASURED
     };
     push(
         3,
@@ -262,7 +267,7 @@ fn case3_checks(r: &CaseRun, push: &mut impl FnMut(u8, &'static str, f64, String
                 format!("λ {before:.3} → {:.3} (÷{fall:.1}) at {k}, then {after:.3}", lambda[k]),
             );
         }
-        _ => push(3, CASE3_IDS[2], -1.0, "no crux".into()),
+        _ => push(3, CASE3_IDS[2], UNMEASURED, "no crux".into()),
     }
     let peak = eye_in_hand.iter().copied().fold(0.0, f64::max);
     push(3, CASE3_IDS[3], beyond(peak, PEAK_WEIGHT, PEAK_WEIGHT, true), format!("peak {peak:.2}"));
@@ -284,7 +289,7 @@ fn case3_checks(r: &CaseRun, push: &mut impl FnMut(u8, &'static str, f64, String
             false,
         ))
     } else {
-        -1.0
+        UNMEASURED
     };
     push(3, CASE3_IDS[4], later, format!("{p1:.2} at {first}, then {p2:.2} at {second} (dip {dip:.2})"));
     push(
@@ -299,7 +304,7 @@ fn case3_checks(r: &CaseRun, push: &mut impl FnMut(u8, &'static str, f64, String
     push(
         3,
         CASE3_IDS[6],
-        share.map_or(-1.0, |s| beyond((s - centre).abs(), half_width, half_width, false)),
+        share.map_or(UNMEASURED, |s| beyond((s - centre).abs(), half_width, half_width, false)),
         share.map_or("no crux".into(), |s| format!("at {:.0} % of the run", 100.0 * s)),
     );
 }

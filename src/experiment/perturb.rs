@@ -10,7 +10,7 @@
 //! file gives them, relative to the moved poses. Perception is ideal.
 
 use super::config::Experiment;
-use super::events::{check_events, EventCheck};
+use super::events::{check_events, EventCheck, UNMEASURED};
 use super::run::{run_case, CaseRun, Outputs};
 use crate::closed_loop::{LoopError, Perception, PerceptionMode};
 use crate::tasks::Case;
@@ -171,11 +171,12 @@ pub const WITHOUT_EQ49_M: f64 = 0.002;
 fn eq49_check(with: Option<&CaseRun>, without: Option<&CaseRun>) -> EventCheck {
     let id = "case3_needs_eq49";
     let Some(without) = without else {
-        return EventCheck { case: 3, id, holds: false, margin: -1.0, measured: "the run without eq 49 failed".into() };
+        let measured = "the run without eq 49 failed".into();
+        return EventCheck { case: 3, id, holds: false, margin: UNMEASURED, measured };
     };
     let error = without.facts.final_translation_error_m.unwrap_or(0.0);
     let reached = with.is_some_and(|r| r.facts.converged);
-    let margin = if reached { ((error - WITHOUT_EQ49_M) / WITHOUT_EQ49_M).clamp(-1.0, 1.0) } else { -1.0 };
+    let margin = if reached { ((error - WITHOUT_EQ49_M) / WITHOUT_EQ49_M).clamp(UNMEASURED, 1.0) } else { -1.0 };
     let measured = format!(
         "with eq 49 converged {reached}; without: {:.1} mm from the goal, {}",
         1e3 * error,

@@ -1,0 +1,82 @@
+//! §V's events on the default world with ideal perception, each with its margin
+//! (`experiment::events`), and the effect of switching each mechanism off
+//! (`experiment::ablation`), as the README states them.
+
+use constrained_servo::commands::defaults;
+use constrained_servo::experiment::ablation::{run_variant, variants, AblationRow};
+use constrained_servo::experiment::config::Experiment;
+use constrained_servo::experiment::perturb::world_events;
+use constrained_servo::world::scenario::Scenario;
+use std::path::PathBuf;
+
+fn scratch(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("cservo-events-{name}-{}", std::process::id()))
+}
+
+fn default_experiment() -> Experiment {
+    Experiment::read(&defaults::experiment().expect("the default experiment")).expect("experiment file")
+}
+
+/// The events that hold on the default world (README, "The experiment"); the others are
+/// reported by `cservo experiment --perturb`, not asserted.
+const HOLDING: &[&str] = &[
+    "case0_object_leaves_early",
+    "case1_object_held",
+    "case2_views_held",
+    "case3_all_held",
+    "case3_crux",
+    "case3_long_run",
+    "case3_needs_eq49",
+];
+
+#[test]
+fn the_events_that_hold_on_the_default_world_hold_with_their_margins() {
+    let experiment = default_experiment();
+    let scenario = Scenario::read(&experiment.world_path).expect("world");
+    let events = world_events(&experiment, &scenario, &scratch("default"), 0).expect("four cases");
+    let table: Vec<String> =
+        events.checks.iter().map(|c| format!("{} {} {:.3} {}", c.id, c.holds, c.margin, c.measured)).collect();
+    for id in HOLDING {
+        let check = events.checks.iter().find(|c| c.id == *id).expect("an event of events.rs");
+        assert!(check.holds && check.margin >= 0.0, "{id}: {}\n{}", check.measured, table.join("\n"));
+    }
+    // A check can fail: every event's margin is signed, and the ones not listed do not hold.
+    for check in events.checks.iter().filter(|c| !HOLDING.contains(&c.id)) {
+        assert!(!check.holds && check.margin < 0.0, "{} now holds: list it\n{}", check.id, table.join("\n"));
+    }
+}
+
+fn row<'a>(rows: &'a [AblationRow], mechanism: &str, variant: &str) -> &'a AblationRow {
+    rows.iter().find(|r| r.mechanism.starts_with(mechanism) && r.variant.starts_with(variant)).expect("a variant")
+}
+
+#[test]
+fn switching_each_mechanism_off_changes_the_run() {
+    let experiment = default_experiment();
+    let fig7 = Experiment::read(&defaults::fig7_experiment().expect("Fig. 7")).expect("Fig. 7's experiment");
+    let rows: Vec<AblationRow> = variants(&experiment, &fig7)
+        .iter()
+        .map(|v| run_variant(v, &scratch(&format!("{}-{}", v.mechanism.len(), v.variant.len()))).expect("a run"))
+        .collect();
+    // eq 49: the desired q3 lies beyond its activation limit; without eq 49 the joint weight
+    // holds the robot at a compromise, centimetres from the goal.
+    let (on, off) = (row(&rows, "progress", "on"), row(&rows, "progress", "off"));
+    assert!(on.converged, "{on:?}");
+    assert!(!off.converged && off.final_translation_error_m.unwrap_or(0.0) > 0.01, "{off:?}");
+    // eq 50 against constant gains: λ = 0.1 is several times slower, λ = 1 faster.
+    let (adaptive, one, tenth) = (row(&rows, "adaptive", "eq 50"), row(&rows, "adaptive", "λ = 1"), row(&rows, "adaptive", "λ = 0.1"));
+    assert!(adaptive.converged && one.converged && tenth.converged);
+    assert!(tenth.iterations > 3 * adaptive.iterations, "{tenth:?} {adaptive:?}");
+    assert!(one.iterations < adaptive.iterations, "{one:?} {adaptive:?}");
+    // Algorithm 1 leaves Fig. 7's local minimum; without it the robot stays there.
+    let (escape, stuck) = (row(&rows, "Algorithm 1", "on"), row(&rows, "Algorithm 1", "off"));
+    assert!(escape.converged && !stuck.converged, "{escape:?} {stuck:?}");
+    // Minimal against generic joint weights, and the band's two readings: both converge, and the
+    // runs differ (the measured differences are the README's table).
+    let (minimal, generic) = (row(&rows, "joint weighting", "minimal"), row(&rows, "joint weighting", "generic"));
+    assert!(minimal.converged && minimal.violations == 0, "{minimal:?}");
+    assert_ne!(minimal.iterations, generic.iterations);
+    let (normalised, literal) = (row(&rows, "eq 44", "normalised"), row(&rows, "eq 44", "literal"));
+    assert!(normalised.converged && normalised.violations == 0, "{normalised:?}");
+    assert_ne!(normalised.max_command_step, literal.max_command_step);
+}
