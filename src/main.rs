@@ -29,7 +29,7 @@ enum Command {
     Track(track::Args),
     /// Run the paper's experiment (§V): cases 0–3 in closed loop, with their figures and table.
     Experiment(experiment::Args),
-    /// Measure the speed figures of the README on the default scenario (one run, this machine).
+    /// Measure the speed figures of docs/speed.md on the default scenario (one run, this machine).
     Bench(bench::Args),
     /// The default scenario with ViSP's vpServo tasks, a velocity-damper QP and cases 1–3, side by side.
     Compare(compare::Args),

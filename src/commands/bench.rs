@@ -1,4 +1,4 @@
-//! `cservo bench`: the speed figures of the README, measured in one run on the default scenario:
+//! `cservo bench`: the speed figures of docs/speed.md, measured in one run on the default scenario:
 //! rendering, perception per frame pair (and the edge tracker alone), the law against ViSP's
 //! `vpServo::computeControlLaw`, closed-loop iterations per second with images, the ideal
 //! campaign's rate and a sample of the images campaign. Wall-clock times on this machine, single
