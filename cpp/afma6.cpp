@@ -95,7 +95,12 @@ int vs_afma6_inverse(const vs_afma6 *r, const double f_m_c[16], double q[6], int
              "null robot, pose, joints or output");
   VS_TRY {
     vpColVector joints = vs::to_column(q, 6);
-    *solutions = r->model.getInverseKinematics(vs::to_homogeneous(f_m_c), joints, true, false);
+    {
+      // ViSP prints "No solution..." when the pose is out of reach, verbose off or not.
+      std::lock_guard<std::mutex> lock(vs::capture_mutex());
+      vs::CapturedStreams quiet;
+      *solutions = r->model.getInverseKinematics(vs::to_homogeneous(f_m_c), joints, true, false);
+    }
     if (*solutions > 0) vs::from_column(joints, q);
     return vs::ok(err);
   }

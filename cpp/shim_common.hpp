@@ -8,7 +8,12 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <iostream>
+#include <mutex>
+#include <sstream>
 #include <string>
+
+#include <gsl/gsl_errno.h>
 
 #include <visp3/core/vpException.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
@@ -24,7 +29,37 @@
 
 namespace vs {
 
+// GSL, ViSP 3.5's LAPACK on Debian (vpMatrix::svd, LU, QR, Cholesky go through it), calls
+// abort() on a numerical failure by default (an SVD that does not converge). Its handler is
+// replaced, once, by one that records the failure for the calling thread and returns: GSL's
+// function then returns its error code, and the shim call that led there fails with the message.
+struct NumericFailure {
+  bool set = false;
+  char message[VS_MESSAGE_CAPACITY] = {};
+};
+
+inline NumericFailure &numeric_failure() {
+  thread_local NumericFailure failure;
+  return failure;
+}
+
+inline void record_gsl_failure(const char *reason, const char *file, int line, int gsl_errno) {
+  NumericFailure &failure = numeric_failure();
+  if (failure.set) return;  // the first failure is the cause
+  failure.set = true;
+  std::snprintf(failure.message, VS_MESSAGE_CAPACITY, "GSL (ViSP's linear algebra): %s (%s:%d, gsl_errno %d)",
+                reason != nullptr ? reason : "", file != nullptr ? file : "", line, gsl_errno);
+}
+
+// Called by VS_TRY before every shim body.
+inline void begin_call() {
+  static const bool installed = (gsl_set_error_handler(&record_gsl_failure), true);
+  (void)installed;
+  numeric_failure().set = false;
+}
+
 inline int fail(vs_error *err, int kind, int code, const char *message) {
+  numeric_failure().set = false;
   if (err != nullptr) {
     err->kind = kind;
     err->code = code;
@@ -34,6 +69,11 @@ inline int fail(vs_error *err, int kind, int code, const char *message) {
 }
 
 inline int ok(vs_error *err) {
+  NumericFailure &failure = numeric_failure();
+  if (failure.set) {
+    failure.set = false;
+    return fail(err, VS_MATRIX, 0, failure.message);
+  }
   if (err != nullptr) {
     err->kind = VS_OK;
     err->code = 0;
@@ -47,8 +87,11 @@ inline int visp_fail(vs_error *err, int kind, const vpException &e) {
 }
 
 // Every shim body is `VS_TRY { ... } VS_CATCH(err)`. Subclasses first: ViSP's codes overlap
-// between exception classes, so only the class tells the kind.
-#define VS_TRY try
+// between exception classes, so only the class tells the kind. A GSL failure recorded during
+// the body turns its `vs::ok` into a VS_MATRIX failure (see begin_call).
+#define VS_TRY                                                                                           \
+  vs::begin_call();                                                                                      \
+  try
 #define VS_CATCH(err)                                                                                    \
   catch (const vpTrackingException &e) { return vs::visp_fail(err, VS_TRACKING, e); }                    \
   catch (const vpIoException &e) { return vs::visp_fail(err, VS_IO, e); }                                \
@@ -65,6 +108,44 @@ inline int visp_fail(vs_error *err, int kind, const vpException &e) {
   do {                                                                                                   \
     if (!(cond)) return vs::fail(err, VS_INVALID, 0, message);                                           \
   } while (0)
+
+// ViSP prints through std::cout even with verbose off (while it parses a .cao; "No solution..."
+// from vpAfma6's inverse kinematics, where no solution is a result, not an error), and on a
+// malformed file prints the real cause to std::cerr before rethrowing a bare "cannot read
+// line". Both iostreams are pointed at buffers of this object for its lifetime and restored by
+// its destructor, whatever leaves the scope. The process's descriptors are never touched: other
+// threads' output (Rust writes to the descriptors, not to std::cout) goes where it always goes.
+// Hold capture_mutex() for its lifetime.
+class CapturedStreams {
+public:
+  CapturedStreams() : saved_out_(std::cout.rdbuf(out_.rdbuf())), saved_err_(std::cerr.rdbuf(err_.rdbuf())) {}
+  ~CapturedStreams() {
+    std::cout.rdbuf(saved_out_);
+    std::cerr.rdbuf(saved_err_);
+  }
+  CapturedStreams(const CapturedStreams &) = delete;
+  CapturedStreams &operator=(const CapturedStreams &) = delete;
+
+  // What was written to std::cerr so far, on one line.
+  std::string error_text() const {
+    std::string text = err_.str();
+    for (char &c : text)
+      if (c == '\n' || c == '\r') c = ' ';
+    return text;
+  }
+
+private:
+  std::ostringstream out_;
+  std::ostringstream err_;
+  std::streambuf *saved_out_;
+  std::streambuf *saved_err_;
+};
+
+// std::cout and std::cerr belong to the process: one capture at a time, whatever the threads.
+inline std::mutex &capture_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
 
 inline vpHomogeneousMatrix to_homogeneous(const double m[16]) {
   vpHomogeneousMatrix h;

@@ -59,39 +59,6 @@ struct vs_tracker {
 
 namespace {
 
-// ViSP prints while it parses a .cao even with verbose off (through std::cout), and on a
-// malformed file prints the real cause to std::cerr before rethrowing a bare "cannot read
-// line". Both iostreams are pointed at buffers of this object for its lifetime and restored by
-// its destructor, whatever leaves the scope. The process's descriptors are never touched: other
-// threads' output (Rust writes to the descriptors, not to std::cout) goes where it always goes.
-class CapturedStreams {
-public:
-  CapturedStreams() : saved_out_(std::cout.rdbuf(out_.rdbuf())), saved_err_(std::cerr.rdbuf(err_.rdbuf())) {}
-  ~CapturedStreams() {
-    std::cout.rdbuf(saved_out_);
-    std::cerr.rdbuf(saved_err_);
-  }
-  CapturedStreams(const CapturedStreams &) = delete;
-  CapturedStreams &operator=(const CapturedStreams &) = delete;
-
-  // What was written to std::cerr so far, on one line.
-  std::string error_text() const {
-    std::string text = err_.str();
-    for (char &c : text)
-      if (c == '\n' || c == '\r') c = ' ';
-    return text;
-  }
-
-private:
-  std::ostringstream out_;
-  std::ostringstream err_;
-  std::streambuf *saved_out_;
-  std::streambuf *saved_err_;
-};
-
-// std::cout and std::cerr belong to the process: one capture at a time, whatever the threads.
-std::mutex capture_mutex;
-
 // vpMbTracker's constructor fills its Sobel kernels through vpImageFilter::getSobelKernelX/Y,
 // which write to a static array on every call: one construction at a time.
 std::mutex construction_mutex;
@@ -114,8 +81,8 @@ std::once_flag opencv_sequential;
 
 // Runs a ViSP loader with its output captured; on failure the message carries what ViSP printed.
 template <class Load> int load_quietly(Load load, vs_error *err) {
-  std::lock_guard<std::mutex> lock(capture_mutex);
-  CapturedStreams captured;
+  std::lock_guard<std::mutex> lock(vs::capture_mutex());
+  vs::CapturedStreams captured;
   try {
     load();
   } catch (const vpException &e) {

@@ -16,11 +16,16 @@
 use crate::camera::Intrinsics;
 use crate::geometry::{check_pose_vector, from_row_major, parse_pose_text, pose_from_vector, Pose, PoseFileError};
 use crate::input::{read_text, readable, shorten};
+use crate::visp::MAX_POSE_POINT_M;
 use nalgebra::{Matrix3, Vector2, Vector3};
 use std::path::Path;
 
 /// Most points an `.init` file may hold (ViSP's own limit).
 pub const MAX_INIT_POINTS: usize = 100_000;
+
+/// Largest pixel coordinate of an `.init` file: far outside any image, yet small enough for
+/// vpPose's SVD.
+pub const MAX_INIT_PIXEL: f64 = 1e6;
 
 /// How far from orthonormal a YAML rotation may be (ViSP writes 6 significant digits).
 pub const ROTATION_TOLERANCE: f64 = 1e-4;
@@ -226,9 +231,16 @@ pub fn parse_init_points_text(text: &str) -> Result<InitPoints, String> {
     let (line, n) = row("the number of 3D points", 1)?.ok_or("empty file: expected the number of 3D points")?;
     let n3d = count(line, n[0], "number of 3D points")?;
     let mut points = Vec::new();
+    let bounded = |line: usize, values: &[f64], what: &str, bound: f64, unit: &str| -> Result<(), String> {
+        match values.iter().find(|v| v.abs() > bound) {
+            Some(v) => Err(format!("line {line}: {what} {} is outside ±{bound} {unit}", readable(*v))),
+            None => Ok(()),
+        }
+    };
     for k in 0..n3d {
-        let (_, p) =
+        let (line, p) =
             row("a 3D point X Y Z", 3)?.ok_or_else(|| format!("file ends after {k} of the {n3d} 3D points"))?;
+        bounded(line, &p, "3D point coordinate", MAX_POSE_POINT_M, "m")?;
         points.push(Vector3::new(p[0], p[1], p[2]));
     }
     let Some((line, n)) = row("the number of 2D points", 1)? else {
@@ -243,7 +255,8 @@ pub fn parse_init_points_text(text: &str) -> Result<InitPoints, String> {
     }
     let mut pixels = Vec::new();
     for k in 0..n2d {
-        let (_, p) = row("a pixel v u", 2)?.ok_or_else(|| format!("file ends after {k} of the {n2d} pixels"))?;
+        let (line, p) = row("a pixel v u", 2)?.ok_or_else(|| format!("file ends after {k} of the {n2d} pixels"))?;
+        bounded(line, &p, "pixel coordinate", MAX_INIT_PIXEL, "px")?;
         pixels.push(Vector2::new(p[1], p[0]));
     }
     if let Some((line, _)) = lines.next() {

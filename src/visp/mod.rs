@@ -17,7 +17,7 @@ pub use apriltag::{AprilTagError, AprilTagFamily, DetectorSettings, TagDetection
 pub use dot::Dot2;
 pub use error::{ErrorKind, Result, VispError};
 pub use handoff::{handoff_after, handoff_before};
-pub use pose::{pose_from_points, refine_pose, PoseEstimate};
+pub use pose::{pose_from_points, refine_pose, PoseEstimate, MAX_NORMALIZED, MAX_POSE_POINT_M};
 pub use quadprog::solve_qpi;
 pub use servo::{adaptive_gain_value, Servo, ServoInteraction};
 pub use tracker::{cblas_library, EdgeTracker, KltSettings, LevelOfDetail, MovingEdgeSettings};

@@ -51,3 +51,20 @@ fn success_clears_the_error_record() {
     assert_eq!((err.kind, err.code), (0, 0));
     assert!((gain - 1.0).abs() < 1e-15);
 }
+
+/// GSL (ViSP 3.5's LAPACK on Debian) aborts the process by default when vpPose's SVD does not
+/// converge (points of 1e50 m): the shim's handler turns it into an error.
+#[test]
+fn a_gsl_failure_is_an_error_not_an_abort() {
+    let mut err = vs_error::default();
+    let points = [0.0, 0.0, 0.0, 1e50, 0.0, 0.0, 1e50, 1e50, 0.0, 0.0, 1e50, 0.0];
+    let image = [0.1, 0.1, 0.1, 0.2, 0.2, 0.2, 0.2, 0.1];
+    let (mut c_m_o, mut residual) = ([0.0; 16], 0.0);
+    let status =
+        unsafe { vs_pose_compute(points.as_ptr(), image.as_ptr(), 4, c_m_o.as_mut_ptr(), &mut residual, &mut err) };
+    assert_ne!(status, 0, "a pose from 1e50 m points");
+    assert!(message(&err).contains("GSL"), "{}", message(&err));
+    // The next call starts clean.
+    let mut gain = 0.0;
+    assert_eq!(unsafe { vs_adaptive_gain_value(1.0, 0.1, 0.5, 0.0, &mut gain, &mut err) }, 0);
+}
