@@ -16,6 +16,8 @@ pub enum TrackerSetupError {
     Config(#[from] TrackerConfigError),
     #[error(transparent)]
     Visp(#[from] VispError),
+    #[error(transparent)]
+    Model(#[from] crate::world::cad::CadError),
 }
 
 /// Builds an edge tracker from a model file and a ViSP XML. A tracker configuration
@@ -53,6 +55,8 @@ pub fn tracker_from_files(
         tracker.use_klt(&klt)?;
     }
     tracker.set_camera(&file.intrinsics)?;
+    // ViSP's loadCAOModel checks nothing (a face of no point crashes it): the file is read first.
+    crate::world::cad::check_for_visp(model)?;
     tracker.load_model(model)?;
     Ok((tracker, file.intrinsics))
 }

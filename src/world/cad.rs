@@ -4,7 +4,7 @@
 
 use crate::input::{read_text, readable};
 use nalgebra::Vector3;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Most points a model may declare (ViSP's own init files stop at 100000 too).
 pub const MAX_POINTS: usize = 100_000;
@@ -46,30 +46,126 @@ impl CadModel {
     }
 }
 
-/// Tokens of a `.cao` with their line numbers; `#` starts a comment.
+/// Tokens of a `.cao` with their line numbers: `#` starts a comment; ViSP's `key=value`
+/// options after a primitive (`name=`, `useLod=`…) and `load("…")` lines are left out (the
+/// includes are listed by [`includes`]).
 fn tokens(text: &str) -> impl Iterator<Item = (usize, &str)> {
     text.lines()
         .enumerate()
-        .flat_map(|(n, line)| line.split('#').next().unwrap_or("").split_whitespace().map(move |t| (n + 1, t)))
+        .map(|(n, line)| (n + 1, line.split('#').next().unwrap_or("")))
+        .filter(|(_, line)| !line.trim_start().starts_with("load("))
+        .flat_map(|(n, line)| line.split_whitespace().filter(|t| !t.contains('=')).map(move |t| (n, t)))
 }
 
-/// Parses the text of a `.cao` (see [`CadModel::read`]). Counts are bounded ([`MAX_POINTS`],
+/// The files a `.cao` includes with `load("file")`, as written.
+fn includes(text: &str) -> Vec<String> {
+    text.lines()
+        .filter_map(|line| line.split('#').next().unwrap_or("").trim().strip_prefix("load("))
+        .map(|rest| rest.trim_end().trim_end_matches(')').trim().trim_matches('"').to_owned())
+        .collect()
+}
+
+/// A `.cao` as ViSP's `loadCAOModel` reads it (V1): points, lines, faces from lines, faces from
+/// points, cylinders, circles (the last two optional), every count bounded and every index
+/// checked against what it points to.
+struct CaoFile {
+    model: CadModel,
+    includes: Vec<String>,
+    lines: usize,
+    faces_from_lines: usize,
+    cylinders: usize,
+    circles: usize,
+}
+
+/// Parses the text of a `.cao` (see [`CaoFile`]). Counts are bounded ([`MAX_POINTS`],
 /// [`MAX_FACES`], [`MAX_FACE_POINTS`]) and nothing is reserved from a count before its items
-/// are read.
-pub fn parse_cao(text: &str) -> Result<CadModel, String> {
-    let mut it = tokens(text).peekable();
-    if let Some(&(_, "V1")) = it.peek() {
-        it.next();
+/// are read. A face needs 3 points or lines: ViSP crashes on a face of none.
+fn parse_cao_file(text: &str) -> Result<CaoFile, String> {
+    let mut reader = Reader { tokens: tokens(text).peekable() };
+    if let Some(&(_, "V1")) = reader.tokens.peek() {
+        reader.tokens.next();
     }
-    let mut number = |what: &str| -> Result<f64, String> {
-        let (line, token) = it.next().ok_or_else(|| format!("file ends before {what}"))?;
+    let r = &mut reader;
+    let point_count = r.count("the number of points", MAX_POINTS)?;
+    let mut nodes = Vec::new();
+    for _ in 0..point_count {
+        nodes.push(Vector3::new(r.number("a coordinate")?, r.number("a coordinate")?, r.number("a coordinate")?));
+    }
+    let lines = r.count("the number of lines", MAX_POINTS)?;
+    for k in 0..lines {
+        for _ in 0..2 {
+            r.index("point", &format!("line {k}"), nodes.len())?;
+        }
+    }
+    let faces_from_lines = r.count("the number of faces from lines", MAX_FACES)?;
+    for f in 0..faces_from_lines {
+        let n = r.count("a face size", MAX_FACE_POINTS)?;
+        if n < 3 {
+            return Err(format!("face from lines {f} has {n} lines, fewer than 3"));
+        }
+        for _ in 0..n {
+            r.index("line", &format!("face from lines {f}"), lines)?;
+        }
+    }
+    let face_count = r.count("the number of faces", MAX_FACES)?;
+    let mut faces = Vec::new();
+    for f in 0..face_count {
+        let n = r.count("a face size", MAX_FACE_POINTS)?;
+        if n < 3 {
+            return Err(format!("face {f} has {n} points, fewer than 3"));
+        }
+        let mut face = Vec::new();
+        for _ in 0..n {
+            face.push(r.index("point", &format!("face {f}"), nodes.len())?);
+        }
+        faces.push(face);
+    }
+    let cylinders = if r.at_end() { 0 } else { r.count("the number of cylinders", MAX_FACES)? };
+    for c in 0..cylinders {
+        for _ in 0..2 {
+            r.index("point", &format!("cylinder {c}"), nodes.len())?;
+        }
+        r.radius(&format!("cylinder {c}"))?;
+    }
+    let circles = if r.at_end() { 0 } else { r.count("the number of circles", MAX_FACES)? };
+    for c in 0..circles {
+        r.radius(&format!("circle {c}"))?;
+        for _ in 0..3 {
+            r.index("point", &format!("circle {c}"), nodes.len())?;
+        }
+    }
+    Ok(CaoFile {
+        model: CadModel { nodes, faces },
+        includes: includes(text),
+        lines,
+        faces_from_lines,
+        cylinders,
+        circles,
+    })
+}
+
+/// The numbers of a `.cao`, read one by one with their line numbers.
+struct Reader<I: Iterator> {
+    tokens: std::iter::Peekable<I>,
+}
+
+impl<'a, I: Iterator<Item = (usize, &'a str)>> Reader<I> {
+    fn at_end(&mut self) -> bool {
+        self.tokens.peek().is_none()
+    }
+
+    fn number(&mut self, what: &str) -> Result<f64, String> {
+        let (line, token) = self.tokens.next().ok_or_else(|| format!("file ends before {what}"))?;
         token
             .parse::<f64>()
             .ok()
             .filter(|v| v.is_finite())
             .ok_or_else(|| format!("line {line}: {what} `{}` is not a number", crate::input::shorten(token)))
-    };
-    let count = |value: f64, what: &str, max: usize| -> Result<usize, String> {
+    }
+
+    fn count(&mut self, what: &str, max: usize) -> Result<usize, String> {
+        let value = self.number(what)?;
+        let what = what.strip_prefix("the ").unwrap_or(what);
         if value < 0.0 || value.fract() != 0.0 {
             return Err(format!("{what} `{}` is not a count", readable(value)));
         }
@@ -77,36 +173,73 @@ pub fn parse_cao(text: &str) -> Result<CadModel, String> {
             return Err(format!("{what} {} is outside the allowed range 0..={max}", readable(value)));
         }
         Ok(value as usize)
-    };
-    let point_count = count(number("the number of points")?, "number of points", MAX_POINTS)?;
-    let mut nodes = Vec::new();
-    for _ in 0..point_count {
-        nodes.push(Vector3::new(number("a coordinate")?, number("a coordinate")?, number("a coordinate")?));
     }
-    if count(number("the number of lines")?, "number of lines", usize::MAX)? != 0 {
-        return Err("3D lines are not supported (faces from points only)".into());
-    }
-    if count(number("the number of faces from lines")?, "number of faces from lines", usize::MAX)? != 0 {
-        return Err("faces from lines are not supported (faces from points only)".into());
-    }
-    let face_count = count(number("the number of faces")?, "number of faces", MAX_FACES)?;
-    let mut faces = Vec::new();
-    for f in 0..face_count {
-        let n = count(number("a face size")?, "face size", MAX_FACE_POINTS)?;
-        if n < 3 {
-            return Err(format!("face {f} has {n} points, fewer than 3"));
+
+    /// An index into `total` items of kind `what`, used by `user`.
+    fn index(&mut self, what: &str, user: &str, total: usize) -> Result<usize, String> {
+        let index = self.count(&format!("{what} index"), usize::MAX)?;
+        if index >= total {
+            return Err(format!("{user} uses {what} {index}, but there are {total} {what}s"));
         }
-        let mut face = Vec::new();
-        for _ in 0..n {
-            let index = count(number("a point index")?, "point index", usize::MAX)?;
-            if index >= nodes.len() {
-                return Err(format!("face {f} uses point {index}, but there are {} points", nodes.len()));
+        Ok(index)
+    }
+
+    fn radius(&mut self, user: &str) -> Result<f64, String> {
+        let radius = self.number("a radius")?;
+        if radius <= 0.0 {
+            return Err(format!("{user} has radius {}, not a positive length", readable(radius)));
+        }
+        Ok(radius)
+    }
+}
+
+/// Parses the text of a `.cao` this project draws and measures: points and faces from points
+/// only (lines, faces from lines, cylinders, circles and includes are refused).
+pub fn parse_cao(text: &str) -> Result<CadModel, String> {
+    let file = parse_cao_file(text)?;
+    let unsupported = [
+        (!file.includes.is_empty(), "load(…) includes are not supported (one file, faces from points only)"),
+        (file.lines != 0, "3D lines are not supported (faces from points only)"),
+        (file.faces_from_lines != 0, "faces from lines are not supported (faces from points only)"),
+        (file.cylinders != 0, "cylinders are not supported (faces from points only)"),
+        (file.circles != 0, "circles are not supported (faces from points only)"),
+    ];
+    match unsupported.iter().find(|(found, _)| *found) {
+        Some((_, message)) => Err((*message).to_owned()),
+        None => Ok(file.model),
+    }
+}
+
+/// Most nested `load(…)` levels [`check_for_visp`] follows.
+const MAX_INCLUDE_DEPTH: usize = 16;
+
+/// Checks a `.cao` ViSP's tracker is to load, and every file it includes (paths relative to the
+/// including file's folder, as ViSP resolves them), with the parser of [`parse_cao`] but
+/// accepting all of ViSP's primitives: ViSP does not check the file and crashes on some
+/// mistakes (a face with no point).
+pub fn check_for_visp(path: &Path) -> Result<(), CadError> {
+    fn check(path: &Path, depth: usize, seen: &mut Vec<PathBuf>) -> Result<(), CadError> {
+        let shown = path.display().to_string();
+        let text = read_text(path).map_err(|source| CadError::Read { path: shown.clone(), source })?;
+        let file = parse_cao_file(&text).map_err(|message| CadError::Format { path: shown.clone(), message })?;
+        let folder = path.parent().unwrap_or(Path::new(""));
+        for include in &file.includes {
+            let included = folder.join(include);
+            if seen.contains(&included) {
+                continue;
             }
-            face.push(index);
+            if depth >= MAX_INCLUDE_DEPTH {
+                return Err(CadError::Format {
+                    path: shown,
+                    message: format!("load(\"{include}\"): includes nested deeper than {MAX_INCLUDE_DEPTH}"),
+                });
+            }
+            seen.push(included.clone());
+            check(&included, depth + 1, seen)?;
         }
-        faces.push(face);
+        Ok(())
     }
-    Ok(CadModel { nodes, faces })
+    check(path, 0, &mut vec![path.to_path_buf()])
 }
 
 #[cfg(test)]
@@ -133,5 +266,20 @@ mod tests {
         assert!(error.contains("1e18"), "{error}");
         let error = parse_cao("V1\n100000\n0 0 0\n").err().unwrap_or_default();
         assert!(error.contains("file ends"), "{error}");
+    }
+
+    #[test]
+    fn visp_models_are_read_whole_and_a_face_of_no_point_is_refused() {
+        let folder = Path::new("/usr/share/visp-images-data/ViSP-images");
+        for model in ["mbt/cube.cao", "mbt/cube_and_cylinder.cao", "mbt-depth/castel/chateau.cao"] {
+            check_for_visp(&folder.join(model)).unwrap_or_else(|e| panic!("{model}: {e}"));
+        }
+        let cylinder = std::fs::read_to_string(folder.join("mbt/cube_and_cylinder.cao")).expect("ViSP's model");
+        assert!(parse_cao(&cylinder).is_err_and(|m| m.contains("cylinders are not supported")));
+        let cube = std::fs::read_to_string(folder.join("mbt/cube.cao")).expect("ViSP's model");
+        let empty_face = cube.replacen("4 0 4 5 1", "0", 1);
+        assert!(parse_cao_file(&empty_face).is_err_and(|m| m.contains("face 0 has 0 points")));
+        let line_out = "V1\n2\n0 0 0\n1 0 0\n1\n0 2\n0\n0\n";
+        assert!(parse_cao_file(line_out).is_err_and(|m| m.contains("line 0 uses point 2, but there are 2 points")));
     }
 }
