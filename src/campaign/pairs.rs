@@ -52,23 +52,54 @@ impl Shard {
         Ok(Shard { index, count })
     }
 
-    /// The shard Slurm gives this array task: `SLURM_ARRAY_TASK_ID` (minus `SLURM_ARRAY_TASK_MIN`
-    /// when set) of `SLURM_ARRAY_TASK_COUNT`; `None` outside an array job.
+    /// The shard Slurm gives this array task: (`SLURM_ARRAY_TASK_ID` − `SLURM_ARRAY_TASK_MIN`)
+    /// / `SLURM_ARRAY_TASK_STEP` (each when set) of `SLURM_ARRAY_TASK_COUNT`; `None` outside an
+    /// array job (none of them set). Checked as `--shard` is: a variable that is not a count, a
+    /// missing one, or a task outside the array is an error naming the variable.
     pub fn from_slurm(var: impl Fn(&str) -> Option<String>) -> Result<Option<Self>, String> {
-        let (Some(id), Some(count)) = (var("SLURM_ARRAY_TASK_ID"), var("SLURM_ARRAY_TASK_COUNT")) else {
-            return Ok(None);
+        const ID: &str = "SLURM_ARRAY_TASK_ID";
+        const COUNT: &str = "SLURM_ARRAY_TASK_COUNT";
+        const MIN: &str = "SLURM_ARRAY_TASK_MIN";
+        const MAX: &str = "SLURM_ARRAY_TASK_MAX";
+        const STEP: &str = "SLURM_ARRAY_TASK_STEP";
+        let number = |name: &str| -> Result<Option<usize>, String> {
+            var(name)
+                .map(|s| {
+                    s.trim().parse::<usize>().map_err(|_| {
+                        format!("{name}=`{}` is not a count (or give --shard K/N)", crate::input::shorten(&s))
+                    })
+                })
+                .transpose()
         };
-        let number =
-            |name: &str, s: &str| s.trim().parse::<usize>().map_err(|_| format!("{name}=`{s}` is not a count"));
-        let id = number("SLURM_ARRAY_TASK_ID", &id)?;
-        let min = match var("SLURM_ARRAY_TASK_MIN") {
-            Some(min) => number("SLURM_ARRAY_TASK_MIN", &min)?,
-            None => 0,
+        let incomplete = |set: &str, missing: &str| {
+            format!("{set} is set but {missing} is not: an incomplete Slurm array (give --shard K/N)")
         };
-        let index = id
-            .checked_sub(min)
-            .ok_or_else(|| format!("SLURM_ARRAY_TASK_ID {id} is below SLURM_ARRAY_TASK_MIN {min}"))?;
-        Shard::parse(&format!("{index}/{}", number("SLURM_ARRAY_TASK_COUNT", &count)?)).map(Some)
+        let (id, count, min, max, step) = (number(ID)?, number(COUNT)?, number(MIN)?, number(MAX)?, number(STEP)?);
+        let (id, count) = match (id, count) {
+            (None, None) if min.is_none() && max.is_none() && step.is_none() => return Ok(None),
+            (Some(id), Some(count)) => (id, count),
+            (Some(_), None) => return Err(incomplete(ID, COUNT)),
+            (None, _) => {
+                let set = [COUNT, MIN, MAX, STEP].into_iter().find(|name| var(name).is_some()).unwrap_or(COUNT);
+                return Err(incomplete(set, ID));
+            }
+        };
+        let min = min.unwrap_or(0);
+        if let Some(max) = max.filter(|&max| id > max) {
+            return Err(format!("{ID}={id} is above {MAX}={max}"));
+        }
+        let offset = id.checked_sub(min).ok_or_else(|| format!("{ID}={id} is below {MIN}={min}"))?;
+        let step = match step {
+            Some(0) => return Err(format!("{STEP}=0: an array's step is at least 1")),
+            Some(step) => step,
+            None => 1,
+        };
+        if offset % step != 0 {
+            return Err(format!("{ID}={id} is not {MIN}={min} plus a multiple of {STEP}={step}"));
+        }
+        Shard::parse(&format!("{}/{count}", offset / step))
+            .map(Some)
+            .map_err(|_| format!("{ID}={id} is task {} of the array, but {COUNT}={count}", offset / step))
     }
 
     /// This shard's pair indices out of `total`: contiguous, the shards together cover all of them.
@@ -121,5 +152,29 @@ mod tests {
             Ok(Some(Shard { index: 3, count: 4 }))
         );
         assert_eq!(Shard::from_slurm(env(&[])), Ok(None));
+        assert_eq!(
+            Shard::from_slurm(env(&[
+                ("SLURM_ARRAY_TASK_ID", "7"),
+                ("SLURM_ARRAY_TASK_COUNT", "3"),
+                ("SLURM_ARRAY_TASK_MIN", "3"),
+                ("SLURM_ARRAY_TASK_STEP", "2")
+            ])),
+            Ok(Some(Shard { index: 2, count: 3 }))
+        );
+        let refused = |vars: &'static [(&'static str, &'static str)], needle: &str| {
+            let message = Shard::from_slurm(env(vars)).expect_err("refused");
+            assert!(message.contains(needle), "{message}");
+        };
+        refused(
+            &[("SLURM_ARRAY_TASK_ID", "garbage"), ("SLURM_ARRAY_TASK_COUNT", "4")],
+            "SLURM_ARRAY_TASK_ID=`garbage`",
+        );
+        refused(&[("SLURM_ARRAY_TASK_ID", "2")], "SLURM_ARRAY_TASK_COUNT is not");
+        refused(&[("SLURM_ARRAY_TASK_COUNT", "4")], "SLURM_ARRAY_TASK_ID is not");
+        refused(&[("SLURM_ARRAY_TASK_ID", "4"), ("SLURM_ARRAY_TASK_COUNT", "4")], "task 4 of the array");
+        refused(
+            &[("SLURM_ARRAY_TASK_ID", "1"), ("SLURM_ARRAY_TASK_COUNT", "4"), ("SLURM_ARRAY_TASK_MIN", "2")],
+            "below",
+        );
     }
 }
