@@ -35,6 +35,60 @@ pub fn read_text(path: &Path) -> std::io::Result<String> {
     Ok(text)
 }
 
+/// The kinds of TOML file `cservo` reads, told apart by their top-level keys: a file of one
+/// kind given where another is wanted is named as what it is, not by the first key the other
+/// kind does not know.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TomlKind {
+    /// `[robot]`, `[object]`, cameras: `--scenario` of `landmark`, `world =` of an experiment.
+    World,
+    /// `world = "…"` and the laws' settings: `--scenario` of experiment, compare, campaign, bench.
+    Experiment,
+    /// `start`, `goal`, walls (or `[weight_curve]`): `cservo toy`.
+    Toy,
+    /// `[tag]`, `[dots]`: `--target` of `landmark`.
+    Target,
+}
+
+impl TomlKind {
+    fn describe(self) -> &'static str {
+        match self {
+            TomlKind::World => "a world file ([robot], [object], the cameras; as data/scenarios/world_default.toml)",
+            TomlKind::Experiment => {
+                "an experiment file (world = \"…\" and the laws' settings; as data/scenarios/experiment_default.toml)"
+            }
+            TomlKind::Toy => "a toy scenario (start, goal, walls; as data/scenarios/toy_fig5.toml)",
+            TomlKind::Target => "a landmark target file ([tag], [dots]; as data/targets/paper_landmark.toml)",
+        }
+    }
+
+    /// The kind of a TOML text, when its keys tell.
+    pub fn of(text: &str) -> Option<TomlKind> {
+        let table: toml::Table = toml::from_str(text).ok()?;
+        let has = |key: &str| table.contains_key(key);
+        if has("robot") && has("object") {
+            Some(TomlKind::World)
+        } else if has("world") {
+            Some(TomlKind::Experiment)
+        } else if has("weight_curve") || (has("start") && has("goal")) {
+            Some(TomlKind::Toy)
+        } else if has("tag") || has("dots") {
+            Some(TomlKind::Target)
+        } else {
+            None
+        }
+    }
+
+    /// The message for a parse error of `text` read as `self`: what was wanted and what was
+    /// given, when the text is another kind; else the parser's `message`.
+    pub fn explain(self, text: &str, message: impl std::fmt::Display) -> String {
+        match TomlKind::of(text) {
+            Some(given) if given != self => format!("this is {}, not {}", given.describe(), self.describe()),
+            _ => message.to_string(),
+        }
+    }
+}
+
 /// A number as a person reads it: plain when moderate, in scientific notation when huge or tiny.
 pub fn readable(value: f64) -> String {
     let size = value.abs();

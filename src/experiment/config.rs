@@ -6,6 +6,7 @@ use crate::closed_loop::{LoopSettings, PerceptionSettings, TaskSettings};
 use crate::control::config::{ConfigError, ControllerConfig, RatioConstraintConfig};
 use crate::control::{ControllerSettings, Weighting};
 use crate::geometry::{pose_from_vector, Pose};
+use crate::input::TomlKind;
 use crate::perception::landmark::LandmarkQuality;
 use crate::perception::model_tracking::TrackingHealth;
 use crate::tasks::Positioning;
@@ -205,8 +206,10 @@ impl Experiment {
     /// Parses the text of the file at `path` (for relative paths and messages).
     pub fn parse(text: &str, path: &Path) -> Result<Self, ExperimentConfigError> {
         let shown = path.display().to_string();
-        let config: ExperimentConfig = toml::from_str(text)
-            .map_err(|e| ExperimentConfigError::Parse { path: shown.clone(), message: e.to_string() })?;
+        let config: ExperimentConfig = toml::from_str(text).map_err(|e| ExperimentConfigError::Parse {
+            path: shown.clone(),
+            message: TomlKind::Experiment.explain(text, e),
+        })?;
         let invalid = |source| ExperimentConfigError::Invalid { path: shown.clone(), source };
         let field = |field: &str, message: String| ExperimentConfigError::Field {
             path: shown.clone(),

@@ -22,7 +22,7 @@
 //! diameter = 0.010
 //! ```
 
-use crate::input::{in_range, readable};
+use crate::input::{in_range, readable, TomlKind};
 use crate::visp::AprilTagFamily;
 use crate::world::landmark::{LandmarkLayout, DOT_GRID_SIDE_RANGE, PLATE_LENGTH_RANGE_M};
 use nalgebra::Vector3;
@@ -110,8 +110,8 @@ impl LandmarkTarget {
     /// Parses and validates a target file's text; `origin` names it in the error, which names
     /// the field at fault.
     pub fn parse(text: &str, origin: &str) -> Result<Self, TargetError> {
-        let target: LandmarkTarget =
-            toml::from_str(text).map_err(|e| TargetError::Read { path: origin.to_owned(), message: e.to_string() })?;
+        let target: LandmarkTarget = toml::from_str(text)
+            .map_err(|e| TargetError::Read { path: origin.to_owned(), message: TomlKind::Target.explain(text, e) })?;
         target.validate().map_err(|(field, message)| TargetError::Field { path: origin.to_owned(), field, message })?;
         Ok(target)
     }

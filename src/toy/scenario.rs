@@ -92,11 +92,17 @@ impl ToyScenario {
 
     pub fn parse(text: &str) -> Result<Self, ScenarioError> {
         let table: toml::Table = toml::from_str(text).map_err(parse_error)?;
-        if table.contains_key("weight_curve") {
+        let parsed = if table.contains_key("weight_curve") {
             WeightCurve::parse(text).map(ToyScenario::WeightCurve)
         } else {
             Scenario::parse(text).map(ToyScenario::Robot)
-        }
+        };
+        parsed.map_err(|e| match e {
+            ScenarioError::Parse { path, message } => {
+                ScenarioError::Parse { path, message: crate::input::TomlKind::Toy.explain(text, message) }
+            }
+            e => e,
+        })
     }
 }
 

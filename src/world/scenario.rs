@@ -7,7 +7,7 @@
 
 use crate::camera::{Intrinsics, IMAGE_SIDE_RANGE};
 use crate::geometry::{check_pose_vector, pose_from_vector, Pose};
-use crate::input::{read_text, readable};
+use crate::input::{read_text, readable, TomlKind};
 use crate::perception::tracker_config::{TrackerConfig, TrackerConfigError};
 use crate::world::cad::{CadError, CadModel};
 use crate::world::landmark::LandmarkLayout;
@@ -123,8 +123,8 @@ pub enum ScenarioError {
     Parse { path: String, message: String },
     #[error("scenario {path}: field `{field}`: {message}")]
     Field { path: String, field: String, message: String },
-    #[error("scenario {path}: object model: {source}")]
-    Model { path: String, source: CadError },
+    #[error("{}field `object.model`: {source}", .world.as_ref().map(|w| format!("world {w}: ")).unwrap_or_default())]
+    Model { world: Option<String>, source: CadError },
     #[error(transparent)]
     TrackerConfig(#[from] TrackerConfigError),
 }
@@ -149,13 +149,15 @@ impl Scenario {
     pub fn read(path: &Path) -> Result<Self, ScenarioError> {
         let shown = path.display().to_string();
         let text = read_text(path).map_err(|source| ScenarioError::Read { path: shown.clone(), source })?;
-        let mut scenario: Scenario =
-            toml::from_str(&text).map_err(|e| ScenarioError::Parse { path: shown.clone(), message: e.to_string() })?;
+        let mut scenario: Scenario = toml::from_str(&text)
+            .map_err(|e| ScenarioError::Parse { path: shown.clone(), message: TomlKind::World.explain(&text, e) })?;
         if scenario.object.model.is_relative() {
             let base = path.parent().unwrap_or(Path::new("."));
             scenario.object.model = base.join(&scenario.object.model);
         }
-        scenario.validate().map_err(|(field, message)| ScenarioError::Field { path: shown, field, message })?;
+        scenario.validate().map_err(|(field, message)| ScenarioError::Field { path: shown.clone(), field, message })?;
+        // A missing or bad model is blamed on this file's field now, not on the model alone later.
+        CadModel::read(&scenario.object.model).map_err(|source| ScenarioError::Model { world: Some(shown), source })?;
         // A bad tracker XML beside the model is refused now, not in every run that renders images.
         scenario.tracker_config()?;
         Ok(scenario)
@@ -164,7 +166,7 @@ impl Scenario {
     /// Parses and checks the text of a scenario (relative paths are kept as they are, the
     /// model is not read).
     pub fn parse(text: &str) -> Result<Self, String> {
-        let scenario: Scenario = toml::from_str(text).map_err(|e| e.to_string())?;
+        let scenario: Scenario = toml::from_str(text).map_err(|e| TomlKind::World.explain(text, e))?;
         scenario.validate().map_err(|(field, message)| format!("field `{field}`: {message}"))?;
         Ok(scenario)
     }
@@ -275,8 +277,7 @@ impl Scenario {
 
     /// Reads the object model named by the scenario.
     pub fn object_model(&self) -> Result<CadModel, ScenarioError> {
-        CadModel::read(&self.object.model)
-            .map_err(|source| ScenarioError::Model { path: self.object.model.display().to_string(), source })
+        CadModel::read(&self.object.model).map_err(|source| ScenarioError::Model { world: None, source })
     }
 }
 
