@@ -105,8 +105,21 @@ impl GrayImage {
     }
 }
 
-/// Writes any `Mat` OpenCV can encode at `path`.
+/// Writes any `Mat` OpenCV can encode at `path`, whole or not at all (through a temporary file
+/// of the same extension, renamed): a full disk or a kill never leaves half a PNG.
 pub fn write_mat(mat: &Mat, path: &Path) -> Result<(), ImageError> {
+    let mut failure = None;
+    crate::record::write_whole_with(path, |temporary| {
+        encode(mat, temporary).map_err(|e| {
+            let message = e.to_string();
+            failure = Some(e);
+            message
+        })
+    })
+    .map_err(|e| failure.unwrap_or(ImageError::OpenCv { path: path.display().to_string(), message: e.to_string() }))
+}
+
+fn encode(mat: &Mat, path: &Path) -> Result<(), ImageError> {
     let shown = path.display().to_string();
     let text = path.to_str().ok_or_else(|| ImageError::Write { path: shown.clone() })?;
     match imgcodecs::imwrite(text, mat, &Vector::new()) {

@@ -62,11 +62,81 @@ impl RunEnd {
 /// Writes `text` to `path` whole or not at all (a temporary file renamed over it), so a reader
 /// never sees half a summary or table.
 pub fn write_whole(path: &Path, text: &str) -> Result<(), RecordError> {
-    let mut temporary = path.as_os_str().to_owned();
-    temporary.push(".partial");
-    let temporary = PathBuf::from(temporary);
-    std::fs::write(&temporary, text).map_err(|e| io_error(&temporary, e))?;
-    std::fs::rename(&temporary, path).map_err(|e| io_error(path, e))
+    write_whole_with(path, |temporary| std::fs::write(temporary, text))
+}
+
+/// Writes the file at `path` whole or not at all: `write` makes it under a temporary name
+/// beside it (`name.partial.ext`: the same extension, for writers that choose the format by
+/// it, as a PNG encoder does), renamed over `path` once written; a failed write removes it.
+pub fn write_whole_with<E: std::fmt::Display>(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), E>,
+) -> Result<(), RecordError> {
+    let mut name = path.file_stem().unwrap_or_default().to_owned();
+    name.push(".partial");
+    if let Some(extension) = path.extension() {
+        name.push(".");
+        name.push(extension);
+    }
+    let temporary = path.with_file_name(name);
+    if let Err(e) = write(&temporary) {
+        let _ = std::fs::remove_file(&temporary);
+        return Err(io_error(path, e));
+    }
+    std::fs::rename(&temporary, path).map_err(|e| {
+        let _ = std::fs::remove_file(&temporary);
+        io_error(path, e)
+    })
+}
+
+/// A file of rows written as they come (CSV, JSON lines): each row goes to the file in one
+/// call, unbuffered, and a write that fails (a full disk) is undone, the file cut back to its
+/// last whole row: whatever stops the run, the file holds only whole rows.
+pub struct RowFile {
+    path: PathBuf,
+    file: File,
+    /// Bytes of whole rows written.
+    length: u64,
+}
+
+impl RowFile {
+    /// Creates (or empties) `path`, with `header` as its first row when given.
+    pub fn create(path: &Path, header: Option<&str>) -> std::io::Result<Self> {
+        let file = File::create(path)?;
+        let mut rows = RowFile { path: path.to_path_buf(), file, length: 0 };
+        if let Some(header) = header {
+            rows.append_line(header)?;
+        }
+        Ok(rows)
+    }
+
+    /// Appends `line` and its newline as one row.
+    pub fn append_line(&mut self, line: &str) -> std::io::Result<()> {
+        let mut row = Vec::with_capacity(line.len() + 1);
+        row.extend_from_slice(line.as_bytes());
+        row.push(b'\n');
+        self.append(&row)
+    }
+
+    /// Appends `row` (ending with its newline) whole, or leaves the file as it was.
+    pub fn append(&mut self, row: &[u8]) -> std::io::Result<()> {
+        use std::io::{Seek, SeekFrom};
+        match self.file.write_all(row) {
+            Ok(()) => {
+                self.length += row.len() as u64;
+                Ok(())
+            }
+            Err(e) => {
+                // Cutting frees space, so it works on a full disk too.
+                let _ = self.file.set_len(self.length).and_then(|()| self.file.seek(SeekFrom::Start(self.length)));
+                Err(e)
+            }
+        }
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
 }
 
 /// One line of `log.jsonl`.
@@ -323,8 +393,8 @@ const SUMMARY_KEYS: [&str; 6] = ["status", "detail", "converged", "iterations", 
 pub struct RunRecorder {
     dir: PathBuf,
     log_path: PathBuf,
-    /// Unbuffered: each line goes to the file in one write as soon as it is made.
-    log: File,
+    /// Unbuffered: each line goes to the file in one write as soon as it is made, whole or not.
+    log: RowFile,
     line: Vec<u8>,
     q_rows: Option<Rows>,
     iterations: usize,
@@ -336,7 +406,7 @@ impl RunRecorder {
     pub fn create(dir: &Path) -> Result<Self, RecordError> {
         std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
         let log_path = dir.join("log.jsonl");
-        let log = File::create(&log_path).map_err(|e| io_error(&log_path, e))?;
+        let log = RowFile::create(&log_path, None).map_err(|e| io_error(&log_path, e))?;
         Ok(RunRecorder {
             dir: dir.to_path_buf(),
             log_path,
@@ -373,11 +443,12 @@ impl RunRecorder {
             let text = serde_json::to_string_pretty(&fields).map_err(|e| io_error(&path, e))?;
             write_whole(&path, &(text + "\n"))?;
         }
-        self.iterations += 1;
         self.line.clear();
         serde_json::to_writer(&mut self.line, record).map_err(|e| io_error(&self.log_path, e))?;
         self.line.push(b'\n');
-        self.log.write_all(&self.line).map_err(|e| io_error(&self.log_path, e))
+        self.log.append(&self.line).map_err(|e| io_error(&self.log_path, e))?;
+        self.iterations += 1;
+        Ok(())
     }
 
     /// Lines logged so far.
@@ -403,7 +474,6 @@ impl RunRecorder {
         if let Some(key) = SUMMARY_KEYS.iter().find(|k| extra.contains_key(**k)) {
             return Err(io_error(&path, format!("the field `{key}` would be written twice")));
         }
-        self.log.flush().map_err(|e| io_error(&self.log_path, e))?;
         let summary = Summary {
             end,
             converged,

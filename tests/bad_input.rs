@@ -344,3 +344,111 @@ fn images_too_small_for_the_tag_detector_are_refused() {
         );
     }
 }
+
+/// Runs `command` and checks that it fails cleanly (no signal, no panic) naming every `needle`.
+fn command_fails_naming(command: &mut Command, needles: &[&str]) {
+    let output = command.output().expect("run cservo");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let code = output.status.code();
+    assert!(code.is_some_and(|c| c != 0 && c != 101), "{command:?} exited {:?}\n{stderr}", output.status);
+    for needle in needles {
+        assert!(stderr.contains(needle), "{command:?}: the message lacks `{needle}`:\n{stderr}");
+    }
+}
+
+/// The third round: numbers vpPose's SVD cannot take, a model face ViSP crashes on, threads
+/// past any use, Slurm arrays that are not one, files of the wrong kind: each a clean error.
+#[test]
+fn visp_numerics_models_threads_slurm_and_file_kinds_fail_cleanly() {
+    let dir = scratch("third");
+    let images = cube_frames(&dir);
+    let out = dir.join("out");
+    let pixels = "4\n100 100\n100 200\n200 200\n200 100\n";
+    for (name, text, needles) in [
+        (
+            "huge3d.init",
+            format!("4\n0 0 0\n1e50 0 0\n1e50 1e50 0\n0 1e50 0\n{pixels}"),
+            vec!["line 3", "1e50", "±1000 m"],
+        ),
+        (
+            "huge2d.init",
+            "4\n0 0 0\n0.1 0 0\n0.1 0.1 0\n0 0.1 0\n4\n1e150 100\n100 200\n200 200\n200 100\n".into(),
+            vec!["line 7", "1e150", "px"],
+        ),
+    ] {
+        let init = write(&dir, name, &text);
+        fails_naming(&strs(&track(&images, &mbt("cube.xml"), &init, &out, &[])), &[&[name][..], &needles].concat());
+    }
+    // A face of 0 points (ViSP's loadCAOModel segfaults on it), in track.
+    let cube = std::fs::read_to_string(mbt("cube.cao")).expect("ViSP's cube");
+    let model = write(&dir, "f0.cao", &cube.replacen("4 0 4 5 1", "0", 1));
+    let mut args = track(&images, &mbt("cube.xml"), &mbt("cube.0.pos"), &out, &[]);
+    args[2] = model;
+    fails_naming(&strs(&args), &["f0.cao", "face 0 has 0 points"]);
+    let out = out.to_string_lossy().into_owned();
+    fails_naming(&["campaign", "--poses", "3", "--threads", "3000", "--out", &out], &["--threads", "1..=256"]);
+    let campaign = || {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_cservo"));
+        command.args(["campaign", "--poses", "3", "--out", &out]);
+        command
+    };
+    for (vars, needle) in [
+        (vec![("SLURM_ARRAY_TASK_ID", "garbage"), ("SLURM_ARRAY_TASK_COUNT", "4")], "SLURM_ARRAY_TASK_ID=`garbage`"),
+        (vec![("SLURM_ARRAY_TASK_ID", "2")], "SLURM_ARRAY_TASK_COUNT is not"),
+        (vec![("SLURM_ARRAY_TASK_ID", "1"), ("SLURM_ARRAY_TASK_COUNT", "x")], "SLURM_ARRAY_TASK_COUNT=`x`"),
+    ] {
+        command_fails_naming(campaign().envs(vars), &[needle]);
+    }
+    // Wrong kinds of file: what was given and what the option wants.
+    let world = repo("data/scenarios/world_default.toml");
+    let toy = repo("data/scenarios/toy_fig5.toml");
+    let experiment = repo("data/scenarios/experiment_default.toml");
+    for command in ["campaign", "experiment", "compare", "bench"] {
+        fails_naming(
+            &[command, "--scenario", &world, "--out", &out],
+            &["this is a world file", "not an experiment file"],
+        );
+    }
+    fails_naming(
+        &["experiment", "--scenario", &toy, "--out", &out],
+        &["this is a toy scenario", "not an experiment file"],
+    );
+    fails_naming(
+        &["toy", "--scenario", &experiment, "--out", &out],
+        &["this is an experiment file", "not a toy scenario"],
+    );
+    let text = std::fs::read_to_string(&world).expect("world");
+    let nope = write(&dir, "nope/world.toml", &text.replace("../models/hex_prism.cao", "../models/nope.cao"));
+    fails_naming(
+        &["campaign", "--scenario", &experiment_for(&nope), "--out", &out],
+        &["world.toml: field `object.model`", "nope.cao"],
+    );
+}
+
+/// `--force` replaces an earlier output, never an input of the same command inside it.
+#[test]
+fn force_never_deletes_an_input() {
+    let dir = scratch("force-inputs");
+    let out = dir.join("o");
+    std::fs::create_dir_all(&out).expect("out");
+    std::fs::write(out.join(".cservo-run"), "written by cservo\n").expect("marker");
+    let images = cube_frames(&out);
+    let args = track(&images, &mbt("cube.xml"), &mbt("cube.0.pos"), &out, &["--force"]);
+    fails_naming(&strs(&args), &["holds an input of this command (--images", "give another --out"]);
+    assert!(out.join("frames/image0000.pgm").is_file(), "the frames are kept");
+    let shard = dir.join("shard");
+    let shard = shard.to_string_lossy().into_owned();
+    let run = Command::new(env!("CARGO_BIN_EXE_cservo")).args(["campaign", "--poses", "2", "--out", &shard]).output();
+    assert!(run.expect("campaign").status.success());
+    fails_naming(
+        &["campaign", "merge", &shard, "--out", &shard, "--force"],
+        &["holds an input of this command (shard"],
+    );
+    let poses = format!("{shard}/poses.csv");
+    fails_naming(
+        &["campaign", "--poses-file", &poses, "--out", &shard, "--force"],
+        &["holds an input of this command (--poses-file"],
+    );
+    assert!(Path::new(&shard).join("runs.csv").is_file() && Path::new(&poses).is_file());
+    assert!(out.join("frames/image0000.pgm").is_file());
+}

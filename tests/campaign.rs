@@ -296,3 +296,93 @@ fn hybrid_tracker_converges_on_more_pairs() {
     assert_eq!(fused.0, 12, "hybrid with fusion: {fused:?}");
     assert!(fused.1 > hybrid.1, "within 5 mm and 0.5°: fused {fused:?}, hybrid {hybrid:?}");
 }
+
+/// A copy of shard `from` as `to`, its `runs.csv` and `summary.json` passed through `edit`.
+fn tampered(
+    from: &Path,
+    to: &Path,
+    edit_rows: impl Fn(&mut Vec<String>),
+    edit_summary: impl Fn(&mut serde_json::Value),
+) {
+    std::fs::create_dir_all(to).expect("dir");
+    for entry in std::fs::read_dir(from).expect("shard") {
+        let path = entry.expect("entry").path();
+        std::fs::copy(&path, to.join(path.file_name().expect("name"))).expect("copy");
+    }
+    let text = std::fs::read_to_string(from.join("runs.csv")).expect("runs.csv");
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    edit_rows(&mut lines);
+    std::fs::write(to.join("runs.csv"), lines.join("\n") + "\n").expect("runs.csv");
+    let text = std::fs::read_to_string(from.join("summary.json")).expect("summary.json");
+    let mut summary: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    edit_summary(&mut summary);
+    std::fs::write(to.join("summary.json"), summary.to_string()).expect("summary.json");
+}
+
+/// `campaign merge` proves what it merges: a shard whose rows are not the pairs its summary
+/// claims (a row lost, one twice, i and j swapped) is refused, as an interrupted one is unless
+/// `--partial`, which lists the pairs missing; nothing is written before every shard is read.
+#[test]
+fn merge_refuses_shards_that_are_not_what_they_claim() {
+    let dir = scratch("tamper");
+    let shard = |k: usize| dir.join(format!("shard{k}"));
+    for k in 0..2 {
+        let (spec, out) = (format!("{k}/2"), shard(k).display().to_string());
+        let output = cservo(&["campaign", "--poses", "5", "--seed", "4", "--shard", &spec, "--out", &out]);
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    }
+    let keep = |_: &mut serde_json::Value| {};
+    type Edit = Box<dyn Fn(&mut Vec<String>)>;
+    let cases: [(&str, Edit, &str); 3] = [
+        ("lost", Box::new(|rows| drop(rows.pop())), "1 of its 10 runs are not in runs.csv"),
+        ("twice", Box::new(|rows| rows.push(rows[3].clone())), "appears twice"),
+        (
+            "swapped",
+            Box::new(|rows| {
+                // (3, 0) is of this shard, (0, 3) of the other.
+                let mut fields: Vec<String> = rows[3].split(',').map(str::to_owned).collect();
+                assert_eq!((fields[2].as_str(), fields[3].as_str()), ("3", "0"));
+                fields.swap(2, 3);
+                rows[3] = fields.join(",");
+            }),
+            "outside the pairs [10, 20) its summary claims",
+        ),
+    ];
+    let merged = dir.join("merged");
+    let shown = |p: &Path| p.display().to_string();
+    for (name, edit, needle) in cases {
+        let bad = dir.join(name);
+        tampered(&shard(1), &bad, edit, keep);
+        let output = cservo(&["campaign", "merge", &shown(&shard(0)), &shown(&bad), "--out", &shown(&merged)]);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(output.status.code() == Some(1) && stderr.contains(needle), "{name}: {stderr}");
+        assert!(!merged.exists(), "{name}: nothing written");
+    }
+    // Stopped by a signal with 4 of its 10 runs: refused, or merged with --partial and said so.
+    let stopped = dir.join("stopped");
+    let interrupted = |s: &mut serde_json::Value| {
+        s["status"] = "interrupted".into();
+        s["detail"] = "SIGTERM".into();
+    };
+    tampered(&shard(1), &stopped, |rows| rows.truncate(5), interrupted);
+    let args = ["campaign", "merge", &shown(&shard(0)), &shown(&stopped), "--out", &shown(&merged)];
+    let output = cservo(&args);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("interrupted (SIGTERM) (6 runs missing)") && stderr.contains("--partial"), "{stderr}");
+    assert!(cservo(&[&args[..], &["--partial"]].concat()).status.success());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(merged.join("summary.json")).expect("summary")).expect("JSON");
+    assert_eq!(summary["status"], "interrupted");
+    assert_eq!(summary["missing_pairs"]["case1"], serde_json::json!([[14, 20]]));
+    assert_eq!(
+        summary["laws"][0]["runs"].as_u64().map(|r| r + summary["laws"][0]["outside_workspace"].as_u64().unwrap_or(0)),
+        Some(14)
+    );
+    // Without a shard, --partial merges what there is and names the gap.
+    let alone = dir.join("alone");
+    assert!(cservo(&["campaign", "merge", &shown(&shard(0)), "--partial", "--out", &shown(&alone)]).status.success());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(alone.join("summary.json")).expect("summary")).expect("JSON");
+    assert_eq!(summary["missing_pairs"]["case1"], serde_json::json!([[10, 20]]));
+    assert!(summary["detail"].as_str().is_some_and(|d| d.contains("no shard holds pairs [10, 20)")));
+}

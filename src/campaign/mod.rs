@@ -9,9 +9,12 @@
 //! | one servoing | [`servoing::servo`] |
 //! | the runs, in parallel, written as they end | [`run::Campaign::run`] |
 //! | "98 % converge … with the maximum weight being less than 20" | [`summary`] |
-//! | `--shard K/N`, `campaign merge` | [`pairs::Shard`], `commands::campaign::merge` |
+//! | `summary.json`, `campaign.md`, the histograms | [`output`] |
+//! | `--shard K/N`, `campaign merge` | [`pairs::Shard`], [`merge`] |
 
 pub mod laws;
+pub mod merge;
+pub mod output;
 pub mod pairs;
 pub mod pose_set;
 pub mod poses;

@@ -15,7 +15,6 @@ use crate::world::scene::Scene;
 use nalgebra::{Point3, Vector6};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::io::Write;
 use std::path::Path;
 
 /// The poses of a campaign.
@@ -79,21 +78,21 @@ pub fn sample_on_gantry(
 
 /// Writes `poses.csv`: `index,tx,ty,tz,tux,tuy,tuz` (cMo, metres and radians), then `q1`…`q6`
 /// (m, m, m, rad, rad, rad) when the poses were drawn on the gantry.
-pub fn write_poses_csv(path: &Path, set: &PoseSet) -> std::io::Result<()> {
-    let mut file = std::io::BufWriter::new(std::fs::File::create(path)?);
+pub fn write_poses_csv(path: &Path, set: &PoseSet) -> Result<(), crate::record::RecordError> {
+    use std::fmt::Write;
     let joints = if set.joints.is_some() { ",q1,q2,q3,q4,q5,q6" } else { "" };
-    writeln!(file, "index,tx,ty,tz,tux,tuy,tuz{joints}")?;
+    let mut text = format!("index,tx,ty,tz,tux,tuy,tuz{joints}\n");
     for (k, pose) in set.poses.iter().enumerate() {
         let v = pose_to_vector(pose);
-        write!(file, "{k},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e}", v[0], v[1], v[2], v[3], v[4], v[5])?;
+        let _ = write!(text, "{k},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e}", v[0], v[1], v[2], v[3], v[4], v[5]);
         if let Some(q) = set.joints.as_ref().and_then(|j| j.get(k)) {
             for value in q.iter() {
-                write!(file, ",{value:.17e}")?;
+                let _ = write!(text, ",{value:.17e}");
             }
         }
-        writeln!(file)?;
+        text.push('\n');
     }
-    file.flush()
+    crate::record::write_whole(path, &text)
 }
 
 /// Reads a campaign's own `poses.csv` (its header starts with `index,`), or else a user's file

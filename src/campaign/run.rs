@@ -10,11 +10,12 @@ use super::servoing::{servo, ServoingOutcome, ServoingSetup, StopReason};
 use crate::closed_loop::{LoopError, Perception, PerceptionMode, PerceptionSettings};
 use crate::perception::landmark::LandmarkQuality;
 use crate::perception::model_tracking::TrackingHealth;
+use crate::record::{write_whole, RowFile};
 use crate::visp::{handoff_after, handoff_before};
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
 use std::fs::File;
-use std::io::{BufRead, BufWriter, Write};
+use std::io::BufRead;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
@@ -114,24 +115,34 @@ impl Campaign<'_> {
             let next = AtomicUsize::new(self.pairs.start);
             let (send, receive) = mpsc::channel::<RunRow>();
             let written = std::thread::scope(|scope| -> std::io::Result<()> {
-                let workers: Vec<_> = (0..self.threads.max(1))
-                    .map(|_| {
-                        let send = send.clone();
-                        let next = &next;
-                        scope.spawn(move || loop {
-                            let pair = next.fetch_add(1, Ordering::Relaxed);
-                            if pair >= self.pairs.end || interrupted() {
-                                break;
-                            }
-                            let row = self.run_one(law, pair, interrupted);
-                            // The row's strings were made here and are read by the main thread.
-                            handoff_before(next);
-                            if row.outcome.stop_reason == StopReason::Interrupted || send.send(row).is_err() {
-                                break;
-                            }
-                        })
-                    })
-                    .collect();
+                let mut workers = Vec::new();
+                for worker in 0..self.threads.max(1) {
+                    let send = send.clone();
+                    let next = &next;
+                    let spawned = std::thread::Builder::new().spawn_scoped(scope, move || loop {
+                        let pair = next.fetch_add(1, Ordering::Relaxed);
+                        if pair >= self.pairs.end || interrupted() {
+                            break;
+                        }
+                        let row = self.run_one(law, pair, interrupted);
+                        // The row's strings were made here and are read by the main thread.
+                        handoff_before(next);
+                        if row.outcome.stop_reason == StopReason::Interrupted || send.send(row).is_err() {
+                            break;
+                        }
+                    });
+                    match spawned {
+                        Ok(handle) => workers.push(handle),
+                        // The workers started see the closed channel after their run and stop.
+                        Err(e) => {
+                            return Err(std::io::Error::other(format!(
+                                "cannot start worker thread {} of {}: {e} (give fewer --threads)",
+                                worker + 1,
+                                self.threads
+                            )))
+                        }
+                    }
+                }
                 drop(send);
                 for row in receive.iter() {
                     handoff_after(&next);
@@ -194,37 +205,31 @@ fn row_text(row: &RunRow, laws: &[ServoingSetup]) -> String {
     )
 }
 
-/// Appends rows as they come, each flushed; rewrites the file in order at the end.
+/// Appends rows as they come, each whole ([`RowFile`]); rewrites the file in order at the end.
 struct RowWriter {
-    path: std::path::PathBuf,
-    file: BufWriter<File>,
+    rows: RowFile,
 }
 
 impl RowWriter {
     fn create(path: &Path) -> std::io::Result<Self> {
-        let mut file = BufWriter::new(File::create(path)?);
-        writeln!(file, "{RUNS_HEADER}")?;
-        file.flush()?;
-        Ok(RowWriter { path: path.to_path_buf(), file })
+        Ok(RowWriter { rows: RowFile::create(path, Some(RUNS_HEADER))? })
     }
 
     fn append(&mut self, row: &RunRow, laws: &[ServoingSetup]) -> std::io::Result<()> {
-        writeln!(self.file, "{}", row_text(row, laws))?;
-        self.file.flush()
+        self.rows.append_line(&row_text(row, laws))
     }
 
-    /// The same rows in order, through a temporary file renamed over the first.
-    fn rewrite(mut self, rows: &[RunRow], laws: &[ServoingSetup]) -> std::io::Result<()> {
-        self.file.flush()?;
-        let sorted = self.path.with_extension("csv.sorting");
-        let mut file = BufWriter::new(File::create(&sorted)?);
-        writeln!(file, "{RUNS_HEADER}")?;
+    /// The same rows in order, written whole and renamed over the first (which is kept as it
+    /// was if that fails).
+    fn rewrite(self, rows: &[RunRow], laws: &[ServoingSetup]) -> std::io::Result<()> {
+        let mut text = String::from(RUNS_HEADER);
+        text.push('\n');
         for row in rows {
-            writeln!(file, "{}", row_text(row, laws))?;
+            text.push_str(&row_text(row, laws));
+            text.push('\n');
         }
-        file.flush()?;
-        drop(file);
-        std::fs::rename(&sorted, &self.path)
+        write_whole(self.rows.path(), &text)
+            .map_err(|e| std::io::Error::other(format!("sorting the rows by (law, i, j): {e}")))
     }
 }
 

@@ -51,8 +51,9 @@ pub struct Args {
 pub fn main(args: Args) -> Result<(), String> {
     run_control::catch_signals();
     let scenario = args.scenario.map_or_else(super::experiment::default_scenario, Ok)?;
-    Experiment::read(&scenario).map_err(|e| e.to_string())?;
-    run_control::prepare_out(&args.out, args.force)?;
+    let experiment = Experiment::read(&scenario).map_err(|e| e.to_string())?;
+    let inputs = [("--scenario", scenario.as_path()), ("its world", &experiment.world_path)];
+    run_control::prepare_out(&args.out, args.force, &inputs)?;
     let request = ExperimentRequest {
         cases: vec![],
         scenario,

@@ -10,21 +10,23 @@
 //! | one servoing through the loop | [`crate::campaign::servoing::servo`] |
 //! | the runs, written as they end | [`crate::campaign::run::Campaign::run`] |
 //! | the figures per law, the paper's metric | [`crate::campaign::summary`] |
+//! | `summary.json`, `campaign.md`, histograms | [`crate::campaign::output`] |
+//! | `campaign merge`, its checks | [`crate::campaign::merge`] |
 
 use super::run_control::{self, RunEnd};
 use crate::campaign::laws::{gain_text, parse_gain, parse_laws, plant_of, PlantKind};
+use crate::campaign::merge::read_shards;
+use crate::campaign::output::{summarize_lines, write_json, write_summary, CampaignSpec, CampaignSummary};
 use crate::campaign::pairs::{Pairs, Shard};
 use crate::campaign::pose_set::{read_pose_set, sample_on_gantry, write_poses_csv, PoseSet};
 use crate::campaign::poses::{random_poses, PoseSampling, MAX_POSES};
-use crate::campaign::run::{campaign_perception, read_rows, Campaign, RunRow, RUNS_HEADER};
+use crate::campaign::run::{campaign_perception, read_rows, Campaign, RunRow};
 use crate::campaign::servoing::ServoingSetup;
-use crate::campaign::summary::{parse_row, summarize, table, LawSummary};
 use crate::closed_loop::observers::Records;
 use crate::closed_loop::{HybridSettings, Method, PerceptionMode, PerceptionSettings};
 use crate::control::Gain;
 use crate::experiment::config::Experiment;
 use crate::perception::model_tracking::TrackerKind;
-use crate::plot::{line_chart, Chart, Series};
 use crate::world::scene::Scene;
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Point3;
@@ -32,6 +34,9 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// Most worker threads of `--threads`: more than the cores only share them.
+pub const MAX_THREADS: usize = 256;
 
 /// `cservo campaign`: its command-line arguments.
 #[derive(Debug, clap::Args)]
@@ -53,9 +58,14 @@ pub enum CampaignCommand {
         /// Output folder of the merged campaign.
         #[arg(long)]
         out: PathBuf,
-        /// Replace an earlier output of cservo in --out.
+        /// Replace an earlier output of cservo in --out (never a shard's folder).
         #[arg(long)]
         force: bool,
+        /// Merge interrupted shards, or shards that leave pairs out: the merged summary lists
+        /// the pairs with no run (`missing_pairs`). Without it, each shard must have completed
+        /// and the shards must cover every pair.
+        #[arg(long)]
+        partial: bool,
     },
 }
 
@@ -134,9 +144,9 @@ pub struct RunArgs {
     /// an earlier campaign's poses.csv).
     #[arg(long, value_name = "I,J", value_parser = parse_pair)]
     pub pair: Option<(usize, usize)>,
-    /// Worker threads (default: the machine's cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
+    /// Worker threads, 1 to 256 (default: the machine's cores); never more than the pairs run.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=MAX_THREADS as i64))]
+    pub threads: Option<u16>,
     /// Experiment file whose world (object, cameras, gantry) and constraint settings are used.
     /// (Default: the default experiment, `data/scenarios/experiment_default.toml`, which the
     /// binary carries.)
@@ -203,54 +213,14 @@ fn parse_pair(text: &str) -> Result<(usize, usize), String> {
     Ok((i, j))
 }
 
-/// What the campaign ran, as `summary.json` states it: two shards of one campaign share it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CampaignSpec {
-    pub scenario: String,
-    pub laws: Vec<String>,
-    pub gain: String,
-    pub poses: usize,
-    pub poses_from: String,
-    pub seed: u64,
-    pub perception: PerceptionMode,
-    pub step_guard: Option<f64>,
-    /// The free-flying camera's speed bound (m/s, °/s); absent in summaries written before it.
-    #[serde(default)]
-    pub max_velocity: Option<(f64, f64)>,
-    /// With images, the tracker started from the pose the command predicts.
-    #[serde(default)]
-    pub tracker_prediction: bool,
-    /// With images, the object's pose fused over frames; absent (off) in summaries before it.
-    #[serde(default)]
-    pub object_fusion: bool,
-    /// With images, the eye-in-hand tracker; absent (edge) in summaries written before it.
-    #[serde(default = "edge_tracker")]
-    pub tracker: TrackerKind,
-    pub max_iterations: usize,
-    /// Every pair of the campaign.
-    pub pairs: usize,
-}
-
-fn edge_tracker() -> TrackerKind {
-    TrackerKind::Edge
-}
-
-/// `summary.json`: reproducible (no times; they are in `timing.json`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct CampaignSummary {
-    #[serde(flatten)]
-    pub status: RunEnd,
-    pub campaign: CampaignSpec,
-    pub shard: Shard,
-    /// The pairs this run covered (all of them, merged).
-    pub pairs_run: (usize, usize),
-    pub laws: Vec<LawSummary>,
-}
-
 /// Runs `cservo campaign` (or `campaign merge`) and prints its table.
 pub fn main(args: Args) -> Result<(), String> {
-    if let Some(CampaignCommand::Merge { shards, out, force }) = args.merge {
-        let text = merge(&shards, &out, force)?;
+    if let Some(CampaignCommand::Merge { shards, out, force, partial }) = args.merge {
+        // Every shard is read and checked before --out is touched.
+        let merged = read_shards(&shards, partial)?;
+        let inputs: Vec<(&str, &Path)> = shards.iter().map(|dir| ("shard", dir.as_path())).collect();
+        run_control::prepare_out(&out, force, &inputs)?;
+        let text = merged.write(&out)?;
         super::print_report(&text);
         return Ok(());
     }
@@ -282,9 +252,8 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         None => Shard::from_slurm(|name| std::env::var(name).ok())?.unwrap_or(Shard::WHOLE),
     };
     let threads = match args.threads {
-        Some(0) => return Err("--threads 0: at least one thread".to_owned()),
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        Some(n) => usize::from(n),
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()).min(MAX_THREADS),
     };
     warn_unused(args);
     let images = args.perception == PerceptionMode::Images;
@@ -374,7 +343,9 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         pairs: all_pairs.count(),
     };
     // Every input is read and checked: only now is anything written.
-    run_control::prepare_out(&args.out, args.force)?;
+    let mut inputs = vec![("--scenario", scenario_path.as_path()), ("its world", &experiment.world_path)];
+    inputs.extend(args.poses_file.as_deref().map(|path| ("--poses-file", path)));
+    run_control::prepare_out(&args.out, args.force, &inputs)?;
     let poses_csv = args.out.join("poses.csv");
     write_poses_csv(&poses_csv, &poses).map_err(|e| format!("{}: {e}", poses_csv.display()))?;
     let campaign = Campaign {
@@ -388,7 +359,7 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
             ..campaign_perception(experiment.perception_settings().landmark)
         },
         pairs: pairs.clone(),
-        threads,
+        threads: threads.min(pairs.len().max(1)),
     };
 
     let bar = ProgressBar::new((pairs.len() * setups.len()) as u64);
@@ -420,15 +391,21 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         shard: if args.pair.is_some() { Shard::WHOLE } else { shard },
         pairs_run: (pairs.start, pairs.end),
         laws: summarize_lines(&args.law.iter().map(Method::slug).collect::<Vec<_>>(), &lines)?,
+        missing_pairs: BTreeMap::new(),
     };
     let timing = serde_json::json!({
         "wall_seconds": start.elapsed().as_secs_f64(),
-        "threads": threads,
+        "threads": campaign.threads,
         "seconds_per_law": seconds,
     });
-    write_json(&args.out.join("timing.json"), &timing)?;
-    let text = finish(&args.out, &summary, &seconds)?;
-    Ok((summary, text))
+    let written = write_summary(&args.out, &summary, &seconds)
+        .and_then(|text| write_json(&args.out.join("timing.json"), &timing).map(|()| text));
+    match (written, &summary.status) {
+        (Ok(text), _) => Ok((summary, text)),
+        // The run's own failure is the cause (a full disk fails the outputs after it too).
+        (Err(then), RunEnd::Failed(first)) => Err(format!("{first} (and then {then})")),
+        (Err(e), _) => Err(e),
+    }
 }
 
 /// A warning for each option given that has no effect in this run.
@@ -506,150 +483,4 @@ fn record_pair(campaign: &Campaign, (i, j): (usize, usize), pairs: &Pairs, out: 
         records.finish_as(end, outcome.converged(), outcome.stop_reason.as_str(), extra).map_err(|e| e.to_string())?;
     }
     Ok(())
-}
-
-fn summarize_lines(laws: &[String], lines: &[String]) -> Result<Vec<LawSummary>, String> {
-    let rows = lines.iter().map(|l| parse_row(l)).collect::<Result<Vec<_>, _>>()?;
-    Ok(summarize(laws, &rows))
-}
-
-fn write_json(path: &Path, value: &impl Serialize) -> Result<(), String> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| format!("{}: {e}", path.display()))?;
-    std::fs::write(path, text + "\n").map_err(|e| format!("{}: {e}", path.display()))
-}
-
-/// Writes `summary.json`, `campaign.md` and the histograms; returns the table.
-fn finish(out: &Path, summary: &CampaignSummary, seconds: &BTreeMap<String, f64>) -> Result<String, String> {
-    write_json(&out.join("summary.json"), summary)?;
-    let names: BTreeMap<String, String> = crate::campaign::laws::ALL.iter().map(|m| (m.slug(), m.name())).collect();
-    let mut text = table(&summary.laws, &names, seconds);
-    if let RunEnd::Interrupted(signal) = &summary.status {
-        text.push_str(&format!("\nInterrupted by {signal}: the runs that ended are kept.\n"));
-    }
-    let path = out.join("campaign.md");
-    std::fs::write(&path, &text).map_err(|e| format!("{}: {e}", path.display()))?;
-    let rows = read_rows(&out.join("runs.csv"))?.iter().map(|l| parse_row(l)).collect::<Result<Vec<_>, _>>()?;
-    for law in &summary.laws {
-        let of_law: Vec<_> = rows.iter().filter(|r| r.law == law.law && r.stop_reason != "outside_workspace").collect();
-        let plots = [
-            (
-                "iterations",
-                "iterations to the end of each run",
-                of_law.iter().map(|r| r.iterations as f64).collect::<Vec<_>>(),
-            ),
-            ("max_weight", "largest constraint weight of each run", of_law.iter().map(|r| r.max_weight).collect()),
-        ];
-        for (name, title, values) in plots {
-            if name == "max_weight" && values.iter().all(|&w| w == 0.0) {
-                continue;
-            }
-            let path = out.join(format!("{name}_{}.png", law.law));
-            histogram(&path, &format!("{}: {title}", law.law), name, &values).map_err(|e| e.to_string())?;
-        }
-    }
-    Ok(text)
-}
-
-/// The shards of one campaign, put together in `out`.
-pub fn merge(shards: &[PathBuf], out: &Path, force: bool) -> Result<String, String> {
-    let mut spec: Option<CampaignSpec> = None;
-    let mut covered = Vec::new();
-    let mut lines = Vec::new();
-    let mut interrupted = None;
-    for dir in shards {
-        let path = dir.join("summary.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let value: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| format!("{}: not JSON: {e}", path.display()))?;
-        let this: CampaignSpec = serde_json::from_value(value["campaign"].clone())
-            .map_err(|e| format!("{}: not a campaign summary: {e}", path.display()))?;
-        match &spec {
-            None => spec = Some(this),
-            Some(first) if *first != this => {
-                return Err(format!(
-                    "{}: another campaign than {} (laws, poses, seed or settings differ)",
-                    dir.display(),
-                    shards[0].display()
-                ))
-            }
-            Some(_) => {}
-        }
-        if value["status"] != "completed" {
-            interrupted.get_or_insert(format!("{} did not complete ({})", dir.display(), value["status"]));
-        }
-        let range = (value["pairs_run"][0].as_u64(), value["pairs_run"][1].as_u64());
-        let (Some(a), Some(b)) = range else { return Err(format!("{}: no pairs_run", path.display())) };
-        covered.push((a as usize, b as usize, dir.display().to_string()));
-        lines.extend(read_rows(&dir.join("runs.csv"))?);
-    }
-    let spec = spec.ok_or("no shard given")?;
-    covered.sort();
-    let mut next = 0;
-    for (a, b, dir) in &covered {
-        if *a != next {
-            return Err(format!(
-                "a shard is missing or repeated: {dir} starts at pair {a}, {next} was expected (the shards must cover every pair once)"
-            ));
-        }
-        next = *b;
-    }
-    if next != spec.pairs {
-        return Err(format!("the shards cover pairs 0 to {next} of {}: a shard is missing", spec.pairs));
-    }
-    let order: BTreeMap<&str, usize> = spec.laws.iter().enumerate().map(|(k, l)| (l.as_str(), k)).collect();
-    let mut keyed = lines
-        .into_iter()
-        .map(|l| {
-            let r = parse_row(&l)?;
-            let law =
-                *order.get(r.law.as_str()).ok_or_else(|| format!("`{l}`: law {} is not the campaign's", r.law))?;
-            Ok(((law, r.from, r.to), l))
-        })
-        .collect::<Result<Vec<_>, String>>()?;
-    keyed.sort_by_key(|(key, _)| *key);
-    run_control::prepare_out(out, force)?;
-    let csv = out.join("runs.csv");
-    let mut text = String::from(RUNS_HEADER);
-    text.push('\n');
-    for (_, line) in &keyed {
-        text.push_str(line);
-        text.push('\n');
-    }
-    std::fs::write(&csv, text).map_err(|e| format!("{}: {e}", csv.display()))?;
-    let first_poses = shards[0].join("poses.csv");
-    std::fs::copy(&first_poses, out.join("poses.csv")).map_err(|e| format!("{}: {e}", first_poses.display()))?;
-    let lines: Vec<String> = keyed.into_iter().map(|(_, l)| l).collect();
-    let summary = CampaignSummary {
-        status: interrupted.map_or(RunEnd::Completed, RunEnd::Interrupted),
-        laws: summarize_lines(&spec.laws, &lines)?,
-        pairs_run: (0, spec.pairs),
-        shard: Shard::WHOLE,
-        campaign: spec,
-    };
-    finish(out, &summary, &BTreeMap::new())
-}
-
-/// A histogram drawn as the outline of its bars (30 bins).
-fn histogram(path: &Path, title: &str, x_label: &str, values: &[f64]) -> Result<(), crate::plot::PlotError> {
-    let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-    if !lo.is_finite() {
-        return Ok(());
-    }
-    let bins = 30;
-    let width = ((hi - lo) / bins as f64).max(1e-9);
-    let mut counts = vec![0usize; bins];
-    for &v in values {
-        counts[(((v - lo) / width) as usize).min(bins - 1)] += 1;
-    }
-    let mut points = vec![(lo, 0.0)];
-    for (k, &c) in counts.iter().enumerate() {
-        let x = lo + k as f64 * width;
-        points.extend([(x, c as f64), (x + width, c as f64)]);
-    }
-    points.push((hi, 0.0));
-    let series = [Series { label: format!("{} runs", values.len()), points }];
-    line_chart(
-        path,
-        &Chart { title, x_label, y_label: "runs", series: &series, segments: &[], markers: &[], equal_aspect: false },
-    )
 }

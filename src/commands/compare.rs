@@ -44,7 +44,12 @@ pub fn main(args: Args) -> Result<(), String> {
     let scenario = args.scenario.map_or_else(super::experiment::default_scenario, Ok)?;
     let request = CompareRequest { scenario, perception: args.perception, out: args.out };
     let loaded = load(&request).map_err(|e| e.to_string())?;
-    run_control::prepare_out(&request.out, args.force)?;
+    let inputs = [
+        ("--scenario", request.scenario.as_path()),
+        ("its world", &loaded.experiment.world_path),
+        ("its object model", &loaded.scenario.object.model),
+    ];
+    run_control::prepare_out(&request.out, args.force, &inputs)?;
     let (_, table) = run_loaded(&request, &loaded, !args.quiet).map_err(|e| e.to_string())?;
     super::print_report(&table);
     Ok(())

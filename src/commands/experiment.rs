@@ -104,7 +104,12 @@ pub fn main(args: Args) -> Result<(), String> {
     for warning in ignored_options(&args, &loaded) {
         run_control::warn(&warning);
     }
-    run_control::prepare_out(&request.out, args.force)?;
+    let inputs = [
+        ("--scenario", request.scenario.as_path()),
+        ("its world", &loaded.experiment.world_path),
+        ("its object model", &loaded.scenario.object.model),
+    ];
+    run_control::prepare_out(&request.out, args.force, &inputs)?;
     let (_, table) = run_loaded(&request, &loaded, !args.quiet).map_err(|e| e.to_string())?;
     super::print_report(&table);
     Ok(())

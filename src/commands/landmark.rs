@@ -16,13 +16,11 @@ use crate::image::GrayImage;
 use crate::perception::landmark::{LandmarkError, LandmarkFrame, LandmarkModel, LandmarkQuality, LandmarkTracker};
 use crate::perception::landmark_target::{LandmarkTarget, TargetError, TargetSource};
 use crate::perception::stream::{open_stream, FrameRange, StreamError};
-use crate::record::write_whole;
+use crate::record::{write_whole, RowFile};
 use crate::render::annotate::{colour, Canvas};
 use crate::world::scenario::{CameraModel, Scenario, ScenarioError};
 use nalgebra::{Point3, Vector2, Vector3};
 use std::collections::BTreeMap;
-use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 /// `cservo landmark`: its command-line arguments.
@@ -198,7 +196,14 @@ pub fn run_watched(
     let mut tracker = LandmarkTracker::new(LandmarkModel::from_target(&target), model, request.quality)
         .map_err(|e| frame_error(first.index, &first.name, e))?;
 
-    run_control::prepare_out(&request.out, request.force).map_err(LandmarkCommandError::Out)?;
+    let target_file = match &request.target {
+        TargetSource::File(path) => Some(("--target", path.as_path())),
+        TargetSource::Scenario(path) => Some(("--scenario", path.as_path())),
+        TargetSource::Default => None,
+    };
+    let inputs = [("--images", Path::new(&request.images)), ("--camera", &request.camera)];
+    run_control::prepare_out(&request.out, request.force, &[&inputs[..], target_file.as_slice()].concat())
+        .map_err(LandmarkCommandError::Out)?;
     let mut rows = Rows::create(&request.out)?;
     let overlay_dir = request.out.join("overlay");
     if request.overlay {
@@ -242,7 +247,12 @@ pub fn run_watched(
     if let Some(e) = failure {
         return Err(e);
     }
-    Ok(LandmarkReport { frames, poses_csv: rows.poses_path, dots_csv: rows.dots_path, end })
+    Ok(LandmarkReport {
+        frames,
+        poses_csv: rows.poses.path().to_path_buf(),
+        dots_csv: rows.dots.path().to_path_buf(),
+        end,
+    })
 }
 
 fn output(path: &Path, message: String) -> LandmarkCommandError {
@@ -280,25 +290,21 @@ fn summary(
     value
 }
 
-/// `landmark.csv` and `dots.csv`, each row written and flushed as its frame is processed.
+/// `landmark.csv` and `dots.csv`, each row written whole as its frame is processed.
 struct Rows {
-    poses: BufWriter<File>,
-    dots: BufWriter<File>,
-    poses_path: PathBuf,
-    dots_path: PathBuf,
+    poses: RowFile,
+    dots: RowFile,
 }
 
 impl Rows {
     fn create(out: &Path) -> Result<Self, LandmarkCommandError> {
-        let open = |name: &str, header: &str| -> Result<(BufWriter<File>, PathBuf), LandmarkCommandError> {
+        let open = |name: &str, header: &str| -> Result<RowFile, LandmarkCommandError> {
             let path = out.join(name);
-            let mut file = BufWriter::new(File::create(&path).map_err(|e| output(&path, e.to_string()))?);
-            writeln!(file, "{header}").and_then(|()| file.flush()).map_err(|e| output(&path, e.to_string()))?;
-            Ok((file, path))
+            RowFile::create(&path, Some(header)).map_err(|e| output(&path, e.to_string()))
         };
-        let (poses, poses_path) = open("landmark.csv", "frame,tx,ty,tz,tux,tuy,tuz,rms_px,from_tag,status,reason")?;
-        let (dots, dots_path) = open("dots.csv", "frame,dot,u,v")?;
-        Ok(Rows { poses, dots, poses_path, dots_path })
+        let poses = open("landmark.csv", "frame,tx,ty,tz,tux,tuy,tuz,rms_px,from_tag,status,reason")?;
+        let dots = open("dots.csv", "frame,dot,u,v")?;
+        Ok(Rows { poses, dots })
     }
 
     fn write(&mut self, index: usize, frame: &LandmarkFrame) -> Result<(), LandmarkCommandError> {
@@ -311,16 +317,17 @@ impl Rows {
             None => ("ok", String::new()),
             Some(reason) => ("lost", csv_text(reason)),
         };
-        writeln!(self.poses, "{index},{pose},{rms},{},{status},{reason}", frame.from_tag)
-            .and_then(|()| self.poses.flush())
-            .map_err(|e| output(&self.poses_path, e.to_string()))?;
+        self.poses
+            .append_line(&format!("{index},{pose},{rms},{},{status},{reason}", frame.from_tag))
+            .map_err(|e| output(self.poses.path(), e.to_string()))?;
         for (dot, pixel) in frame.dots.iter().enumerate() {
             if let Some(p) = pixel {
-                writeln!(self.dots, "{index},{dot},{:.4},{:.4}", p.x, p.y)
-                    .map_err(|e| output(&self.dots_path, e.to_string()))?;
+                self.dots
+                    .append_line(&format!("{index},{dot},{:.4},{:.4}", p.x, p.y))
+                    .map_err(|e| output(self.dots.path(), e.to_string()))?;
             }
         }
-        self.dots.flush().map_err(|e| output(&self.dots_path, e.to_string()))
+        Ok(())
     }
 }
 

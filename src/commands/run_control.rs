@@ -79,9 +79,10 @@ pub fn warn(message: &str) {
 }
 
 /// Readies `dir` for a new run: created when missing; refused when it holds anything unless
-/// `force`, and then emptied only when it is a folder `cservo` wrote (it holds [`MARKER`]).
+/// `force`, and then emptied only when it is a folder `cservo` wrote (it holds [`MARKER`]) and
+/// none of the command's `inputs` (option, path) lies inside it.
 /// The marker is written first, so an interrupted run's folder can be reused with `--force`.
-pub fn prepare_out(dir: &Path, force: bool) -> Result<(), String> {
+pub fn prepare_out(dir: &Path, force: bool, inputs: &[(&str, &Path)]) -> Result<(), String> {
     let shown = dir.display();
     if dir.exists() && !dir.is_dir() {
         return Err(format!("--out {shown} is a file, not a folder"));
@@ -99,12 +100,27 @@ pub fn prepare_out(dir: &Path, force: bool) -> Result<(), String> {
                     "--out {shown} is not empty and was not written by cservo (no {MARKER}): --force replaces only cservo's own output folders"
                 ));
             }
+            if let Some((option, input)) = inputs.iter().find(|(_, input)| lies_inside(input, dir)) {
+                return Err(format!(
+                    "--out {shown} holds an input of this command ({option} {}): --force would delete it; give another --out",
+                    input.display()
+                ));
+            }
             std::fs::remove_dir_all(dir).map_err(|e| format!("--out {shown}: cannot empty it: {e}"))?;
         }
     }
     std::fs::create_dir_all(dir).map_err(|e| format!("--out {shown}: {e}"))?;
     std::fs::write(dir.join(MARKER), "written by cservo; `--force` may replace this folder\n")
         .map_err(|e| format!("--out {shown}: {e}"))
+}
+
+/// Whether `path` (or, when it does not exist, as for a printf pattern of images, its nearest
+/// existing ancestor) is `dir` or lies inside it, links resolved.
+fn lies_inside(path: &Path, dir: &Path) -> bool {
+    let Ok(dir) = dir.canonicalize() else { return false };
+    let existing = path.ancestors().filter(|p| !p.as_os_str().is_empty()).find(|p| p.exists());
+    let existing = existing.map_or_else(|| Path::new(".").canonicalize(), Path::canonicalize);
+    existing.is_ok_and(|p| p.starts_with(&dir))
 }
 
 /// The exit status of a command's result: 0 completed, 128 + signal when interrupted, 1 failed
@@ -132,16 +148,24 @@ mod tests {
     fn out_folders_are_never_mixed() {
         let base = std::env::temp_dir().join(format!("cservo-out-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&base);
-        prepare_out(&base, false).expect("a new folder");
+        prepare_out(&base, false, &[]).expect("a new folder");
         std::fs::write(base.join("old.csv"), "old").expect("write");
-        let refused = prepare_out(&base, false).expect_err("not empty");
+        let refused = prepare_out(&base, false, &[]).expect_err("not empty");
         assert!(refused.contains("not empty") && refused.contains("--force"), "{refused}");
-        prepare_out(&base, true).expect("ours: replaced");
+        let frames = base.join("frames");
+        std::fs::create_dir_all(&frames).expect("dir");
+        let pattern = frames.join("image%04d.pgm");
+        for input in [base.join("old.csv"), pattern, base.join(".").join("frames")] {
+            let refused = prepare_out(&base, true, &[("--images", &input)]).expect_err("an input inside");
+            assert!(refused.contains("holds an input of this command (--images"), "{refused}");
+            assert!(base.join("old.csv").is_file());
+        }
+        prepare_out(&base, true, &[("--images", &std::env::temp_dir())]).expect("ours: replaced");
         assert!(!base.join("old.csv").exists() && base.join(MARKER).is_file());
         let foreign = base.join("foreign");
         std::fs::create_dir_all(&foreign).expect("dir");
         std::fs::write(foreign.join("data.txt"), "keep").expect("write");
-        let refused = prepare_out(&foreign, true).expect_err("not ours");
+        let refused = prepare_out(&foreign, true, &[]).expect_err("not ours");
         assert!(refused.contains("not written by cservo"), "{refused}");
         assert!(foreign.join("data.txt").is_file());
         std::fs::remove_dir_all(&base).expect("clean");

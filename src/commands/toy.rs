@@ -132,7 +132,7 @@ pub fn run_file(path: &Path, out: &Path) -> Result<ToyOutput, ToyCommandError> {
 fn run_file_into(path: &Path, out: &Path, force: Option<bool>) -> Result<ToyOutput, ToyCommandError> {
     let scenario = ToyScenario::read(path)?;
     if let Some(force) = force {
-        super::run_control::prepare_out(out, force).map_err(ToyCommandError::Output)?;
+        super::run_control::prepare_out(out, force, &[("--scenario", path)]).map_err(ToyCommandError::Output)?;
     }
     Ok(match scenario {
         ToyScenario::Robot(scenario) => {
@@ -217,7 +217,7 @@ pub fn run_robot(scenario: &Scenario, title: &str, out: &Path) -> Result<ToyRepo
             markers: &[],
             equal_aspect: false,
         };
-        if let Err(e) = line_chart(&dir.join("weights.png"), &chart) {
+        if let Err(e) = whole_chart(&dir.join("weights.png"), &chart) {
             plot_errors.push(e);
         }
         paths.push(Series { label: describe(variant), points: kept.path });
@@ -239,7 +239,7 @@ pub fn run_robot(scenario: &Scenario, title: &str, out: &Path) -> Result<ToyRepo
         markers: &goals,
         equal_aspect: true,
     };
-    if let Err(e) = line_chart(&out.join("trajectory.png"), &chart) {
+    if let Err(e) = whole_chart(&out.join("trajectory.png"), &chart) {
         plot_errors.push(e);
     }
     Ok(ToyReport { variants, plot_errors })
@@ -256,7 +256,7 @@ pub fn draw_weight_curve(curve: &WeightCurve, out: &Path) -> Result<CurveReport,
     for p in &samples {
         text.push_str(&format!("{},{},{}\n", p.s, p.weight, p.generic));
     }
-    std::fs::write(&csv, text).map_err(|e| io(&csv, e))?;
+    crate::record::write_whole(&csv, &text)?;
 
     let l = &curve.limits;
     let c = &curve.config;
@@ -292,7 +292,7 @@ pub fn draw_weight_curve(curve: &WeightCurve, out: &Path) -> Result<CurveReport,
         markers: &[],
         equal_aspect: false,
     };
-    let plot_errors = line_chart(&out.join("weights.png"), &chart).err().into_iter().collect();
+    let plot_errors = whole_chart(&out.join("weights.png"), &chart).err().into_iter().collect();
     Ok(CurveReport {
         curve: *curve,
         samples: samples.len(),
@@ -300,5 +300,20 @@ pub fn draw_weight_curve(curve: &WeightCurve, out: &Path) -> Result<CurveReport,
         at_activation_lower: curve.sample(l.activation_lower).weight,
         csv,
         plot_errors,
+    })
+}
+
+/// [`line_chart`] written whole (a temporary PNG renamed), its error as the plot's.
+fn whole_chart(path: &Path, chart: &Chart) -> Result<(), crate::plot::PlotError> {
+    let mut failure = None;
+    crate::record::write_whole_with(path, |temporary| {
+        line_chart(temporary, chart).map_err(|e| {
+            let message = e.to_string();
+            failure = Some(e);
+            message
+        })
+    })
+    .map_err(|e| {
+        failure.unwrap_or(crate::plot::PlotError::Draw { path: path.display().to_string(), message: e.to_string() })
     })
 }

@@ -186,7 +186,14 @@ pub fn main(args: Args) -> Result<(), String> {
     for warning in &session.warnings {
         super::run_control::warn(warning);
     }
-    super::run_control::prepare_out(&request.out, args.force)?;
+    let truth = request.truth.as_deref().map(|path| ("--truth", path));
+    let inputs = [
+        ("--images", Path::new(&request.images)),
+        ("--model", &request.model),
+        ("--camera", &request.camera),
+        ("--init", &request.init),
+    ];
+    super::run_control::prepare_out(&request.out, args.force, &[&inputs[..], truth.as_slice()].concat())?;
     let bar = crate::closed_loop::observers::progress_bar(None, "track", "frames", !args.quiet);
     let done = std::cell::Cell::new(0u64);
     let lost = |row: &TrackRow| {

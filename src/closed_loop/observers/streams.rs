@@ -10,10 +10,9 @@ use crate::commands::track::csv_text;
 use crate::geometry::{pose_to_vector, Pose};
 use crate::perception::measurement::{Lost, Measurement};
 use crate::perception::model_tracking::TrackingHealth;
+use crate::record::{write_whole, RecordError, RowFile};
 use crate::world::scenario::CameraModel;
 use crate::world::scene::Scene;
-use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 /// Header of the true-pose files (`frame` = iteration, `time_s`, the pose as tx ty tz θu).
@@ -21,12 +20,12 @@ pub const TRUTH_HEADER: &str = "frame,time_s,tx,ty,tz,tux,tuy,tuz";
 /// Header of the measured-pose files.
 pub const MEASURED_HEADER: &str = "frame,tx,ty,tz,tux,tuy,tuz,status,reason";
 
-/// The four per-frame files, each row flushed as written.
+/// The four per-frame files, each row written whole as it comes.
 struct Tables {
-    eye_in_hand_truth: BufWriter<File>,
-    eye_to_hand_truth: BufWriter<File>,
-    eye_in_hand_measured: BufWriter<File>,
-    eye_to_hand_measured: BufWriter<File>,
+    eye_in_hand_truth: RowFile,
+    eye_to_hand_truth: RowFile,
+    eye_in_hand_measured: RowFile,
+    eye_to_hand_measured: RowFile,
 }
 
 /// What the loop's trackers were set to, for the commands of `replay.sh`.
@@ -74,6 +73,11 @@ fn io(path: &Path, e: impl std::fmt::Display) -> LoopError {
     LoopError::setup(format!("--save-streams {}: {e}", path.display()))
 }
 
+/// A whole file's error (it names its path).
+fn whole_error(e: RecordError) -> LoopError {
+    LoopError::setup(format!("--save-streams {e}"))
+}
+
 impl Streams {
     /// Creates `dir` with the camera files, a copy of `model` (and of its tracker XML beside
     /// it, when there is one), `replay.sh` and the headers of the per-frame files.
@@ -89,7 +93,7 @@ impl Streams {
         }
         for (name, camera) in [("eye_in_hand", &scene.eye_in_hand), ("eye_to_hand", &scene.eye_to_hand)] {
             let path = dir.join(format!("{name}.xml"));
-            std::fs::write(&path, camera_xml(name, camera)).map_err(|e| io(&path, e))?;
+            write_whole(&path, &camera_xml(name, camera)).map_err(whole_error)?;
         }
         let copy = |from: &Path, to: &str| std::fs::copy(from, dir.join(to)).map_err(|e| io(from, e)).map(|_| ());
         copy(model, "model.cao")?;
@@ -98,12 +102,10 @@ impl Streams {
             copy(&settings, "model.xml")?;
         }
         let script = dir.join("replay.sh");
-        std::fs::write(&script, replay.script()).map_err(|e| io(&script, e))?;
-        let table = |name: &str, header: &str| -> Result<BufWriter<File>, LoopError> {
+        write_whole(&script, &replay.script()).map_err(whole_error)?;
+        let table = |name: &str, header: &str| -> Result<RowFile, LoopError> {
             let path = dir.join(name);
-            let mut file = BufWriter::new(File::create(&path).map_err(|e| io(&path, e))?);
-            writeln!(file, "{header}").and_then(|()| file.flush()).map_err(|e| io(&path, e))?;
-            Ok(file)
+            RowFile::create(&path, Some(header)).map_err(|e| io(&path, e))
         };
         let tables = Tables {
             eye_in_hand_truth: table("eye_in_hand_truth.csv", TRUTH_HEADER)?,
@@ -130,14 +132,14 @@ impl Streams {
         let c_m_o_measured = measurement.c_m_o.as_ref().map(|p| *p).map_err(Some);
         let dir = self.dir.clone();
         let t = &mut self.tables;
-        let rows: [(&mut BufWriter<File>, String, &str); 4] = [
+        let rows: [(&mut RowFile, String, &str); 4] = [
             (&mut t.eye_in_hand_truth, truth_row(k, time, &c_m_o), "eye_in_hand_truth.csv"),
             (&mut t.eye_to_hand_truth, truth_row(k, time, &c2_m_o2), "eye_to_hand_truth.csv"),
             (&mut t.eye_in_hand_measured, measured_row(k, &c_m_o_measured), "eye_in_hand_measured.csv"),
             (&mut t.eye_to_hand_measured, measured_row(k, &landmark), "eye_to_hand_measured.csv"),
         ];
         for (file, row, name) in rows {
-            writeln!(file, "{row}").and_then(|()| file.flush()).map_err(|e| io(&dir.join(name), e))?;
+            file.append_line(&row).map_err(|e| io(&dir.join(name), e))?;
         }
         Ok(())
     }
@@ -177,7 +179,7 @@ impl Observer for Streams {
             // The pose the loop's tracker starts from: the true cMo of the first frame.
             let path = self.dir.join("eye_in_hand.pos");
             let text = format!("{}\n", pose_to_vector(&truth.c_m_o).map(|v| v.to_string()).join(" "));
-            std::fs::write(&path, text).map_err(|e| io(&path, e))?;
+            write_whole(&path, &text).map_err(whole_error)?;
         }
         self.truth = Some((truth.iteration, truth.time, truth.c_m_o, c2_m_o2));
         Ok(())
