@@ -452,3 +452,36 @@ fn force_never_deletes_an_input() {
     assert!(Path::new(&shard).join("runs.csv").is_file() && Path::new(&poses).is_file());
     assert!(out.join("frames/image0000.pgm").is_file());
 }
+
+/// Worker threads that cannot be started (address space bounded to 1 GB) end the campaign with
+/// an error naming the thread, never a panic; ViSP's "No solution..." (vpAfma6's inverse
+/// kinematics on a pose out of the gantry's reach) does not reach the terminal.
+#[test]
+fn failed_spawns_and_visp_chatter_stay_inside() {
+    let dir = scratch("spawn");
+    let out = dir.join("out").display().to_string();
+    let output = Command::new("bash")
+        .arg("-c")
+        .arg("ulimit -v 1000000; exec \"$0\" campaign --poses 30 --threads 256 --out \"$1\"")
+        .arg(env!("CARGO_BIN_EXE_cservo"))
+        .arg(&out)
+        .output()
+        .expect("bash runs cservo");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    match output.status.code() {
+        Some(0) => {}
+        Some(1) => assert!(stderr.contains("cannot start worker thread") && stderr.contains("--threads"), "{stderr}"),
+        code => panic!("exit {code:?}: {stderr}"),
+    }
+    let far = write(&dir, "far.csv", "0 0 5 3.14 0 0\n0 0 6 3.14 0 0\n");
+    let out = dir.join("far").display().to_string();
+    let output = Command::new(env!("CARGO_BIN_EXE_cservo"))
+        .args(["campaign", "--law", "case3", "--poses-file", &far, "--out", &out])
+        .output()
+        .expect("cservo");
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let printed = format!("{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr));
+    assert!(!printed.contains("No solution"), "{printed}");
+    let runs = std::fs::read_to_string(dir.join("far/runs.csv")).expect("runs.csv");
+    assert!(runs.lines().skip(1).all(|row| row.contains(",outside_workspace,")), "{runs}");
+}
