@@ -64,7 +64,8 @@ fn switching_each_mechanism_off_changes_the_run() {
     assert!(on.converged, "{on:?}");
     assert!(!off.converged && off.final_translation_error_m.unwrap_or(0.0) > 0.01, "{off:?}");
     // eq 50 against constant gains: λ = 0.1 is several times slower, λ = 1 faster.
-    let (adaptive, one, tenth) = (row(&rows, "adaptive", "eq 50"), row(&rows, "adaptive", "λ = 1"), row(&rows, "adaptive", "λ = 0.1"));
+    let (adaptive, one, tenth) =
+        (row(&rows, "adaptive", "eq 50"), row(&rows, "adaptive", "λ = 1"), row(&rows, "adaptive", "λ = 0.1"));
     assert!(adaptive.converged && one.converged && tenth.converged);
     assert!(tenth.iterations > 3 * adaptive.iterations, "{tenth:?} {adaptive:?}");
     assert!(one.iterations < adaptive.iterations, "{one:?} {adaptive:?}");

@@ -5,11 +5,11 @@ use crate::closed_loop::observers::{progress_bar, Replay, Streams};
 use crate::closed_loop::{LoopError, Method, Perception, PerceptionMode};
 use crate::experiment::config::{Experiment, ExperimentConfigError};
 use crate::experiment::figures::{case_figures, trajectories};
-use crate::experiment::perturb::{hold_rates, table as perturb_table, Tolerances, WorldRows};
+use crate::experiment::perturb::{hold_rates, table as perturb_table, Tolerances, ROWS_HEADER};
 use crate::experiment::run::{record_failure, run_case, CaseRun, Outputs};
 use crate::experiment::{ablation, injection_figure};
 use crate::plot::PlotError;
-use crate::record::{write_whole, RunEnd};
+use crate::record::{write_whole, RowFile, RunEnd};
 use crate::render::frames::FrameWriter;
 use crate::tasks::{Case, Positioning};
 use crate::world::conditions::{parse_noise_sigma, CalibrationErrorSize, Conditions};
@@ -121,7 +121,12 @@ pub fn main(args: Args) -> Result<(), String> {
     for warning in ignored_options(&args, &loaded) {
         run_control::warn(&warning);
     }
-    run_control::prepare_out(&request.out, args.force)?;
+    let inputs = [
+        ("--scenario", request.scenario.as_path()),
+        ("its world", &loaded.experiment.world_path),
+        ("its object model", &loaded.scenario.object.model),
+    ];
+    run_control::prepare_out(&request.out, args.force, &inputs)?;
     if let Some(count) = args.perturb {
         return perturbed(&loaded, &request.out, count as usize, args.seed, !args.quiet);
     }
@@ -136,7 +141,8 @@ pub fn main(args: Args) -> Result<(), String> {
 /// `--perturb`: the events' hold rates on `count` nudged worlds, printed and written to `out`.
 fn perturbed(loaded: &Loaded, out: &Path, count: usize, seed: u64, progress: bool) -> Result<(), String> {
     let rows_path = out.join("perturb.csv");
-    let mut rows = WorldRows::create(&rows_path).map_err(|e| e.to_string())?;
+    let mut rows =
+        RowFile::create(&rows_path, Some(ROWS_HEADER)).map_err(|e| format!("{}: {e}", rows_path.display()))?;
     let bar = progress_bar(Some(count as u64), "perturbed", "worlds", progress);
     let rates = hold_rates(
         &loaded.experiment,

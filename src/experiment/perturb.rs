@@ -13,48 +13,17 @@ use super::config::Experiment;
 use super::events::{check_events, EventCheck, UNMEASURED};
 use super::run::{run_case, CaseRun, Outputs};
 use crate::closed_loop::{LoopError, Perception, PerceptionMode};
+use crate::record::RowFile;
 use crate::tasks::Case;
 use crate::world::robot::{JointLimits, Robot};
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::fs::File;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// `perturb.csv`: one world's rows appended in one write, cut back to the last whole world if
-/// the write fails (a full disk), so the file only ever holds whole rows.
-pub struct WorldRows {
-    path: PathBuf,
-    file: File,
-    length: u64,
-}
-
-impl WorldRows {
-    /// The header of `perturb.csv`.
-    pub const HEADER: &'static str = "world,case,event,holds,margin,measured\n";
-
-    pub fn create(path: &Path) -> Result<Self, LoopError> {
-        let fail = |e: std::io::Error| LoopError::setup(format!("{}: {e}", path.display()));
-        let mut file = File::create(path).map_err(fail)?;
-        file.write_all(Self::HEADER.as_bytes()).map_err(fail)?;
-        Ok(WorldRows { path: path.to_path_buf(), file, length: Self::HEADER.len() as u64 })
-    }
-
-    fn append(&mut self, text: &str) -> Result<(), LoopError> {
-        match self.file.write_all(text.as_bytes()) {
-            Ok(()) => {
-                self.length += text.len() as u64;
-                Ok(())
-            }
-            Err(e) => {
-                let _ = self.file.set_len(self.length);
-                Err(LoopError::setup(format!("{}: {e}", self.path.display())))
-            }
-        }
-    }
-}
+/// The header of `perturb.csv` (one row per world and event).
+pub const ROWS_HEADER: &str = "world,case,event,holds,margin,measured";
 
 /// The tolerances of one perturbed world.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -205,7 +174,7 @@ pub fn hold_rates(
     count: usize,
     seed: u64,
     scratch: &Path,
-    rows: &mut WorldRows,
+    rows: &mut RowFile,
     mut progress: impl FnMut(usize),
 ) -> Result<Vec<HoldRate>, LoopError> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -230,14 +199,14 @@ pub fn hold_rates(
     Ok(rates)
 }
 
-fn write_rows(rows: &mut WorldRows, events: &WorldEvents) -> Result<(), LoopError> {
+fn write_rows(rows: &mut RowFile, events: &WorldEvents) -> Result<(), LoopError> {
     let mut text = String::new();
     for c in &events.checks {
         let measured = c.measured.replace('"', "'");
         let (world, holds, margin) = (events.world, u8::from(c.holds), c.margin);
         text.push_str(&format!("{world},{},{},{holds},{margin:.4},\"{measured}\"\n", c.case, c.id));
     }
-    rows.append(&text)
+    rows.append(text.as_bytes()).map_err(|e| LoopError::setup(format!("perturb.csv: {e}")))
 }
 
 /// The hold rates as a markdown table.
