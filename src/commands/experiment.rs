@@ -166,7 +166,7 @@ fn perturbed(loaded: &Loaded, out: &Path, count: usize, seed: u64, progress: boo
 fn ablated(loaded: &Loaded, out: &Path) -> Result<(), String> {
     let fig7 = Experiment::read(&super::defaults::fig7_experiment()?).map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
-    for variant in ablation::variants(&loaded.experiment, &fig7) {
+    for variant in ablation::variants(&loaded.experiment, &loaded.scenario, &fig7) {
         let row = ablation::run_variant(&variant, &out.join("scratch"))
             .map_err(|e| format!("{} ({}): {e}", variant.mechanism, variant.variant))?;
         rows.push(row);

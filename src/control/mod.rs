@@ -11,7 +11,7 @@
 //! | safe / activation intervals (eq 11, 41) | [`Limits::from_ratios`] |
 //! | generic weight (eq 12) | [`weights::generic_weight`] |
 //! | c_i, a_i, h^min (eq 39–42) | [`weights::minimal_coefficients`], [`weights::minimal_weight`] |
-//! | injection μ (eq 44) | [`weights::injection`] |
+//! | injection μ (eq 44) | [`weights::injection`], [`weights::band_sigmoid`] |
 //! | §III-C5 combination | [`weights::constraint_weight`] |
 //! | progress ξ (eq 49) | [`weights::progress`] |
 //! | adaptive gain (eq 50) | [`weights::adaptive_gain`] |
@@ -27,6 +27,7 @@
 //! | the norm of eq 50 ("the activation matrix norm", §V) | largest constraint weight ‖H_c‖₂ | [`GainNorm`]: ‖H_c‖_F, or ‖H‖₂ with hᵗ |
 //! | the velocity of eq 46 and Algorithm 1 | ‖q̇‖ | [`weights::StallVelocity::Effector`]: ‖ᵉJ_e q̇‖ |
 //! | beyond s^a with minimal weights (§III-C5) | eq 12 (a step at s^a) | [`ActivationStep::AtLeastMinimal`]: never below h^min |
+//! | the bands of eq 44 and eq 49 | scaled to §III-C4's width (Fig. 3's curve) | [`weights::BandReading::Literal`]: in the feature's unit |
 //!
 //! `step_guard` is this project's own addition, off unless asked for.
 

@@ -5,7 +5,7 @@
 //! | mechanism | variants | on | measured |
 //! |---|---|---|---|
 //! | joint weighting (§III-C2) | minimal (eq 43), generic (eq 12) | case 3 | path deviation from case 0's line, peak joint weight |
-//! | progress parameter (eq 49) | on, off | case 3 | whether the goal is reached |
+//! | progress parameter (eq 49) | on, off | case 3, and case 3 with the desired q3 beyond its activation limit | whether the goal is reached |
 //! | adaptive gain (eq 50) | eq 50, λ = 1, λ = 0.1 | case 3 | iterations, oscillations, violations |
 //! | eq 44's band | normalised, literal | case 3 | the largest command step against the median |
 //! | Algorithm 1 (§IV-A) | on, off | Fig. 7's scenario | whether the local minimum is left |
@@ -29,7 +29,16 @@ pub struct Variant {
     pub default: bool,
     pub case: Case,
     pub experiment: Experiment,
+    /// The world, when not the experiment's own file.
+    pub world: Option<Scenario>,
 }
+
+/// q3's experiment upper limit that puts the default world's desired q3 (0.201 m) beyond its
+/// activation limit (0.1845 m), in the last 5 % of its range: the desired pose "outside the safe
+/// joint interval" where eq 49 decides whether the goal is reached (§IV-B).
+pub const EQ49_Q3_UPPER: f64 = 0.22;
+/// eq 49's thresholds on that world (‖e_t‖, PBVS, m and rad): the joint weights fade from 0.05.
+pub const EQ49_PROGRESS: (f64, f64) = (0.005, 0.05);
 
 /// What one variant's run did.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -58,12 +67,28 @@ pub struct AblationRow {
     pub command_step_ratio: f64,
 }
 
-/// The variants on the default experiment `base` and Fig. 7's experiment `fig7`.
-pub fn variants(base: &Experiment, fig7: &Experiment) -> Vec<Variant> {
+/// The variants on the default experiment `base` (world `world`) and Fig. 7's experiment
+/// `fig7`.
+pub fn variants(base: &Experiment, world: &Scenario, fig7: &Experiment) -> Vec<Variant> {
     let with = |mechanism, variant, default, case, change: &dyn Fn(&mut Experiment)| {
         let mut experiment = base.clone();
         change(&mut experiment);
-        Variant { mechanism, variant, default, case, experiment }
+        Variant { mechanism, variant, default, case, experiment, world: None }
+    };
+    let mut beyond = world.clone();
+    beyond.robot.experiment_q_max[2] = EQ49_Q3_UPPER;
+    let eq49 = |variant, on: bool| {
+        let mut experiment = base.clone();
+        let (e0, e1) = EQ49_PROGRESS;
+        experiment.controller.progress = on.then_some(crate::control::weights::Progress { e0, e1 });
+        Variant {
+            mechanism: "progress parameter (eq 49), desired q3 beyond its activation limit",
+            variant,
+            default: on,
+            case: Case::JointLimits,
+            experiment,
+            world: Some(beyond.clone()),
+        }
     };
     let limits = Case::JointLimits;
     let mut out = vec![
@@ -71,6 +96,8 @@ pub fn variants(base: &Experiment, fig7: &Experiment) -> Vec<Variant> {
         with("joint weighting", "generic (eq 12)", false, limits, &|e| e.config.joints.weighting = Weighting::Generic),
         with("progress parameter (eq 49)", "on", true, limits, &|_| {}),
         with("progress parameter (eq 49)", "off", false, limits, &|e| e.controller.progress = None),
+        eq49("on", true),
+        eq49("off", false),
         with("adaptive gain (eq 50)", "eq 50", true, limits, &|_| {}),
         with("adaptive gain (eq 50)", "λ = 1", false, limits, &|e| e.controller.gain = Gain::Constant(1.0)),
         with("adaptive gain (eq 50)", "λ = 0.1", false, limits, &|e| e.controller.gain = Gain::Constant(0.1)),
@@ -80,7 +107,8 @@ pub fn variants(base: &Experiment, fig7: &Experiment) -> Vec<Variant> {
     let mut escape = |variant, enabled| {
         let mut experiment = fig7.clone();
         experiment.controller.escape.enabled = enabled;
-        out.push(Variant { mechanism: "Algorithm 1 (Fig. 7)", variant, default: enabled, case: limits, experiment });
+        let mechanism = "Algorithm 1 (Fig. 7)";
+        out.push(Variant { mechanism, variant, default: enabled, case: limits, experiment, world: None });
     };
     escape("on", true);
     escape("off", false);
@@ -89,7 +117,10 @@ pub fn variants(base: &Experiment, fig7: &Experiment) -> Vec<Variant> {
 
 /// Runs one variant (records in `scratch`, removed after) and measures it.
 pub fn run_variant(variant: &Variant, scratch: &Path) -> Result<AblationRow, LoopError> {
-    let scenario = Scenario::read(&variant.experiment.world_path).map_err(|e| LoopError::setup(e.to_string()))?;
+    let scenario = match &variant.world {
+        Some(world) => world.clone(),
+        None => Scenario::read(&variant.experiment.world_path).map_err(|e| LoopError::setup(e.to_string()))?,
+    };
     let scene = Scene::from_scenario(&scenario).map_err(|e| LoopError::setup(e.to_string()))?;
     let experiment = &variant.experiment;
     let mut perception = Perception::new(PerceptionMode::Ideal, &scenario, &scene, &experiment.perception_settings())?;
