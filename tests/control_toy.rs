@@ -130,7 +130,7 @@ fn step_crosses(wall: &Wall, a: Vector2<f64>, b: Vector2<f64>) -> bool {
 /// samples at or beyond a wall, and that after each step through a wall (found here by plain
 /// segment intersection) the distance to that wall is negative. Returns the violations.
 fn violations_are_counted(s: &Scenario, out: &Path) -> usize {
-    let report = run_robot(s, "test", out).expect("run");
+    let report = run_robot(s, out).expect("run");
     let mut total = 0;
     for (v, reported) in s.variants.iter().zip(&report.variants) {
         let toy = run(s, v).expect("run");

@@ -647,9 +647,6 @@ fn histogram(path: &Path, title: &str, x_label: &str, values: &[f64]) -> Result<
         points.extend([(x, c as f64), (x + width, c as f64)]);
     }
     points.push((hi, 0.0));
-    let series = [Series { label: format!("{} runs", values.len()), points }];
-    line_chart(
-        path,
-        &Chart { title, x_label, y_label: "runs", series: &series, segments: &[], markers: &[], equal_aspect: false },
-    )
+    let series = [Series::new(format!("{} runs", values.len()), points)];
+    line_chart(path, &Chart::new(title, x_label, "runs", &series))
 }

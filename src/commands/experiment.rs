@@ -4,7 +4,7 @@ use super::run_control;
 use crate::closed_loop::observers::{Replay, Streams};
 use crate::closed_loop::{LoopError, Method, Perception, PerceptionMode};
 use crate::experiment::config::{Experiment, ExperimentConfigError};
-use crate::experiment::figures::{case_figures, trajectories};
+use crate::experiment::figures::{case_figures, trajectories, Titles};
 use crate::experiment::run::{record_failure, run_case, CaseRun, Outputs};
 use crate::plot::PlotError;
 use crate::record::{write_whole, RunEnd};
@@ -206,6 +206,7 @@ pub fn run_loaded(
     progress: bool,
 ) -> Result<(Vec<CaseRun>, String), ExperimentError> {
     let Loaded { scenario, scene, .. } = loaded;
+    let paper_task = loaded.experiment.config.tasks.positioning == Positioning::Pbvs;
     let mut runs = Vec::new();
     let mut failure = None;
     for &case in &request.cases {
@@ -215,7 +216,9 @@ pub fn run_loaded(
         match run_one(request, loaded, case, progress) {
             Ok(run) => {
                 let stopped = run.facts.end != RunEnd::Completed;
-                let figures = case_figures(&run, &scenario.robot_settings().experiment_limits, &run_dir(request, case));
+                let titles = Titles { paper_experiment: paper_task, given: &loaded.experiment.config.figures };
+                let limits = &scenario.robot_settings().experiment_limits;
+                let figures = case_figures(&run, limits, &titles, &run_dir(request, case));
                 runs.push(run);
                 if let Err(e) = figures {
                     // The case itself ran: its row stays as it ended.
@@ -232,7 +235,6 @@ pub fn run_loaded(
             }
         }
     }
-    let paper_task = loaded.experiment.config.tasks.positioning == Positioning::Pbvs;
     let table = table(&runs, failure.as_ref().and_then(|(row, _)| row.as_ref()), paper_task);
     let written =
         write_table(&request.out.join("cases.md"), &table).and_then(|()| draw_trajectories(&runs, scene, &request.out));

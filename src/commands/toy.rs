@@ -4,7 +4,7 @@
 //! `DIR/curve.csv`.
 
 use crate::control::{Gain, Weighting};
-use crate::plot::{line_chart, Chart, PlotError, Series};
+use crate::plot::{line_chart, stacked_charts, Chart, PlotError, Series};
 use crate::record::{RecordError, RunRecorder, Summary};
 use crate::toy::{
     simulate, Scenario, ScenarioError, StopReason, ToyError, ToyScenario, Variant, WeightCurve, WeightSample,
@@ -135,22 +135,17 @@ fn run_file_into(path: &Path, out: &Path, force: Option<bool>) -> Result<ToyOutp
         super::run_control::prepare_out(out, force).map_err(ToyCommandError::Output)?;
     }
     Ok(match scenario {
-        ToyScenario::Robot(scenario) => {
-            let title = path.file_stem().map_or_else(|| "toy".into(), |s| s.to_string_lossy().into_owned());
-            ToyOutput::Robot(run_robot(&scenario, &title, out)?)
-        }
+        ToyScenario::Robot(scenario) => ToyOutput::Robot(run_robot(&scenario, out)?),
         ToyScenario::WeightCurve(curve) => ToyOutput::WeightCurve(draw_weight_curve(&curve, out)?),
     })
 }
 
 /// Reads a robot scenario at `path` and runs it into `out`.
 pub fn run_scenario(path: &Path, out: &Path) -> Result<ToyReport, ToyCommandError> {
-    let scenario = Scenario::read(path)?;
-    let title = path.file_stem().map_or_else(|| "toy".into(), |s| s.to_string_lossy().into_owned());
-    run_robot(&scenario, &title, out)
+    run_robot(&Scenario::read(path)?, out)
 }
 
-/// What a variant is, for the legends: its weighting, gain and escape.
+/// What a variant is, for the legends: its weighting, gain and escape, and its own goal.
 pub fn describe(variant: &Variant) -> String {
     let weighting = match variant.weighting {
         Weighting::Minimal => "minimal weight (eq 42–44)",
@@ -161,7 +156,8 @@ pub fn describe(variant: &Variant) -> String {
         Gain::Adaptive(a) => format!("adaptive λ (eq 50: {}, {}, {})", a.at_zero, a.at_infinity, a.slope_at_zero),
     };
     let escape = if variant.settings.escape.enabled { ", Algorithm 1" } else { "" };
-    format!("{}: {weighting}, {gain}{escape}", variant.name)
+    let goal = variant.goal.map_or_else(String::new, |g| format!(", goal ({}, {})", g[0], g[1]));
+    format!("{weighting}, {gain}{escape}{goal}")
 }
 
 /// The series a run's figures need, kept while it runs (at most `max_iterations` each).
@@ -172,8 +168,44 @@ struct Plotted {
     alpha: Vec<f64>,
 }
 
+/// `(x, y)` as the paper writes a point.
+fn point_text(p: [f64; 2]) -> String {
+    format!("({}, {})", p[0], p[1])
+}
+
+/// A variant's `weights.png`: the wall weights, then λ and α each on its own axis when they
+/// vary (a constant one is said in the title).
+fn draw_weights(scenario: &Scenario, variant: &Variant, kept: Plotted, path: &Path) -> Result<(), PlotError> {
+    let walls: Vec<Series> = scenario
+        .walls
+        .iter()
+        .zip(kept.weights)
+        .enumerate()
+        .map(|(k, (w, h))| Series::vs_iteration(format!("wall {k}, {} to {}", point_text(w.from), point_text(w.to)), h))
+        .collect();
+    let varies = |values: &[f64]| values.iter().any(|v| v != &values[0]);
+    let constant = |name: &str, values: &[f64]| match values.first() {
+        Some(v) if !varies(values) => format!(", {name} = {v} throughout"),
+        _ => String::new(),
+    };
+    let head = scenario.figures.weights.clone().unwrap_or_else(|| "Weights of the walls".into());
+    // With Algorithm 1 on, α staying 1 is worth saying; without it, α is 1 by definition.
+    let alpha_note = if variant.settings.escape.enabled { constant("α", &kept.alpha) } else { String::new() };
+    let title = format!("{head}: {}{alpha_note}", describe(variant));
+    let lambda = [Series::vs_iteration("gain λ", kept.lambda.iter().copied())];
+    let alpha = [Series::vs_iteration("escape factor α (Algorithm 1)", kept.alpha.iter().copied())];
+    let mut charts = vec![Chart { include_zero: true, ..Chart::new(&title, "iteration", "weight h", &walls) }];
+    if varies(&kept.lambda) {
+        charts.push(Chart { include_zero: true, ..Chart::new("gain λ (eq 50)", "iteration", "λ (1/s)", &lambda) });
+    }
+    if varies(&kept.alpha) {
+        charts.push(Chart::new("escape factor α of Algorithm 1", "iteration", "α", &alpha));
+    }
+    stacked_charts(path, &charts)
+}
+
 /// Runs every variant of `scenario` into `out/<variant>/`, then draws `out/trajectory.png`.
-pub fn run_robot(scenario: &Scenario, title: &str, out: &Path) -> Result<ToyReport, ToyCommandError> {
+pub fn run_robot(scenario: &Scenario, out: &Path) -> Result<ToyReport, ToyCommandError> {
     let mut variants = Vec::new();
     let mut plot_errors = Vec::new();
     let mut paths = Vec::new();
@@ -198,29 +230,10 @@ pub fn run_robot(scenario: &Scenario, title: &str, out: &Path) -> Result<ToyRepo
         extra.insert("final_position".into(), json!([outcome.final_position.x, outcome.final_position.y]));
         extra.insert("final_weighted_error".into(), json!(outcome.final_weighted_error));
         let summary = recorder.finish(outcome.stop == StopReason::Converged, outcome.stop.as_str(), extra)?;
-        let mut series: Vec<Series> = scenario
-            .walls
-            .iter()
-            .zip(kept.weights)
-            .enumerate()
-            .map(|(k, (w, h))| Series::vs_iteration(format!("h of wall {k}, {:?}–{:?}", w.from, w.to), h))
-            .collect();
-        series.push(Series::vs_iteration("gain λ", kept.lambda));
-        series.push(Series::vs_iteration("escape factor α (Algorithm 1)", kept.alpha));
-        let chart_title = format!("{}: wall weights, λ and α", describe(variant));
-        let chart = Chart {
-            title: &chart_title,
-            x_label: "iteration",
-            y_label: "h, λ, α",
-            series: &series,
-            segments: &[],
-            markers: &[],
-            equal_aspect: false,
-        };
-        if let Err(e) = line_chart(&dir.join("weights.png"), &chart) {
+        paths.push(Series::new(describe(variant), std::mem::take(&mut kept.path)));
+        if let Err(e) = draw_weights(scenario, variant, kept, &dir.join("weights.png")) {
             plot_errors.push(e);
         }
-        paths.push(Series { label: describe(variant), points: kept.path });
         variants.push(VariantReport { name: variant.name.clone(), dir, summary });
     }
     let segments: Vec<[(f64, f64); 2]> =
@@ -229,15 +242,18 @@ pub fn run_robot(scenario: &Scenario, title: &str, out: &Path) -> Result<ToyRepo
         .chain(scenario.variants.iter().filter_map(|v| v.goal))
         .map(|g| (g[0], g[1]))
         .collect();
-    let chart_title = format!("{title}: paths (walls in black, goals ×)");
+    let title = scenario.figures.trajectory.clone().unwrap_or_else(|| {
+        let plural = if walls == 1 { "" } else { "s" };
+        format!("Paths of the 2D point robot among {walls} wall{plural}, from {}", point_text(scenario.start))
+    });
     let chart = Chart {
-        title: &chart_title,
-        x_label: "x",
-        y_label: "y",
-        series: &paths,
         segments: &segments,
+        segments_label: "walls",
         markers: &goals,
+        markers_label: if goals.len() == 1 { "goal" } else { "goals" },
         equal_aspect: true,
+        mark_ends: true,
+        ..Chart::new(&title, "x", "y", &paths)
     };
     if let Err(e) = line_chart(&out.join("trajectory.png"), &chart) {
         plot_errors.push(e);
@@ -266,32 +282,23 @@ pub fn draw_weight_curve(curve: &WeightCurve, out: &Path) -> Result<CurveReport,
         samples.iter().filter(|p| keep(p.s)).map(|p| (p.s, value(p))).filter(|&(_, h)| h <= c.shown_weight).collect()
     };
     let series = [
-        Series { label: "generic weight alone (eq 12)".into(), points: points(&|_| true, &|p| p.generic) },
-        Series {
-            label: format!(
-                "C1, upper bound: μ h^min (eq 43), h^min = {}, in [s^s⁺, s^a⁺]; eq 12 beyond",
-                c.upper_h_min
-            ),
-            points: points(&|s| s >= middle, &|p| p.weight),
-        },
-        Series {
-            label: format!("C2, lower bound: μ h^min, h^min = {}, in [s^a⁻, s^s⁻]; eq 12 beyond", c.lower_h_min),
-            points: points(&|s| s <= middle, &|p| p.weight),
-        },
+        Series::new("generic weight alone (eq 12)", points(&|_| true, &|p| p.generic)),
+        Series::new(
+            format!("C1, upper bound: μ h^min (eq 43), h^min = {}, in [s^s⁺, s^a⁺]; eq 12 beyond", c.upper_h_min),
+            points(&|s| s >= middle, &|p| p.weight),
+        )
+        .coloured((214, 39, 40)),
+        Series::new(
+            format!("C2, lower bound: μ h^min, h^min = {}, in [s^a⁻, s^s⁻]; eq 12 beyond", c.lower_h_min),
+            points(&|s| s <= middle, &|p| p.weight),
+        )
+        .coloured((44, 160, 44)),
     ];
     let title = format!(
-        "Fig. 6: h^c over s ∈ [{}, {}], activation [{}, {}], safe [{}, {}]",
+        "Fig. 6: weight of one feature over s ∈ [{}, {}], activation [{}, {}], safe [{}, {}]",
         l.lower, l.upper, l.activation_lower, l.activation_upper, l.safe_lower, l.safe_upper
     );
-    let chart = Chart {
-        title: &title,
-        x_label: "s",
-        y_label: "h^c",
-        series: &series,
-        segments: &[],
-        markers: &[],
-        equal_aspect: false,
-    };
+    let chart = Chart::new(&title, "s", "weight h^c", &series);
     let plot_errors = line_chart(&out.join("weights.png"), &chart).err().into_iter().collect();
     Ok(CurveReport {
         curve: *curve,

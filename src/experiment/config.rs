@@ -50,6 +50,10 @@ pub struct ExperimentConfig {
     /// paper's law is applied as is.
     #[serde(default)]
     pub step_guard: Option<f64>,
+    /// Titles of the per-case figures, by file stem (`joints = "Fig. 7a: …"`); without one,
+    /// §V's figures carry the paper's numbers and the others a title in words.
+    #[serde(default)]
+    pub figures: std::collections::BTreeMap<String, String>,
 }
 
 /// `[tasks]`: the positioning task (PBVS by default, the paper's §V).
@@ -250,6 +254,12 @@ impl Experiment {
                 return Err(field("step_guard", format!("{g} is not in (0, 1]")));
             }
         }
+        if let Some(stem) = config.figures.keys().find(|k| !super::figures::CASE_FIGURES.contains(&k.as_str())) {
+            return Err(field(
+                &format!("figures.{stem}"),
+                format!("is not a figure; the figures are {}", super::figures::CASE_FIGURES.join(", ")),
+            ));
+        }
         let inset = config.eye_to_hand_inset_px;
         if !(0.0..100.0).contains(&inset) {
             return Err(field("eye_to_hand_inset_px", format!("{inset} is not in [0, 100) pixels")));
@@ -328,6 +338,7 @@ mod tests {
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nunknown_field = 1\n"), "unknown_field"),
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[tasks]\npositioning = \"ibvs\"\n"), "positioning"),
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nmax_iterations = 0\n"), "max_iterations"),
+            (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[figures]\njoint = \"Fig. 7\"\n"), "figures.joint"),
             (format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\nmax_iterations = 100001\n"), "1..=100000"),
             (
                 format!("{base}desired_c_m_o = [0, 0, 0.5, 0, 0, 0]\n[tracking]\nlandmark_dot_shape_precision = 1.5\n"),

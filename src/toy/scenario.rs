@@ -14,6 +14,9 @@
 //! [[walls]]                # at most 16; d < 0 once a step has passed through the segment
 //! from = [-2.0, 2.0]
 //! to = [-2.0, 8.0]
+//! [figures]                # optional titles: trajectory.png, each variant's weights.png
+//! trajectory = "Fig. 5a: robot paths, minimal against generic weight"
+//! weights = "Fig. 5b: weight of the wall"
 //! [[variants]]             # at most 8, one run each, in DIR/<name>/
 //! name = "minimal"         # [A-Za-z0-9_-], 1 to 64 characters, unique
 //! weighting = "minimal"
@@ -136,9 +139,21 @@ pub struct Scenario {
     pub constraint: WallConstraint,
     pub walls: Vec<Wall>,
     pub variants: Vec<Variant>,
+    /// The figures' titles, when the scenario reproduces a figure of the paper.
+    #[serde(default)]
+    pub figures: ToyFigures,
     /// Lower bound 0, activation dᵃ and safe dˢ, from `constraint`.
     #[serde(skip, default = "placeholder_limits")]
     pub limits: Limits,
+}
+
+/// `[figures]`: the titles of `trajectory.png` and of each variant's `weights.png` (followed by
+/// what the variant is), e.g. `trajectory = "Fig. 5a: robot paths"`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToyFigures {
+    pub trajectory: Option<String>,
+    pub weights: Option<String>,
 }
 
 fn placeholder_limits() -> Limits {
