@@ -559,7 +559,7 @@ fn view_cube(view: &Chart3) -> [(f64, f64); 3] {
 
 /// The (yaw, pitch) among oblique viewpoints (pitch 0.2 to 0.65 rad, yaw every 15°) at which
 /// the two closest paths are farthest apart on the page: their mean distance at the same fraction
-/// of their length.
+/// of their length (a single path: the view that spreads it most).
 fn best_view(view: &Chart3, cube: &[(f64, f64); 3]) -> (f64, f64) {
     const SAMPLES: usize = 40;
     let unit = |p: &(f64, f64, f64)| {
@@ -577,6 +577,15 @@ fn best_view(view: &Chart3, cube: &[(f64, f64); 3]) -> (f64, f64) {
         builder.yaw = yaw;
         builder.pitch = pitch;
         let m = builder.into_matrix();
+        if sampled.len() < 2 {
+            // One path: the view that spreads it most (the area of its box on the page).
+            let page: Vec<(i32, i32)> = sampled.iter().flatten().map(|&p| m * p).collect();
+            let span = |f: fn(&(i32, i32)) -> i32| {
+                let values = page.iter().map(f);
+                f64::from(values.clone().max().unwrap_or(0) - values.min().unwrap_or(0))
+            };
+            return span(|p| p.0) * span(|p| p.1);
+        }
         let mut closest = f64::INFINITY;
         for (i, a) in sampled.iter().enumerate() {
             for b in &sampled[i + 1..] {
@@ -626,7 +635,7 @@ fn draw_view<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>,
     // Two axes meet at each bottom corner: their end ticks are left unlabelled, not overprinted.
     let inner = |lo: f64, hi: f64| {
         move |v: &f64| {
-            if (v - lo).min(hi - v) < 0.06 * (hi - lo) {
+            if (v - lo).min(hi - v) < 0.1 * (hi - lo) {
                 String::new()
             } else {
                 tick_label(v)

@@ -544,7 +544,9 @@ fn finish(out: &Path, summary: &CampaignSummary, seconds: &BTreeMap<String, f64>
                 continue;
             }
             let path = out.join(format!("{name}_{}.png", law.law));
-            histogram(&path, &format!("{}: {title}", law.law), name, &values).map_err(|e| e.to_string())?;
+            let x_label = if name == "max_weight" { "largest constraint weight" } else { "iterations" };
+            let title = format!("§V-F, law {}: {title}", law.law);
+            histogram(&path, &title, x_label, &values).map_err(|e| e.to_string())?;
         }
     }
     Ok(text)

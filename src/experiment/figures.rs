@@ -250,13 +250,13 @@ fn case_colour(case: u8) -> Option<Colour> {
 /// Fig. 20: the camera paths of every run, on the left projected in the eye-to-hand image
 /// (pixels, v down the page as in the image), zoomed on the paths, which cover a small part of
 /// the image; on the right in 3D in the base frame (metres), from the viewpoint that sets them
-/// farthest apart. Runs of different cases are named and coloured by case as in the paper (PBVS
-/// cyan, case 1 blue, case 2 green, case 3 red); runs of one case (the laws of `cservo compare`)
-/// by their law.
+/// farthest apart. Runs each of its own case are named and coloured by case as in the paper
+/// (PBVS cyan, case 1 blue, case 2 green, case 3 red); runs sharing a case (the laws of
+/// `cservo compare`) by their law.
 pub fn trajectories(runs: &[CaseRun], scene: &Scene, path: &Path) -> Result<(), PlotError> {
     let camera = &scene.eye_to_hand;
     let c2_m_f = scene.f_m_c2.truth.inverse();
-    let by_case = runs.windows(2).any(|w| w[0].facts.case != w[1].facts.case);
+    let by_case = runs.iter().enumerate().all(|(k, run)| runs[..k].iter().all(|r| r.facts.case != run.facts.case));
     let label = |run: &CaseRun| {
         if by_case {
             format!("case {}: {}", run.facts.case, run.facts.description)
@@ -297,11 +297,17 @@ pub fn trajectories(runs: &[CaseRun], scene: &Scene, path: &Path) -> Result<(), 
     let markers: Vec<(f64, f64)> = series.iter().filter_map(|s| s.points.first().copied()).take(1).collect();
     let start: Vec<(f64, f64, f64)> = paths.iter().filter_map(|s| s.points.first().copied()).take(1).collect();
     let (width, height) = (camera.width, camera.height);
+    // Fig. 20 is the cases' paths; the laws of `cservo compare` have no figure in the paper.
+    let (title, title_3d) = if by_case {
+        ("Fig. 20: camera paths seen by the eye-to-hand camera", "Fig. 20, in 3D: camera paths in the base frame")
+    } else {
+        ("Camera paths of the laws seen by the eye-to-hand camera", "Camera paths of the laws in 3D, base frame")
+    };
     let u_label = format!("u (px; the image is {width} × {height}, zoomed on the paths)");
     chart_and_view(
         path,
         &Chart {
-            title: "Fig. 20: camera paths seen by the eye-to-hand camera",
+            title,
             x_label: &u_label,
             y_label: "v (px)",
             series: &series,
@@ -316,7 +322,7 @@ pub fn trajectories(runs: &[CaseRun], scene: &Scene, path: &Path) -> Result<(), 
             mark_ends: true,
         },
         &Chart3 {
-            title: "Fig. 20, in 3D: camera paths in the base frame",
+            title: title_3d,
             axis_labels: ["x (m)", if object_below { "−z (m)" } else { "z (m)" }, "y (m)"],
             series: &paths,
             markers: &start,
