@@ -119,7 +119,7 @@ fn weight_text(w: f64) -> String {
 
 /// One series per row of a group's weights (`rows[k][r]`: row r at command k). The rows that
 /// peak highest are named with their peak (Figs 14, 15, 18 comment on them), all of them when
-/// at most [`NAMED_PEAKS`] + 1 rise above 0; the others are drawn unnamed and described by the
+/// at most `NAMED_PEAKS` + 1 (6) rise above 0; the others are drawn unnamed and described by the
 /// returned text, for the legend's count ("peaking at 0.31 or less, 12 of them never above 0").
 pub fn weight_series(group: &str, rows: &[Vec<f64>]) -> (Vec<Series>, String) {
     let count = rows.iter().map(Vec::len).max().unwrap_or(0);
