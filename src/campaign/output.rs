@@ -113,7 +113,9 @@ fn write_tables(out: &Path, summary: &CampaignSummary, seconds: &BTreeMap<String
                 continue;
             }
             let path = out.join(format!("{name}_{}.png", law.law));
-            write_whole_with(&path, |temporary| histogram(temporary, &format!("{}: {title}", law.law), name, &values))
+            let x_label = if name == "max_weight" { "largest constraint weight" } else { "iterations" };
+            let title = format!("§V-F, law {}: {title}", law.law);
+            write_whole_with(&path, |temporary| histogram(temporary, &title, x_label, &values))
                 .map_err(|e| e.to_string())?;
         }
     }
@@ -138,9 +140,6 @@ fn histogram(path: &Path, title: &str, x_label: &str, values: &[f64]) -> Result<
         points.extend([(x, c as f64), (x + width, c as f64)]);
     }
     points.push((hi, 0.0));
-    let series = [Series { label: format!("{} runs", values.len()), points }];
-    line_chart(
-        path,
-        &Chart { title, x_label, y_label: "runs", series: &series, segments: &[], markers: &[], equal_aspect: false },
-    )
+    let series = [Series::new(format!("{} runs", values.len()), points)];
+    line_chart(path, &Chart::new(title, x_label, "runs", &series))
 }

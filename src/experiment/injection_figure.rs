@@ -5,6 +5,7 @@
 
 use crate::control::weights::{band_sigmoid, BandReading};
 use crate::plot::{line_chart, Chart, PlotError, Series};
+use crate::record::write_whole_with;
 use crate::world::scenario::Scenario;
 use std::path::Path;
 
@@ -35,7 +36,7 @@ fn curve(label: String, width: f64, reading: BandReading) -> Series {
             (x, band_sigmoid(x * width, width, reading))
         })
         .collect();
-    Series { label, points }
+    Series::new(label, points)
 }
 
 /// Draws Fig. 3 into `path`: the normalised reading once (it is the same in every unit), the
@@ -46,16 +47,20 @@ pub fn draw(path: &Path, bands: &[(String, f64)]) -> Result<(), PlotError> {
     for (label, width) in bands {
         series.push(curve(format!("literal: {label}"), *width, BandReading::Literal));
     }
-    line_chart(
-        path,
-        &Chart {
-            title: "Fig. 3: injection μ (eq 44) across the band, two readings",
-            x_label: "(s − s^s) / (s^a − s^s)",
-            y_label: "μ",
-            series: &series,
-            segments: &[],
-            markers: &[],
-            equal_aspect: false,
-        },
-    )
+    let chart = Chart::new(
+        "Fig. 3: injection μ (eq 44) across the band, two readings",
+        "(s − s^s) / (s^a − s^s)",
+        "μ",
+        &series,
+    );
+    // Drawn into a temporary file and renamed: a reader never meets half a PNG.
+    let mut failure = None;
+    write_whole_with(path, |temporary| {
+        line_chart(temporary, &chart).map_err(|e| {
+            let message = e.to_string();
+            failure = Some(e);
+            message
+        })
+    })
+    .map_err(|e| failure.unwrap_or(PlotError::Draw { path: path.display().to_string(), message: e.to_string() }))
 }
