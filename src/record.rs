@@ -69,6 +69,16 @@ pub fn write_whole(path: &Path, text: &str) -> Result<(), RecordError> {
     std::fs::rename(&temporary, path).map_err(|e| io_error(path, e))
 }
 
+/// A free text as one CSV field: on one line, quoted when it holds a comma or a quote.
+pub fn csv_text(text: &str) -> String {
+    let line = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    if line.contains([',', '"']) {
+        format!("\"{}\"", line.replace('"', "\"\""))
+    } else {
+        line
+    }
+}
+
 /// One line of `log.jsonl`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct IterationRecord {

@@ -3,12 +3,12 @@
 //! and from ViSP's `initFromPoints` file.
 
 use constrained_servo::camera::read_camera_xml;
-use constrained_servo::commands::track::{run, OnLoss, TrackRequest};
 use constrained_servo::geometry::{pose_to_vector, read_pose_file, Pose};
 use constrained_servo::image::GrayImage;
 use constrained_servo::perception::init_pose::{read_init_pose, InitFormat};
 use constrained_servo::perception::model_tracking::{FrameStatus, TrackerKind, TrackingHealth};
 use constrained_servo::perception::stream::{open_stream, FrameRange};
+use constrained_servo::perception::track_session::{run, OnLoss, TrackRequest};
 use opencv::core::{Mat, Size};
 use opencv::prelude::*;
 use opencv::videoio::VideoWriter;

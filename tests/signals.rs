@@ -174,7 +174,7 @@ fn interrupt_track(signal: &str, code: i32) {
     let text = std::fs::read_to_string(out.join("poses.csv")).expect("poses.csv");
     assert!(text.ends_with('\n'));
     let mut rows = text.lines();
-    assert_eq!(rows.next(), Some(constrained_servo::commands::track::POSES_HEADER));
+    assert_eq!(rows.next(), Some(constrained_servo::perception::track_session::POSES_HEADER));
     let mut count = 0;
     for (k, row) in rows.enumerate() {
         let fields: Vec<&str> = row.split(',').collect();

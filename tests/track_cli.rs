@@ -2,8 +2,8 @@
 //! breaks mid-stream, the `--out` policy, a reason for every lost frame with `--on-loss stop`
 //! and `continue`, and `--truth` in ViSP's one-matrix-per-file layout.
 
-use constrained_servo::commands::track::POSES_HEADER;
 use constrained_servo::geometry::{pose_from_vector, to_row_major};
+use constrained_servo::perception::track_session::POSES_HEADER;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

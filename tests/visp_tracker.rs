@@ -1,10 +1,10 @@
 //! The edge tracker on ViSP's own `mbt/cube` sequence, and its error paths.
 
-use constrained_servo::commands::track::{run, OnLoss, TrackRequest};
 use constrained_servo::geometry::{pose_from_vector, read_pose_file};
 use constrained_servo::image::GrayImage;
 use constrained_servo::perception::model_tracking::{tracker_from_files, FrameStatus, TrackerKind, TrackingHealth};
 use constrained_servo::perception::stream::FrameRange;
+use constrained_servo::perception::track_session::{run, OnLoss, TrackRequest};
 use constrained_servo::visp::{cblas_library, EdgeTracker, ErrorKind};
 use std::path::{Path, PathBuf};
 
@@ -52,7 +52,7 @@ fn whole_cube_sequence_is_tracked_and_repeatable() {
     let b = std::fs::read(&second.csv).expect("second csv");
     assert_eq!(a, b, "two runs must write identical poses.csv");
     let text = String::from_utf8(a).expect("utf8");
-    assert!(text.starts_with(&format!("{}\n", constrained_servo::commands::track::POSES_HEADER)));
+    assert!(text.starts_with(&format!("{}\n", constrained_servo::perception::track_session::POSES_HEADER)));
 }
 
 #[test]
@@ -301,7 +301,7 @@ fn hybrid_tracks_the_cube_sequence_and_holds_where_edges_slip() {
         let (pe, ph) = (e.tracked.c_m_o.expect("edge pose"), h.tracked.c_m_o.expect("hybrid pose"));
         worst_mm = worst_mm.max(1e3 * (pe.translation.vector - ph.translation.vector).norm());
     }
-    let last_error = |rows: &[constrained_servo::commands::track::TrackRow]| {
+    let last_error = |rows: &[constrained_servo::perception::track_session::TrackRow]| {
         rows[rows.len() - 20..].iter().map(|r| r.tracked.projection_error_deg.expect("error")).sum::<f64>() / 20.0
     };
     let (edge_end, hybrid_end) = (last_error(&edge.rows), last_error(&hybrid.rows));

@@ -6,10 +6,10 @@
 use super::super::run::{Ending, Observer, Step, Truth};
 use super::super::{LoopError, Perception};
 use crate::camera::Intrinsics;
-use crate::commands::track::csv_text;
 use crate::geometry::{pose_to_vector, Pose};
 use crate::perception::measurement::{Lost, Measurement};
 use crate::perception::model_tracking::TrackingHealth;
+use crate::record::csv_text;
 use crate::world::scenario::CameraModel;
 use crate::world::scene::Scene;
 use std::fs::File;
