@@ -129,15 +129,48 @@ fn first_last_and_step_pick_indices_of_a_pattern_and_a_folder() {
     for i in [7, 8, 9, 10] {
         cube_frame(i).write(&dir.join(format!("b{i:02}.png"))).expect("write");
     }
-    let range = FrameRange { first: Some(1), last: Some(3), step: 2 };
+    // A folder's frame is the number in its file name, as a pattern's is.
+    let range = FrameRange { first: Some(8), last: Some(10), step: 2 };
     let frames: Vec<(usize, String)> = open_stream(&dir.to_string_lossy(), range)
         .expect("folder")
         .map(|f| f.expect("frame"))
         .map(|f| (f.index, f.name))
         .collect();
-    assert_eq!(frames.len(), 2);
-    assert_eq!(frames[0].0, 1);
+    assert_eq!(frames.iter().map(|f| f.0).collect::<Vec<_>>(), [8, 10]);
     assert!(frames[0].1.ends_with("b08.png") && frames[1].1.ends_with("b10.png"), "{frames:?}");
+    let past = open_stream(&dir.to_string_lossy(), FrameRange { first: None, last: Some(11), step: 1 });
+    assert!(past.is_err_and(|e| e.to_string().contains("--last 11 is past the folder's last image (frame 10")));
+    cube_frame(11).write(&dir.join("b.png")).expect("write");
+    let unnumbered = open_stream(&dir.to_string_lossy(), FrameRange::default());
+    assert!(unnumbered.is_err_and(|e| e.to_string().contains("b.png has no frame number in its name, where the other")));
+    std::fs::remove_file(dir.join("b.png")).expect("remove");
+    cube_frame(11).write(&dir.join("c08.png")).expect("write");
+    let twice = open_stream(&dir.to_string_lossy(), FrameRange::default());
+    assert!(twice.is_err_and(|e| e.to_string().contains("both carry frame number 8")));
+}
+
+/// A link that does not resolve, or a FIFO, among the frames is an error naming it: skipped, it
+/// would shift nothing now, but a frame would be missing without a word.
+#[test]
+fn links_that_do_not_resolve_and_non_files_are_named() {
+    for (name, make) in [("dangling", 0), ("fifo", 1)] {
+        let dir = scratch(name);
+        for i in [1, 2, 4] {
+            cube_frame(i).write(&dir.join(format!("image_{i:04}.pgm"))).expect("write");
+        }
+        let odd = dir.join("image_0003.pgm");
+        if make == 0 {
+            std::os::unix::fs::symlink(dir.join("gone.pgm"), &odd).expect("link");
+        } else {
+            let status = std::process::Command::new("mkfifo").arg(&odd).status().expect("mkfifo");
+            assert!(status.success());
+        }
+        for spec in [dir.to_string_lossy().into_owned(), dir.join("image_%04d.pgm").to_string_lossy().into_owned()] {
+            let message = open_stream(&spec, FrameRange::default()).err().map(|e| e.to_string()).unwrap_or_default();
+            let why = if make == 0 { "is a link that does not resolve" } else { "is not a regular file" };
+            assert!(message.contains("image_0003.pgm") && message.contains(why), "{spec}: {message}");
+        }
+    }
 }
 
 #[test]

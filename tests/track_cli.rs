@@ -174,12 +174,35 @@ fn truth_in_visps_one_matrix_per_file_layout() {
     assert!(s["worst_translation_error_m"].as_f64().is_some_and(|w| w < 1e-8), "{s}");
     assert!(s["mean_rotation_error_rad"].as_f64().is_some(), "{s}");
 
-    // Shifted by one file, every frame but the first is off by its motion.
+    assert_eq!((s["frames_without_truth"].as_u64(), s["truth_without_frame"].as_u64()), (Some(0), Some(0)));
+
+    // Paired by number: without frame 0's file, frame 0 is counted as without truth and the
+    // others still pair.
     std::fs::remove_file(truth.join("cMo_0000.txt")).expect("remove");
-    let out = dir.join("shifted");
+    let out = dir.join("fewer");
     let run = track(&images, &mbt("cube.0.pos"), &out, &["--truth", truth.to_str().expect("path")]);
     assert_eq!(run.status.code(), Some(0));
-    assert!(summary(&out)["worst_translation_error_m"].as_f64().is_some_and(|w| w > 1e-5));
+    let s = summary(&out);
+    assert_eq!((s["frames_against_truth"].as_u64(), s["frames_without_truth"].as_u64()), (Some(19), Some(1)), "{s}");
+    assert!(s["worst_translation_error_m"].as_f64().is_some_and(|w| w < 1e-8), "{s}");
+    // Numbered one off (frame k's file named k + 1), every frame but one is off by its motion,
+    // and the truth of number 20 has no frame.
+    let shifted = dir.join("cMo-shifted");
+    std::fs::create_dir_all(&shifted).expect("dir");
+    for k in 1..20 {
+        std::fs::copy(truth.join(format!("cMo_{k:04}.txt")), shifted.join(format!("cMo_{:04}.txt", k + 1)))
+            .expect("copy");
+    }
+    let out = dir.join("shifted");
+    let run = track(&images, &mbt("cube.0.pos"), &out, &["--truth", shifted.to_str().expect("path")]);
+    assert_eq!(run.status.code(), Some(0));
+    let s = summary(&out);
+    assert!(s["worst_translation_error_m"].as_f64().is_some_and(|w| w > 1e-5), "{s}");
+    assert_eq!((s["frames_without_truth"].as_u64(), s["truth_without_frame"].as_u64()), (Some(2), Some(1)), "{s}");
+    // A link that does not resolve among the truth files is named.
+    std::os::unix::fs::symlink(dir.join("gone.txt"), shifted.join("cMo_0001.txt")).expect("link");
+    let run = track(&images, &mbt("cube.0.pos"), &dir.join("bad"), &["--truth", shifted.to_str().expect("path")]);
+    assert!(text(&run.stderr).contains("cMo_0001.txt is a link that does not resolve"), "{}", text(&run.stderr));
 
     // A file that is not a matrix is named.
     std::fs::write(truth.join("cMo_0005.txt"), "1 0 0 0\n0 1 0 0\n0 0 1 0.5\n").expect("write");
@@ -193,4 +216,48 @@ fn truth_in_visps_one_matrix_per_file_layout() {
     std::fs::write(&csv, "frame,x\n0,1\n").expect("write");
     let run = track(&images, &mbt("cube.0.pos"), &dir.join("bad"), &["--truth", csv.to_str().expect("path")]);
     assert!(text(&run.stderr).contains("no `tx` column"), "{}", text(&run.stderr));
+}
+
+/// ViSP numbers its sequences from 1 (Castle-simu's `Image_0001.pgm`, `Camera_001.txt`): the
+/// frames pair with their truth by that number whether the images are a pattern or a folder.
+#[test]
+fn a_one_based_sequence_pairs_by_number_as_a_pattern_and_as_a_folder() {
+    let dir = scratch("one-based");
+    let images = dir.join("Images");
+    std::fs::create_dir_all(&images).expect("dir");
+    for k in 1..=8 {
+        std::fs::copy(
+            Path::new(MBT).join(format!("cube/image{:04}.pgm", k - 1)),
+            images.join(format!("Image_{k:04}.pgm")),
+        )
+        .expect("copy");
+    }
+    let pattern = images.join("Image_%04d.pgm").to_string_lossy().into_owned();
+    let reference = dir.join("reference");
+    let run = track(&pattern, &mbt("cube.0.pos"), &reference, &[]);
+    assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+    let truth = dir.join("CameraPose");
+    std::fs::create_dir_all(&truth).expect("dir");
+    let reference_rows = rows(&reference);
+    assert_eq!(reference_rows[0][0], "1", "the first frame is number 1");
+    for row in &reference_rows {
+        let v: Vec<f64> = row[1..7].iter().map(|t| t.parse().expect("number")).collect();
+        let m = to_row_major(&pose_from_vector(&[v[0], v[1], v[2], v[3], v[4], v[5]]));
+        let text: Vec<String> =
+            m.chunks(4).map(|r| r.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(" ")).collect();
+        let number: usize = row[0].parse().expect("frame");
+        std::fs::write(truth.join(format!("Camera_{number:03}.txt")), text.join("\n")).expect("write");
+    }
+    let mut outcomes = Vec::new();
+    for (name, images) in [("pattern", pattern.clone()), ("folder", images.to_string_lossy().into_owned())] {
+        let out = dir.join(name);
+        let run = track(&images, &mbt("cube.0.pos"), &out, &["--truth", truth.to_str().expect("path")]);
+        assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+        let s = summary(&out);
+        assert_eq!(s["frames_against_truth"], 8, "{name}: {s}");
+        assert_eq!((s["frames_without_truth"].as_u64(), s["truth_without_frame"].as_u64()), (Some(0), Some(0)));
+        assert!(s["worst_translation_error_m"].as_f64().is_some_and(|w| w < 1e-8), "{name}: {s}");
+        outcomes.push(rows(&out));
+    }
+    assert_eq!(outcomes[0], outcomes[1], "the same rows, frame numbers included");
 }

@@ -8,7 +8,9 @@ use std::path::PathBuf;
 
 /// Help of `--images`, shared by the commands that read a stream.
 pub const IMAGES_HELP: &str = "The image stream: a folder of images (pgm, ppm, png, jpg, jpeg, bmp, tif, tiff; \
-    indexed 0, 1, ... in name order), a printf pattern with %d or %0Nd in the file name (e.g. dir/image%04d.pgm; \
+    each frame indexed by the number in its file name, Image_0001.pgm is frame 1, as ViSP numbers its sequences, \
+    or by name order from 0 when no name carries a number; \
+    a link that does not resolve or a non-file among them is an error), a printf pattern with %d or %0Nd in the file name (e.g. dir/image%04d.pgm; \
     indexed by the number; a missing index is an error), a video file (avi, mp4, mkv, mov, webm, mpg, mpeg, m4v, \
     ogv; converted to grayscale, indexed by frame from 0) or a camera (/dev/video0 or camera:0)";
 
@@ -57,8 +59,10 @@ pub struct Args {
     /// against: a CSV with a header holding `frame,tx,ty,tz,tux,tuy,tuz` (rows matched by the
     /// stream's frame index; the eye_in_hand_truth.csv that `experiment --save-streams` writes),
     /// or ViSP's layout, a folder of files each holding one 4x4 cMo matrix (16 numbers, as
-    /// vpHomogeneousMatrix::save writes, or saveYAML): the k-th file in name order, from 0, is
-    /// the truth of the stream's frame index k. cMo only: cMw (camera in the world) is not
+    /// vpHomogeneousMatrix::save writes, or saveYAML): the file whose name carries the number k
+    /// (Castle-simu's CameraPose/Camera_001.txt: k = 1) is the truth of frame k, the frame whose
+    /// file name carries k. Frames without truth and truth without a frame are counted in the
+    /// summary. cMo only: cMw (camera in the world) is not
     /// supported, since it needs the object's world pose; such a folder cannot be told apart
     /// and would be read as cMo.
     #[arg(long, value_name = "F")]
@@ -164,9 +168,10 @@ pub fn main(args: Args) -> Result<(), String> {
     let report = session.run(&request, &lost, &super::run_control::interrupted_by);
     bar.finish_and_clear();
     let report = report.map_err(|e| e.to_string())?;
-    let truth = match report.truth_errors() {
+    let mut truth = match report.truth_errors() {
         Some(e) => format!(
-            "; against the truth: mean {:.2} mm, {:.3}°, worst {:.2} mm, {:.3}°",
+            "; against the truth ({} frames): mean {:.2} mm, {:.3}°, worst {:.2} mm, {:.3}°",
+            e.frames,
             1e3 * e.mean_translation_m,
             e.mean_rotation_rad.to_degrees(),
             1e3 * e.worst_translation_m,
@@ -174,6 +179,12 @@ pub fn main(args: Args) -> Result<(), String> {
         ),
         None => String::new(),
     };
+    if let Some(p) = report.pairing {
+        truth.push_str(&format!(
+            " ({} frames without truth, {} truth poses without a frame)",
+            p.frames_without_truth, p.truth_without_frame
+        ));
+    }
     super::print_report(&format!(
         "tracked {} frames of a {} ({} lost), {:.2} ms per frame; {}; initial pose from {} as a {}{truth}; poses in {}\n",
         report.rows.len(),

@@ -1,7 +1,9 @@
 //! Recorded or live image streams, read one frame at a time as (index, grayscale image).
 //!
 //! A stream is one of:
-//! - a folder of images (pgm, ppm, png, jpg, jpeg, bmp, tif, tiff), in name order, indexed 0, 1, …;
+//! - a folder of images (pgm, ppm, png, jpg, jpeg, bmp, tif, tiff), each indexed by the number
+//!   in its file name (`image_0042.pgm` is frame 42), as a pattern is; when no name carries a
+//!   number, by name order from 0;
 //! - a printf pattern with one `%d` or `%0Nd` in the file name (`dir/image%04d.pgm`), indexed by
 //!   the number in the name;
 //! - a video file (avi, mp4, mkv, mov, webm, mpg, mpeg, m4v, ogv), indexed by frame from 0,
@@ -215,9 +217,10 @@ impl ImagePattern {
         for entry in entries {
             let entry = entry.map_err(|source| StreamError::Folder { path: shown.clone(), source })?;
             if let Some(index) = entry.file_name().to_str().and_then(|n| self.index_of(n)) {
-                if entry.path().is_file() {
-                    indices.push(index);
+                if let Some(why) = not_a_file(&entry.path()) {
+                    return Err(StreamError::Spec { stream: stream.to_owned(), message: why });
                 }
+                indices.push(index);
             }
         }
         indices.sort_unstable();
@@ -231,7 +234,7 @@ impl ImagePattern {
 /// One frame of a stream.
 #[derive(Debug, Clone)]
 pub struct Frame {
-    /// Index in the stream (file number, position in the folder, or frame of the video).
+    /// Index in the stream (the number in the file name, or the frame of the video from 0).
     pub index: usize,
     /// The file, or `frame N of VIDEO`, for messages.
     pub name: String,
@@ -352,10 +355,36 @@ impl Iterator for ImageStream {
     }
 }
 
+/// The number a frame's file name carries: the last run of digits in its stem
+/// (`image_0042.pgm` is frame 42), as ViSP numbers its sequences.
+pub fn frame_number(file: &Path) -> Option<usize> {
+    let stem = file.file_stem()?.to_str()?;
+    let end = stem.rfind(|c: char| c.is_ascii_digit())? + 1;
+    let start = stem[..end].rfind(|c: char| !c.is_ascii_digit()).map_or(0, |k| k + 1);
+    let digits = &stem[start..end];
+    (digits.len() <= MAX_PATTERN_WIDTH).then(|| digits.parse().ok()).flatten()
+}
+
+/// Why `file`, listed as a frame (or a truth pose), is not a readable regular file: a link that
+/// does not resolve, a folder, a FIFO, a device; `None` for a regular file.
+pub fn not_a_file(file: &Path) -> Option<String> {
+    let shown = file.display();
+    match std::fs::metadata(file) {
+        Err(_) if file.is_symlink() => Some(format!("{shown} is a link that does not resolve")),
+        Err(e) => Some(format!("{shown}: {e}")),
+        Ok(meta) if meta.is_file() => None,
+        Ok(meta) if meta.is_dir() => Some(format!("{shown} is a folder, not an image file")),
+        Ok(_) => Some(format!("{shown} is not a regular file (a FIFO, socket or device)")),
+    }
+}
+
+/// The images of a folder, each indexed by the number in its name ([`frame_number`]); when no
+/// name carries a number (`AprilTag.pgm`), by name order from 0.
 fn list_folder(path: &Path, stream: &str, range: &FrameRange) -> Result<Vec<(usize, PathBuf)>, StreamError> {
     let shown = path.display().to_string();
+    let spec = |message: String| StreamError::Spec { stream: stream.to_owned(), message };
     let entries = std::fs::read_dir(path).map_err(|source| StreamError::Folder { path: shown.clone(), source })?;
-    let mut files = Vec::new();
+    let mut images = Vec::new();
     for entry in entries {
         let entry = entry.map_err(|source| StreamError::Folder { path: shown.clone(), source })?;
         let file = entry.path();
@@ -363,27 +392,45 @@ fn list_folder(path: &Path, stream: &str, range: &FrameRange) -> Result<Vec<(usi
             .extension()
             .and_then(|e| e.to_str())
             .is_some_and(|e| IMAGE_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()));
-        if file.is_file() && is_image {
-            files.push(file);
+        if !is_image {
+            continue;
+        }
+        if let Some(why) = not_a_file(&file) {
+            return Err(spec(why));
+        }
+        images.push(file);
+    }
+    images.sort();
+    let mut files = std::collections::BTreeMap::new();
+    let numbered = images.iter().any(|f| frame_number(f).is_some());
+    if !numbered {
+        files.extend(images.iter().cloned().enumerate());
+    }
+    for file in images.into_iter().filter(|_| numbered) {
+        let number = frame_number(&file).ok_or_else(|| {
+            spec(format!(
+                "{} has no frame number in its name, where the other images have one (a frame is the number in its file name)",
+                file.display()
+            ))
+        })?;
+        if let Some(other) = files.insert(number, file.clone()) {
+            return Err(spec(format!("{} and {} both carry frame number {number}", other.display(), file.display())));
         }
     }
-    files.sort();
-    if files.is_empty() {
+    let (Some(&lowest), Some(&highest)) = (files.keys().next(), files.keys().next_back()) else {
         return Err(StreamError::Empty(shown));
-    }
-    let count = files.len();
-    let kept: Vec<(usize, PathBuf)> = files.into_iter().enumerate().filter(|(i, _)| range.keeps(*i, 0)).collect();
-    let beyond = |index: usize, what: &str| StreamError::Spec {
-        stream: stream.to_owned(),
-        message: format!("{what} {index} is past the folder's last image (index {}, {count} images)", count - 1),
     };
-    if let Some(first) = range.first.filter(|f| *f >= count) {
+    let count = files.len();
+    let beyond = |index: usize, what: &str| {
+        spec(format!("{what} {index} is past the folder's last image (frame {highest}, {count} images)"))
+    };
+    if let Some(first) = range.first.filter(|f| *f > highest) {
         return Err(beyond(first, "--first"));
     }
-    if let Some(last) = range.last.filter(|l| *l >= count) {
+    if let Some(last) = range.last.filter(|l| *l > highest) {
         return Err(beyond(last, "--last"));
     }
-    Ok(kept)
+    Ok(files.into_iter().filter(|(i, _)| range.keeps(*i, lowest)).collect())
 }
 
 /// The files of `range` in a pattern; a missing one is an error naming it.
@@ -478,6 +525,15 @@ mod tests {
         assert!(StreamSpec::parse("camera:1000").is_err());
         assert_eq!(StreamSpec::parse("camera:0"), Ok(StreamSpec::Camera(CameraDevice::Index(0))));
         assert_eq!(StreamSpec::parse("run.MP4").map(|s| s.kind()), Ok("video"));
+    }
+
+    #[test]
+    fn a_frame_is_the_number_in_its_name() {
+        assert_eq!(frame_number(Path::new("Castle-simu/Images/Image_0001.pgm")), Some(1));
+        assert_eq!(frame_number(Path::new("castel/image0042.pgm")), Some(42));
+        assert_eq!(frame_number(Path::new("CameraPose/Camera_012.txt")), Some(12));
+        assert_eq!(frame_number(Path::new("run2/frame_7_left.png")), Some(7));
+        assert_eq!(frame_number(Path::new("cube.ppm")), None);
     }
 
     #[test]

@@ -16,7 +16,7 @@ use crate::perception::model_tracking::{
     tracker_from_files, FieldOfView, FrameStatus, ObjectTracker, TrackedFrame, TrackerKind, TrackerSetupError,
     TrackingHealth,
 };
-use crate::perception::stream::{open_stream, Frame, FrameRange, ImageStream, StreamError};
+use crate::perception::stream::{frame_number, not_a_file, open_stream, Frame, FrameRange, ImageStream, StreamError};
 use crate::record::{csv_text, write_whole, RunEnd};
 use crate::render::annotate::{colour, Canvas};
 use crate::visp::VispError;
@@ -102,6 +102,27 @@ pub struct TrackReport {
     pub end: RunEnd,
     /// Why the run stopped, in words.
     pub stop_reason: String,
+    /// How the frames paired with the truth by number, when there is a truth.
+    pub pairing: Option<TruthPairing>,
+}
+
+/// The frames tracked and the truth's entries, paired by frame number.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TruthPairing {
+    /// Frames tracked with no truth entry of their number.
+    pub frames_without_truth: usize,
+    /// Truth entries whose number is no frame tracked (outside the range, past a stop).
+    pub truth_without_frame: usize,
+}
+
+impl TruthPairing {
+    fn of(rows: &[TrackRow], truth: &TruthPoses) -> Self {
+        let tracked: std::collections::BTreeSet<usize> = rows.iter().map(|r| r.frame).collect();
+        TruthPairing {
+            frames_without_truth: tracked.iter().filter(|f| !truth.poses.contains_key(f)).count(),
+            truth_without_frame: truth.poses.keys().filter(|f| !tracked.contains(f)).count(),
+        }
+    }
 }
 
 /// The error of the tracked poses against the truth, over the frames that have both.
@@ -254,6 +275,7 @@ impl Session {
             (Ok(_), None) => RunEnd::Completed,
         };
         let report = TrackReport {
+            pairing: truth.as_ref().map(|t| TruthPairing::of(&run.rows, t)),
             mean_track_ms: 1e3 * run.tracking_time / run.rows.len().max(1) as f64,
             rows: run.rows,
             csv,
@@ -378,24 +400,32 @@ fn read_truth_csv(path: &Path) -> Result<BTreeMap<usize, Pose>, String> {
     Ok(poses)
 }
 
-/// ViSP's one-pose-per-file layout: the k-th file in name order is frame k's cMo.
+/// ViSP's one-pose-per-file layout: each file is the cMo of the frame whose number its name
+/// carries (`Camera_001.txt` is frame 1), as the images' numbers pair them.
 fn read_matrix_folder(folder: &Path) -> Result<BTreeMap<usize, Pose>, String> {
-    let mut files = Vec::new();
+    let mut files = BTreeMap::new();
     for entry in std::fs::read_dir(folder).map_err(|e| e.to_string())? {
         let path = entry.map_err(|e| e.to_string())?.path();
         let hidden = path.file_name().and_then(|n| n.to_str()).is_none_or(|n| n.starts_with('.'));
-        if path.is_file() && !hidden {
-            if files.len() == MAX_TRUTH_POSES {
-                return Err(format!("more than {MAX_TRUTH_POSES} files"));
-            }
-            files.push(path);
+        if hidden {
+            continue;
+        }
+        if let Some(why) = not_a_file(&path) {
+            return Err(why);
+        }
+        if files.len() == MAX_TRUTH_POSES {
+            return Err(format!("more than {MAX_TRUTH_POSES} files"));
+        }
+        let number = frame_number(&path)
+            .ok_or_else(|| format!("{} has no frame number in its name (Camera_001.txt is frame 1)", path.display()))?;
+        if let Some(other) = files.insert(number, path.clone()) {
+            return Err(format!("{} and {} both carry frame number {number}", other.display(), path.display()));
         }
     }
-    files.sort();
     let mut poses = BTreeMap::new();
-    for (k, file) in files.iter().enumerate() {
-        let text = read_text(file).map_err(|e| format!("{}: {e}", file.display()))?;
-        poses.insert(k, matrix_pose(&text).map_err(|m| format!("{}: {m}", file.display()))?);
+    for (number, file) in files {
+        let text = read_text(&file).map_err(|e| format!("{}: {e}", file.display()))?;
+        poses.insert(number, matrix_pose(&text).map_err(|m| format!("{}: {m}", file.display()))?);
     }
     Ok(poses)
 }
@@ -477,6 +507,8 @@ fn summary_json(request: &TrackRequest, report: &TrackReport, truth: Option<&Tru
         ("mean_track_s", json!(1e-3 * report.mean_track_ms)),
         ("truth", json!(truth.map(|t| t.source.display().to_string()))),
         ("frames_against_truth", json!(errors.map_or(0, |e| e.frames))),
+        ("frames_without_truth", json!(report.pairing.map(|p| p.frames_without_truth))),
+        ("truth_without_frame", json!(report.pairing.map(|p| p.truth_without_frame))),
         ("mean_translation_error_m", json!(errors.map(|e| e.mean_translation_m))),
         ("worst_translation_error_m", json!(errors.map(|e| e.worst_translation_m))),
         ("worst_translation_error_frame", json!(errors.map(|e| e.worst_translation_frame))),
