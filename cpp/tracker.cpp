@@ -4,11 +4,14 @@
 #include <dlfcn.h>
 #include <gsl/gsl_cblas.h>
 
+#include <fstream>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <sstream>
 
 #include <visp3/core/vpCameraParameters.h>
+#include <visp3/io/vpImageIo.h>
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -453,6 +456,48 @@ int vs_tracker_track_from(vs_tracker *t, const unsigned char *image, unsigned in
       ~ClearedOnExit() { flag = false; }
     } cleared{t->tracker.sites_just_searched};
     t->tracker.track(I);
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_reference_track(const char *config, const char *model, const char *init, int init_is_matrix,
+                       const char *const *images, unsigned int count, double *poses, unsigned int *tracked,
+                       vs_error *err) {
+  VS_REQUIRE(tracked != nullptr, err, "null count output");
+  *tracked = 0;
+  VS_REQUIRE(config != nullptr && model != nullptr && init != nullptr, err, "null file name");
+  VS_REQUIRE(images != nullptr && poses != nullptr && count > 0, err, "no image or null output");
+  for (unsigned int k = 0; k < count; ++k) VS_REQUIRE(images[k] != nullptr, err, "null image file name");
+  VS_TRY {
+    std::unique_ptr<vpMbGenericTracker> tracker;
+    {
+      std::lock_guard<std::mutex> lock(construction_mutex);
+      tracker.reset(new vpMbGenericTracker(1, vpMbGenericTracker::EDGE_TRACKER));
+    }
+    if (int status = load_quietly([&] { tracker->loadConfigFile(config); }, err)) return status;
+    if (int status = load_quietly([&] { tracker->loadModel(model); }, err)) return status;
+    vpImage<unsigned char> I;
+    vpImageIo::read(I, images[0]);
+    if (init_is_matrix) {
+      std::ifstream file(init);
+      VS_REQUIRE(file.good(), err, "cannot open the initial pose file");
+      vpHomogeneousMatrix c_m_o;
+      c_m_o.load(file);
+      tracker->initFromPose(I, c_m_o);
+    } else {
+      std::lock_guard<std::mutex> lock(capture_mutex);
+      CapturedStreams captured;
+      tracker->initFromPose(I, std::string(init));
+    }
+    for (unsigned int k = 0; k < count; ++k) {
+      if (k > 0) vpImageIo::read(I, images[k]);
+      tracker->track(I);
+      vpHomogeneousMatrix c_m_o;
+      tracker->getPose(c_m_o);
+      vs::from_homogeneous(c_m_o, poses + 16 * k);
+      *tracked = k + 1;
+    }
     return vs::ok(err);
   }
   VS_CATCH(err)

@@ -119,6 +119,17 @@ int vs_tracker_track_from(vs_tracker *t, const unsigned char *image, unsigned in
                           const double c_m_o[16], vs_error *err);
 
 /* Computes the covariance of each pose from now on (vpMbTracker::setCovarianceComputation). */
+/* ViSP's own edge tracker (vpMbGenericTracker, EDGE_TRACKER) set up by ViSP's loaders alone:
+ * loadConfigFile(config), loadModel(model), the first image read by vpImageIo::read and the
+ * tracker started on it from `init` (a .pos file through initFromPose when init_is_matrix is 0,
+ * else a 4x4 vpHomogeneousMatrix text file through vpHomogeneousMatrix::load); then every image,
+ * the first included, tracked in turn, its cMo written to poses[16 k .. 16 k + 15] and *tracked
+ * set to k + 1; a failure stops there (*tracked then counts the images tracked before it). The
+ * reference the project's tracking is tested against. */
+int vs_reference_track(const char *config, const char *model, const char *init, int init_is_matrix,
+                       const char *const *images, unsigned int count, double *poses, unsigned int *tracked,
+                       vs_error *err);
+
 int vs_tracker_set_covariance(vs_tracker *t, int on, vs_error *err);
 /* The last pose's covariance (ViSP's, row-major 6x6 over the parameters of cMo: translation,
  * then theta-u, as vpPoseVector orders them), once a frame has been tracked with it on. */

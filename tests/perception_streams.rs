@@ -5,7 +5,7 @@
 use constrained_servo::camera::read_camera_xml;
 use constrained_servo::geometry::{pose_to_vector, read_pose_file, Pose};
 use constrained_servo::image::GrayImage;
-use constrained_servo::perception::init_pose::{read_init_pose, InitFormat};
+use constrained_servo::perception::init_pose::{read_init_pose, read_init_pose_with_pixels, InitFormat};
 use constrained_servo::perception::model_tracking::{FrameStatus, TrackerKind, TrackingHealth};
 use constrained_servo::perception::stream::{open_stream, FrameRange};
 use constrained_servo::perception::track_session::{run, OnLoss, TrackRequest};
@@ -60,6 +60,7 @@ fn request(images: String, frames: FrameRange, init: PathBuf, out: PathBuf) -> T
         model: mbt("cube.cao"),
         camera: mbt("cube.xml"),
         init,
+        init_pixels: None,
         out,
         overlay: false,
         health: TrackingHealth::default(),
@@ -189,12 +190,12 @@ fn init_pose_from_a_yaml_matrix_and_from_init_points() {
     let yaml_path = dir.join("cMo.yml");
     std::fs::write(&yaml_path, &yaml).expect("yaml");
     let (from_yaml, format) = read_init_pose(&yaml_path, &camera).expect("yaml pose");
-    assert_eq!(format, InitFormat::Yaml);
+    assert_eq!(format, InitFormat::YamlMatrix);
     assert!(translation_gap(&from_yaml, &truth) < 1e-5);
     // The same text without extension is recognized by its content.
     let bare = dir.join("cMo");
     std::fs::write(&bare, &yaml).expect("bare");
-    assert_eq!(read_init_pose(&bare, &camera).expect("bare yaml").1, InitFormat::Yaml);
+    assert_eq!(read_init_pose(&bare, &camera).expect("bare yaml").1, InitFormat::YamlMatrix);
 
     // ViSP's cube.init (initClick: 3D points only) completed with the pixels where those points
     // are seen at the true pose, as initFromPoints reads them (row, column).
@@ -226,6 +227,28 @@ fn init_pose_from_a_yaml_matrix_and_from_init_points() {
     let angle = (from_points.rotation.inverse() * truth.rotation).angle().to_degrees();
     assert!(angle < 0.2, "initFromPoints rotation {angle:.3}° from cube.0.pos");
     eprintln!("initFromPoints: {:.4} mm, {angle:.4}° from cube.0.pos, RMS {rms_px:.4} px", gap * 1e3);
+
+    // ViSP's own cube.init, unchanged, with the clicks given apart (`u v` per point, in order).
+    let clicks = dir.join("clicks.txt");
+    let text: String = points
+        .iter()
+        .map(|p| camera.project(&(truth * p).coords).expect("in front"))
+        .map(|px| format!("{:.3} {:.3}\n", px.x, px.y))
+        .collect();
+    std::fs::write(&clicks, text).expect("clicks");
+    let (from_clicks, format) = read_init_pose_with_pixels(&mbt("cube.init"), &clicks, &camera).expect("initClick");
+    assert!(matches!(format, InitFormat::Points { count: 4, .. }), "{format:?}");
+    assert!(translation_gap(&from_clicks, &from_points) < 1e-9, "the same pairs give the same pose");
+    std::fs::write(&clicks, "10 20\n30 40\n").expect("clicks");
+    let short = read_init_pose_with_pixels(&mbt("cube.init"), &clicks, &camera).map_err(|e| e.to_string());
+    assert!(short.is_err_and(|m| m.contains("clicks.txt") && m.contains("2 pixels for the 4 3D points")));
+
+    // Castle-simu's truth file, a 4x4 matrix, is an init too, and said to be one.
+    let castle = Path::new(MBT).join("../mbt-depth/Castle-simu/CameraPose/Camera_001.txt");
+    let (matrix, format) = read_init_pose(&castle, &camera).expect("4x4 matrix");
+    assert_eq!(format, InitFormat::Matrix);
+    assert!((matrix.translation.vector.z - 0.6010702848434448).abs() < 1e-12);
+    assert_eq!(format.to_string(), "ViSP 4x4 matrix (vpHomogeneousMatrix::save)");
 
     // Tracking from either init gives the .pos run's poses.
     let pattern = mbt("cube/image%04d.pgm").to_string_lossy().into_owned();

@@ -27,6 +27,7 @@ fn cube_request(out: PathBuf) -> TrackRequest {
         model: mbt("cube.cao"),
         camera: mbt("cube.xml"),
         init: mbt("cube.0.pos"),
+        init_pixels: None,
         out,
         overlay: false,
         health: TrackingHealth::default(),

@@ -49,12 +49,21 @@ pub struct Args {
     /// XML the tracker XML beside the model (model.xml for model.cao), when there is one, does.
     #[arg(long)]
     pub camera: PathBuf,
-    /// Initial pose cMo on the first frame used: a ViSP .pos (tx ty tz θux θuy θuz), a
-    /// vpHomogeneousMatrix (or vpPoseVector) saved with saveYAML (.yml, .yaml), or an
-    /// initFromPoints .init file: N, N lines `X Y Z` (metres, object frame), N, N lines `v u`
-    /// (pixel row, column). The format follows the extension, else the content.
+    /// Initial pose cMo on the first frame used: a ViSP .pos (tx ty tz θux θuy θuz, as
+    /// mbt/cube.0.pos), a 4x4 matrix in text (16 numbers, vpHomogeneousMatrix::save, the --truth
+    /// format, as mbt-depth/Castle-simu/CameraPose/Camera_001.txt), a vpHomogeneousMatrix or
+    /// vpPoseVector saved with saveYAML (.yml, .yaml), an initFromPoints .init file (N, N lines
+    /// `X Y Z` in metres in the object frame, N, N lines `v u`: pixel row, column), or an
+    /// initClick .init file (the 3D points only, as mbt/cube.init) with --init-pixels. The format
+    /// follows the extension (pos, yml, yaml, init), else the content (6 numbers: a pose vector,
+    /// 16: a matrix); the summary says which it read.
     #[arg(long)]
     pub init: PathBuf,
+    /// For an initClick .init (3D points only, as ViSP's mbt/cube.init): the pixels where those
+    /// points are seen in the first frame, one `u v` line (column, row) per point in the init
+    /// file's order; the pose is computed from the pairs as initFromPoints does (ViSP's vpPose).
+    #[arg(long, value_name = "FILE")]
+    pub init_pixels: Option<PathBuf>,
     /// Ground truth cMo (object in the camera frame, metres and radians) to measure every frame
     /// against: a CSV with a header holding `frame,tx,ty,tz,tux,tuy,tuz` (rows matched by the
     /// stream's frame index; the eye_in_hand_truth.csv that `experiment --save-streams` writes),
@@ -144,6 +153,7 @@ pub fn main(args: Args) -> Result<(), String> {
         model: args.model,
         camera: args.camera,
         init: args.init,
+        init_pixels: args.init_pixels,
         out: args.out,
         overlay: args.overlay,
         health,

@@ -1,6 +1,8 @@
-//! The initial pose cMo of a tracked stream, from any of ViSP's three init files:
+//! The initial pose cMo of a tracked stream, from any of ViSP's init files:
 //!
 //! - `.pos`: the pose vector tx ty tz θux θuy θuz (`vpPoseVector`, as `mbt/cube.0.pos`);
+//! - a 4×4 matrix in text, 16 numbers row by row (`vpHomogeneousMatrix::save`, the `--truth`
+//!   format, as `mbt-depth/Castle-simu/CameraPose/Camera_001.txt`);
 //! - `.yml`/`.yaml`: what `vpHomogeneousMatrix::saveYAML` (or `vpPoseVector::saveYAML`) writes —
 //!   optional header lines, `rows: 4`, `cols: 4`, `data:`, then one `- [a, b, c, d]` per row
 //!   (or `rows: 6`, `cols: 1` and six `- [v]`);
@@ -11,7 +13,11 @@
 //!   appending the pixels where those points are seen in the first image. cMo is computed from
 //!   the pairs with ViSP's `vpPose` through the camera's intrinsics.
 //!
-//! The extension decides; a file with another extension is recognized by its content.
+//! An `initClick` file (3D points only) is used with the pixels where those points are seen
+//! given apart, one `u v` per point in order ([`read_init_pose_with_pixels`], `--init-pixels`).
+//!
+//! The extension decides (`pos`, `yml`/`yaml`, `init`); a file with another extension (`.txt`)
+//! is recognized by its content: 6 numbers a pose vector, 16 a matrix.
 
 use crate::camera::Intrinsics;
 use crate::geometry::{check_pose_vector, from_row_major, parse_pose_text, pose_from_vector, Pose, PoseFileError};
@@ -30,8 +36,12 @@ pub const ROTATION_TOLERANCE: f64 = 1e-4;
 pub enum InitFormat {
     /// ViSP `.pos` pose vector.
     PoseVector,
-    /// `vpHomogeneousMatrix::saveYAML` (4×4) or `vpPoseVector::saveYAML` (6×1).
-    Yaml,
+    /// A 4×4 matrix in text (`vpHomogeneousMatrix::save`).
+    Matrix,
+    /// `vpHomogeneousMatrix::saveYAML` (4×4).
+    YamlMatrix,
+    /// `vpPoseVector::saveYAML` (6×1).
+    YamlPoseVector,
     /// `initFromPoints` 3D–2D pairs, with the RMS reprojection error of the computed pose (pixels).
     Points { count: usize, rms_px: f64 },
 }
@@ -40,7 +50,9 @@ impl std::fmt::Display for InitFormat {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             InitFormat::PoseVector => write!(f, "ViSP pose vector (.pos)"),
-            InitFormat::Yaml => write!(f, "ViSP YAML matrix (saveYAML)"),
+            InitFormat::Matrix => write!(f, "ViSP 4x4 matrix (vpHomogeneousMatrix::save)"),
+            InitFormat::YamlMatrix => write!(f, "ViSP YAML matrix (vpHomogeneousMatrix::saveYAML)"),
+            InitFormat::YamlPoseVector => write!(f, "ViSP YAML pose vector (vpPoseVector::saveYAML)"),
             InitFormat::Points { count, rms_px } => {
                 write!(f, "ViSP initFromPoints file ({count} 3D-2D points, reprojection RMS {rms_px:.2} px)")
             }
@@ -67,13 +79,134 @@ pub fn parse_init_pose(text: &str, extension: Option<&str>, camera: &Intrinsics)
         Some("init") => "init",
         _ if text.lines().any(|l| l.trim_start().starts_with("rows:")) => "yaml",
         _ if numbers(text).is_some_and(|n| n == 6) => "pos",
+        _ if numbers(text).is_some_and(|n| n == 16) => "matrix",
         _ => "init",
     };
     match format {
         "pos" => parse_pose_text(text).map(|p| (p, InitFormat::PoseVector)),
-        "yaml" => parse_yaml_pose(text).map(|p| (p, InitFormat::Yaml)),
+        "matrix" => parse_matrix_pose(text).map(|p| (p, InitFormat::Matrix)),
+        "yaml" => {
+            let vector = text.lines().any(|l| l.trim() == "rows: 6");
+            let kind = if vector { InitFormat::YamlPoseVector } else { InitFormat::YamlMatrix };
+            parse_yaml_pose(text).map(|p| (p, kind))
+        }
         _ => parse_init_points(text, camera),
     }
+}
+
+/// An `initClick` file (the 3D points, as `mbt/cube.init`) with the pixels where those points
+/// are seen in the first image, from a file of one `u v` (column, row) per point in order: cMo
+/// through ViSP's `vpPose`, as `initFromPoints` computes it.
+pub fn read_init_pose_with_pixels(
+    init: &Path,
+    pixels: &Path,
+    camera: &Intrinsics,
+) -> Result<(Pose, InitFormat), PoseFileError> {
+    let read = |path: &Path| {
+        read_text(path).map_err(|source| PoseFileError::Read { path: path.display().to_string(), source })
+    };
+    let (points_text, pixels_text) = (read(init)?, read(pixels)?);
+    let fail = |path: &Path, message: String| PoseFileError::Format { path: path.display().to_string(), message };
+    let points = parse_click_points(&points_text).map_err(|m| fail(init, m))?;
+    let uv = parse_pixels(&pixels_text, points.len()).map_err(|m| fail(pixels, m))?;
+    pose_of_pairs(&points, &uv, camera).map_err(|m| fail(init, m))
+}
+
+/// The 3D points of an `initClick` file: a count N (at least 4), then N lines `X Y Z`; any
+/// pixels after them are refused (that is an `initFromPoints` file, for `--init` alone).
+fn parse_click_points(text: &str) -> Result<Vec<Vector3<f64>>, String> {
+    let mut lines = meaningful_lines(text);
+    let (line, n) = lines.next().ok_or("empty file: expected the number of 3D points")?;
+    let count = whole_count(line, n, "number of 3D points")?;
+    let mut points = Vec::with_capacity(count);
+    for k in 0..count {
+        let (line, content) = lines.next().ok_or_else(|| format!("file ends after {k} of the {count} 3D points"))?;
+        let p = values(line, content, "a 3D point X Y Z", 3)?;
+        points.push(Vector3::new(p[0], p[1], p[2]));
+    }
+    if let Some((line, _)) = lines.next() {
+        return Err(format!(
+            "line {line}: text after the {count} 3D points: an initFromPoints file (with its pixels) is given to --init alone"
+        ));
+    }
+    Ok(points)
+}
+
+/// `--init-pixels`: one `u v` (column, row, pixels) per 3D point, in order.
+fn parse_pixels(text: &str, count: usize) -> Result<Vec<Vector2<f64>>, String> {
+    let mut pixels = Vec::with_capacity(count);
+    for (line, content) in meaningful_lines(text) {
+        if pixels.len() == count {
+            return Err(format!("line {line}: more pixels than the {count} 3D points of the init file"));
+        }
+        let p = values(line, content, "a pixel u v", 2)?;
+        pixels.push(Vector2::new(p[0], p[1]));
+    }
+    if pixels.len() < count {
+        return Err(format!(
+            "{} pixels for the {count} 3D points of the init file (one `u v` line each)",
+            pixels.len()
+        ));
+    }
+    Ok(pixels)
+}
+
+/// Lines with their numbers (from 1), `#` comments and blank lines left out.
+fn meaningful_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    text.lines()
+        .enumerate()
+        .map(|(n, l)| (n + 1, l.split('#').next().unwrap_or("").trim()))
+        .filter(|(_, l)| !l.is_empty())
+}
+
+fn values(line: usize, content: &str, what: &str, width: usize) -> Result<Vec<f64>, String> {
+    let values = content
+        .split_whitespace()
+        .map(|t| {
+            t.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| format!("line {line}: `{}` in {what} is not a number", shorten(t)))
+        })
+        .collect::<Result<Vec<f64>, String>>()?;
+    if values.len() != width {
+        return Err(format!("line {line}: {what} has {} values, expected {width}", values.len()));
+    }
+    Ok(values)
+}
+
+fn whole_count(line: usize, content: &str, what: &str) -> Result<usize, String> {
+    let value = values(line, content, what, 1)?[0];
+    if value.fract() != 0.0 || !(4.0..=MAX_INIT_POINTS as f64).contains(&value) {
+        return Err(format!(
+            "line {line}: {what} {} is outside the allowed range 4..={MAX_INIT_POINTS}",
+            readable(value)
+        ));
+    }
+    Ok(value as usize)
+}
+
+/// One 4×4 homogeneous matrix: 16 numbers row by row (`vpHomogeneousMatrix::save`), or the
+/// YAML of `saveYAML`.
+pub fn parse_matrix_pose(text: &str) -> Result<Pose, String> {
+    if text.lines().any(|l| l.trim_start().starts_with("rows:")) {
+        return parse_yaml_pose(text);
+    }
+    let mut m = Vec::with_capacity(16);
+    for token in text.lines().flat_map(|l| l.split('#').next().unwrap_or("").split_whitespace()) {
+        let value = token
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("`{}` is not a number", shorten(token)))?;
+        if m.len() == 16 {
+            return Err("more than the 16 numbers of a 4x4 matrix".to_owned());
+        }
+        m.push(value);
+    }
+    let flat: [f64; 16] =
+        m.as_slice().try_into().map_err(|_| format!("{} numbers, not the 16 of a 4x4 matrix", m.len()))?;
+    homogeneous_pose(&flat)
 }
 
 /// How many whitespace-separated numbers the text holds outside `#` comments, when it holds
@@ -233,8 +366,9 @@ pub fn parse_init_points_text(text: &str) -> Result<InitPoints, String> {
     }
     let Some((line, n)) = row("the number of 2D points", 1)? else {
         return Err(format!(
-            "{n3d} 3D points but no pixels: this is an initClick file; append the number of points and one \
-             `v u` line (row, column in pixels) per point, as initFromPoints reads them"
+            "{n3d} 3D points but no pixels: this is an initClick file; give the pixels where the points are \
+             seen in the first image with --init-pixels (one `u v` line per point, in order), or append the \
+             number of points and one `v u` line (row, column) per point, as initFromPoints reads them"
         ));
     };
     let n2d = count(line, n[0], "number of 2D points")?;
@@ -255,13 +389,23 @@ pub fn parse_init_points_text(text: &str) -> Result<InitPoints, String> {
 /// cMo from an `initFromPoints` file through the camera's intrinsics (ViSP's `vpPose`).
 pub fn parse_init_points(text: &str, camera: &Intrinsics) -> Result<(Pose, InitFormat), String> {
     let (points, pixels) = parse_init_points_text(text)?;
+    pose_of_pairs(&points, &pixels, camera)
+}
+
+/// cMo from 3D points and their pixels (u, v) through the camera's intrinsics (ViSP's `vpPose`),
+/// with the RMS reprojection error.
+fn pose_of_pairs(
+    points: &[Vector3<f64>],
+    pixels: &[Vector2<f64>],
+    camera: &Intrinsics,
+) -> Result<(Pose, InitFormat), String> {
     camera.check().map_err(|m| format!("camera: {m}"))?;
     let normalized: Vec<Vector2<f64>> = pixels.iter().map(|p| camera.to_normalized(p)).collect();
     let estimate =
-        crate::visp::pose_from_points(&points, &normalized).map_err(|e| format!("pose from the points: {e}"))?;
+        crate::visp::pose_from_points(points, &normalized).map_err(|e| format!("pose from the points: {e}"))?;
     let c_m_o = estimate.c_m_o;
     let mut squared = 0.0;
-    for (k, (point, pixel)) in points.iter().zip(&pixels).enumerate() {
+    for (k, (point, pixel)) in points.iter().zip(pixels).enumerate() {
         let seen = camera
             .project(&(c_m_o * nalgebra::Point3::from(*point)).coords)
             .filter(|p| p.iter().all(|v| v.is_finite()))

@@ -11,7 +11,7 @@
 use crate::geometry::{pose_to_vector, Pose, PoseFileError};
 use crate::image::GrayImage;
 use crate::input::read_text;
-use crate::perception::init_pose::{homogeneous_pose, parse_yaml_pose, read_init_pose, InitFormat};
+use crate::perception::init_pose::{parse_matrix_pose, read_init_pose, read_init_pose_with_pixels, InitFormat};
 use crate::perception::model_tracking::{
     tracker_from_files, FieldOfView, FrameStatus, ObjectTracker, TrackedFrame, TrackerKind, TrackerSetupError,
     TrackingHealth,
@@ -51,6 +51,8 @@ pub struct TrackRequest {
     pub model: PathBuf,
     pub camera: PathBuf,
     pub init: PathBuf,
+    /// The pixels (`u v` per point) of an `initClick` `init`, when given apart.
+    pub init_pixels: Option<PathBuf>,
     pub out: PathBuf,
     pub overlay: bool,
     pub health: TrackingHealth,
@@ -199,7 +201,10 @@ impl Session {
     pub fn open(request: &TrackRequest) -> Result<Self, TrackError> {
         let mut stream = open_stream(&request.images, request.frames)?;
         let (tracker, camera) = tracker_from_files(&request.model, &request.camera, None, request.tracker)?;
-        let (init, init_format) = read_init_pose(&request.init, &camera)?;
+        let (init, init_format) = match &request.init_pixels {
+            Some(pixels) => read_init_pose_with_pixels(&request.init, pixels, &camera)?,
+            None => read_init_pose(&request.init, &camera)?,
+        };
         let truth = request.truth.as_deref().map(TruthPoses::read).transpose()?;
         let first = stream.next().ok_or_else(|| TrackError::NoFrame { stream: request.images.clone() })??;
         let mut tracker =
@@ -425,32 +430,9 @@ fn read_matrix_folder(folder: &Path) -> Result<BTreeMap<usize, Pose>, String> {
     let mut poses = BTreeMap::new();
     for (number, file) in files {
         let text = read_text(&file).map_err(|e| format!("{}: {e}", file.display()))?;
-        poses.insert(number, matrix_pose(&text).map_err(|m| format!("{}: {m}", file.display()))?);
+        poses.insert(number, parse_matrix_pose(&text).map_err(|m| format!("{}: {m}", file.display()))?);
     }
     Ok(poses)
-}
-
-/// One 4×4 homogeneous matrix: 16 numbers row by row (`vpHomogeneousMatrix::save`), or the
-/// YAML of `saveYAML`.
-fn matrix_pose(text: &str) -> Result<Pose, String> {
-    if text.lines().any(|l| l.trim_start().starts_with("rows:")) {
-        return parse_yaml_pose(text);
-    }
-    let mut m = Vec::with_capacity(16);
-    for token in text.lines().flat_map(|l| l.split('#').next().unwrap_or("").split_whitespace()) {
-        let value = token
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("`{}` is not a number", crate::input::shorten(token)))?;
-        if m.len() == 16 {
-            return Err("more than the 16 numbers of a 4x4 matrix".to_owned());
-        }
-        m.push(value);
-    }
-    let flat: [f64; 16] =
-        m.as_slice().try_into().map_err(|_| format!("{} numbers, not the 16 of a 4x4 matrix", m.len()))?;
-    homogeneous_pose(&flat)
 }
 
 /// `poses.csv`, one flushed row per frame: a run stopped at any point leaves whole rows.

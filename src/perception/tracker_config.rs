@@ -5,9 +5,13 @@
 //! write out of bounds (a segfault), `<step>0` or `<mu1>abc` pass, and a bad value comes back
 //! as "Can't open XML file". Here every value is checked against a named range and the error
 //! names the file, the element and the range. As in ViSP, an element that is absent keeps the
-//! tracker's current value. The `<klt>` block is read and checked too (it is used when the
-//! program chooses the edge + KLT hybrid); blocks of other trackers (`<depth_normal>`, ...) are
-//! ignored.
+//! tracker's current value. Every element ViSP 3.5's `vpMbtXmlGenericParser` reads is read in
+//! every place it reads it: `<sample><step>` inside `<ecm>` or at the top level (as
+//! `mbt-depth/castel/chateau.xml` has it; the later in the file wins, as in ViSP). The `<klt>`
+//! block is read and checked too (it is used when the program chooses the edge + KLT hybrid);
+//! the blocks of ViSP's other trackers (`<depth_normal>`, `<depth_dense>`,
+//! `<projection_error>`) are known and, as by ViSP's edge tracker, not used. An element ViSP
+//! does not know, or one given twice in the same block, is an error naming it and its line.
 
 use crate::camera::{camera_of_document, Intrinsics, ParseError};
 use crate::input::{in_range, parse_xml, read_text, shorten, whole_in_range};
@@ -150,6 +154,7 @@ pub fn parse_tracker_config(text: &str) -> Result<TrackerConfig, String> {
     if !root.has_tag_name("conf") {
         return Err(format!("the root element is <{}>, not <conf>", shorten(root.tag_name().name())));
     }
+    check_elements(&doc, root, CONF_ELEMENTS, "<conf>")?;
     let mut config = TrackerConfig::default();
     if let Some(ecm) = last_child(root, "ecm") {
         let me = &mut config.moving_edge;
@@ -165,8 +170,17 @@ pub fn parse_tracker_config(text: &str) -> Result<TrackerConfig, String> {
         )?;
         me.mu1 = real(at(&["contrast", "mu1"]), "<ecm><contrast><mu1>", MovingEdgeSettings::MU_RANGE)?;
         me.mu2 = real(at(&["contrast", "mu2"]), "<ecm><contrast><mu2>", MovingEdgeSettings::MU_RANGE)?;
-        me.sample_step =
-            real(at(&["sample", "step"]), "<ecm><sample><step>", MovingEdgeSettings::SAMPLE_STEP_RANGE_PX)?;
+    }
+    // ViSP sets the sample step from `<ecm><sample>` and from a top-level `<sample>` as it meets
+    // them: the later one in the file wins.
+    let inner = last_child(root, "ecm").and_then(|ecm| last_child(ecm, "sample")).map(|n| (n, "<ecm><sample><step>"));
+    let outer = last_child(root, "sample").map(|n| (n, "<sample><step>"));
+    let mut samples: Vec<_> = inner.into_iter().chain(outer).collect();
+    samples.sort_by_key(|(n, _)| n.range().start);
+    for (sample, name) in samples {
+        if let Some(step) = whole_step(element(sample, &["step"]), name)? {
+            config.moving_edge.sample_step = Some(step);
+        }
     }
     if let Some(klt) = last_child(root, "klt") {
         let k = &mut config.klt;
@@ -214,6 +228,117 @@ pub fn parse_tracker_config(text: &str) -> Result<TrackerConfig, String> {
         });
     }
     Ok(config)
+}
+
+/// An element ViSP 3.5's tracker XML parser knows, with the elements it reads inside.
+struct Known {
+    name: &'static str,
+    children: &'static [Known],
+}
+
+const fn leaf(name: &'static str) -> Known {
+    Known { name, children: &[] }
+}
+
+const SAMPLING_STEP: &[Known] = &[leaf("step_X"), leaf("step_Y")];
+
+/// What ViSP 3.5's `vpMbtXmlGenericParser` reads under `<conf>`, everywhere it reads it.
+const CONF_ELEMENTS: &[Known] = &[
+    Known {
+        name: "camera",
+        children: &[leaf("u0"), leaf("v0"), leaf("px"), leaf("py"), leaf("height"), leaf("width")],
+    },
+    Known {
+        name: "face",
+        children: &[
+            leaf("angle_appear"),
+            leaf("angle_disappear"),
+            leaf("near_clipping"),
+            leaf("far_clipping"),
+            leaf("fov_clipping"),
+        ],
+    },
+    Known {
+        name: "lod",
+        children: &[leaf("use_lod"), leaf("min_line_length_threshold"), leaf("min_polygon_area_threshold")],
+    },
+    Known {
+        name: "ecm",
+        children: &[
+            Known { name: "mask", children: &[leaf("size"), leaf("nb_mask")] },
+            Known { name: "range", children: &[leaf("tracking")] },
+            Known { name: "contrast", children: &[leaf("edge_threshold"), leaf("mu1"), leaf("mu2")] },
+            Known { name: "sample", children: &[leaf("step")] },
+        ],
+    },
+    Known { name: "sample", children: &[leaf("step")] },
+    Known {
+        name: "klt",
+        children: &[
+            leaf("mask_border"),
+            leaf("max_features"),
+            leaf("window_size"),
+            leaf("quality"),
+            leaf("min_distance"),
+            leaf("harris"),
+            leaf("size_block"),
+            leaf("pyramid_lvl"),
+        ],
+    },
+    Known {
+        name: "depth_normal",
+        children: &[
+            leaf("feature_estimation_method"),
+            Known {
+                name: "PCL_plane_estimation",
+                children: &[leaf("method"), leaf("ransac_max_iter"), leaf("ransac_threshold")],
+            },
+            Known { name: "sampling_step", children: SAMPLING_STEP },
+        ],
+    },
+    Known { name: "depth_dense", children: &[Known { name: "sampling_step", children: SAMPLING_STEP }] },
+    Known { name: "projection_error", children: &[leaf("sample_step"), leaf("kernel_size")] },
+];
+
+/// Refuses, with its name and line, an element under `parent` that ViSP does not read there, or
+/// one given twice (ViSP would apply both, in order; one is unambiguous).
+fn check_elements(
+    doc: &roxmltree::Document,
+    parent: roxmltree::Node,
+    known: &[Known],
+    path: &str,
+) -> Result<(), String> {
+    let mut seen: Vec<&str> = Vec::new();
+    for child in parent.children().filter(|n| n.is_element()) {
+        let name = child.tag_name().name();
+        let line = doc.text_pos_at(child.range().start).row;
+        let Some(entry) = known.iter().find(|k| k.name == name) else {
+            let expected: Vec<&str> = known.iter().map(|k| k.name).collect();
+            let inside = if expected.is_empty() {
+                "a value, with no element inside".to_owned()
+            } else {
+                format!("one of <{}>", expected.join(">, <"))
+            };
+            return Err(format!(
+                "line {line}: <{}> is not an element ViSP reads in {path} (it takes {inside})",
+                shorten(name)
+            ));
+        };
+        if seen.contains(&name) {
+            return Err(format!("line {line}: <{name}> appears twice in {path}"));
+        }
+        seen.push(name);
+        check_elements(doc, child, entry.children, &format!("{path}<{name}>"))?;
+    }
+    Ok(())
+}
+
+/// `<step>`: ViSP reads it as a whole number of pixels.
+fn whole_step(text: Option<&str>, name: &str) -> Result<Option<f64>, String> {
+    let Some(text) = text else { return Ok(None) };
+    let range = MovingEdgeSettings::SAMPLE_STEP_RANGE_PX;
+    let wide = (range.start().ceil() as u64)..=(*range.end() as u64);
+    whole_in_range(name, text, wide).map(|v| Some(v as f64))
 }
 
 /// The last child element named `name` (ViSP keeps the last value of a repeated element).
@@ -302,12 +427,34 @@ mod tests {
         config.apply(&mut tracker).expect("applied again with the model loaded");
     }
 
+    /// ViSP's `mbt-depth/castel/chateau.xml` puts `<sample>` at the top level; the later of
+    /// the two places wins, as in ViSP.
+    #[test]
+    fn the_sample_step_is_read_where_visp_reads_it() {
+        let outer = CUBE.replace("<sample><step>4</step></sample></ecm>", "</ecm><sample><step>5</step></sample>");
+        assert_eq!(parse_tracker_config(&outer).expect("valid").moving_edge.sample_step, Some(5.0));
+        let both = CUBE.replace("</ecm>", "</ecm><sample><step>6</step></sample>");
+        assert_eq!(parse_tracker_config(&both).expect("valid").moving_edge.sample_step, Some(6.0));
+        let before = CUBE.replace("<conf><ecm>", "<conf><sample><step>6</step></sample><ecm>");
+        assert_eq!(parse_tracker_config(&before).expect("valid").moving_edge.sample_step, Some(4.0));
+        let unknown = CUBE.replace("<face>", "<face><angle_apear>60</angle_apear>");
+        let message = parse_tracker_config(&unknown).expect_err("unknown element");
+        assert!(message.contains("line 1: <angle_apear> is not an element ViSP reads in <conf><face>"), "{message}");
+        let twice = CUBE.replace("<face>", "<face><angle_appear>60</angle_appear>");
+        assert!(parse_tracker_config(&twice).is_err_and(|m| m.contains("<angle_appear> appears twice")));
+        let other = CUBE.replace(
+            "</conf>",
+            "<depth_normal><sampling_step><step_X>2</step_X></sampling_step></depth_normal></conf>",
+        );
+        assert!(parse_tracker_config(&other).is_ok(), "ViSP's other trackers' blocks are known");
+    }
+
     #[test]
     fn errors_name_the_element_and_the_range() {
         let cases = [
             ("<size>5</size>", "<size>65536</size>", "<ecm><mask><size> = 65536", "3..=31"),
             ("<nb_mask>180</nb_mask>", "<nb_mask>0</nb_mask>", "<ecm><mask><nb_mask> = 0", "1..=360"),
-            ("<step>4</step>", "<step>0</step>", "<ecm><sample><step> = 0", "[0.5, 1000]"),
+            ("<step>4</step>", "<step>0</step>", "<ecm><sample><step> = 0", "1..=1000"),
             ("<mu1>0.5</mu1>", "<mu1>abc</mu1>", "<ecm><contrast><mu1> = `abc`", "[0, 1]"),
             ("<px>547.7</px>", "<px>1e-300</px>", "px = 1e-300", "[1, 1e6]"),
             ("<far_clipping>0.90</far_clipping>", "<far_clipping>0.01</far_clipping>", "near_clipping", "not below"),

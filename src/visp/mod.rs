@@ -20,4 +20,7 @@ pub use handoff::{handoff_after, handoff_before};
 pub use pose::{pose_from_points, refine_pose, PoseEstimate};
 pub use quadprog::solve_qpi;
 pub use servo::{adaptive_gain_value, Servo, ServoInteraction};
-pub use tracker::{cblas_library, EdgeTracker, KltSettings, LevelOfDetail, MovingEdgeSettings};
+pub use tracker::{
+    cblas_library, reference_track, EdgeTracker, KltSettings, LevelOfDetail, MovingEdgeSettings, ReferenceInit,
+    ReferenceRun,
+};

@@ -491,3 +491,70 @@ pub fn cblas_library() -> Result<String> {
     // SAFETY: the shim NUL-terminates within the buffer on success (snprintf).
     Ok(unsafe { std::ffi::CStr::from_ptr(out.as_ptr()) }.to_string_lossy().into_owned())
 }
+
+/// How [`reference_track`] reads its initial pose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReferenceInit {
+    /// A ViSP `.pos` (translation and θu), through `initFromPose(I, file)`.
+    PoseFile,
+    /// A 4×4 matrix in text, through `vpHomogeneousMatrix::load`.
+    Matrix,
+}
+
+/// What ViSP's own tracker did on a sequence ([`reference_track`]).
+#[derive(Debug, Clone)]
+pub struct ReferenceRun {
+    /// cMo of each image tracked, from the first.
+    pub poses: Vec<Pose>,
+    /// Why it stopped before the last image: ViSP's failure on image `poses.len()`.
+    pub failure: Option<VispError>,
+}
+
+/// ViSP's own edge tracker set up by ViSP's loaders alone (`loadConfigFile`, `loadModel`,
+/// `vpImageIo::read`, `initFromPose`), started on the first image and tracking every image, the
+/// first included, until the last or ViSP's first failure. What `cservo track` is tested against.
+pub fn reference_track(
+    config: &Path,
+    model: &Path,
+    init: &Path,
+    init_kind: ReferenceInit,
+    images: &[std::path::PathBuf],
+) -> Result<ReferenceRun> {
+    const CALL: &str = "vpMbGenericTracker (ViSP's loaders)";
+    let config = path_string(CALL, config)?;
+    let model = path_string(CALL, model)?;
+    let init = path_string(CALL, init)?;
+    let names = images.iter().map(|p| path_string(CALL, p)).collect::<Result<Vec<_>>>()?;
+    let pointers: Vec<*const std::os::raw::c_char> = names.iter().map(|n| n.as_ptr()).collect();
+    let count = u32::try_from(pointers.len()).map_err(|_| VispError::invalid(CALL, "too many images"))?;
+    let mut poses = vec![0.0; 16 * pointers.len()];
+    let mut tracked = 0u32;
+    let outcome = call(CALL, |e| unsafe {
+        sys::vs_reference_track(
+            config.as_ptr(),
+            model.as_ptr(),
+            init.as_ptr(),
+            i32::from(init_kind == ReferenceInit::Matrix),
+            pointers.as_ptr(),
+            count,
+            poses.as_mut_ptr(),
+            &mut tracked,
+            e,
+        )
+    });
+    let failure = match outcome {
+        Ok(()) => None,
+        Err(e) if tracked > 0 => Some(e),
+        Err(e) => return Err(e),
+    };
+    let poses = poses
+        .chunks_exact(16)
+        .take(tracked as usize)
+        .map(|m| {
+            let mut flat = [0.0; 16];
+            flat.copy_from_slice(m);
+            from_row_major(&flat)
+        })
+        .collect();
+    Ok(ReferenceRun { poses, failure })
+}
