@@ -62,11 +62,22 @@ impl RunEnd {
 /// Writes `text` to `path` whole or not at all (a temporary file renamed over it), so a reader
 /// never sees half a summary or table.
 pub fn write_whole(path: &Path, text: &str) -> Result<(), RecordError> {
+    write_whole_bytes(path, text.as_bytes())
+}
+
+/// [`write_whole`] for any bytes (an image). When the write fails (a full disk) the temporary
+/// file is removed: the previous whole file, if any, stays, and no empty `.partial` is left.
+pub fn write_whole_bytes(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
     let mut temporary = path.as_os_str().to_owned();
     temporary.push(".partial");
     let temporary = PathBuf::from(temporary);
-    std::fs::write(&temporary, text).map_err(|e| io_error(&temporary, e))?;
-    std::fs::rename(&temporary, path).map_err(|e| io_error(path, e))
+    let written = std::fs::write(&temporary, bytes)
+        .map_err(|e| io_error(&temporary, e))
+        .and_then(|()| std::fs::rename(&temporary, path).map_err(|e| io_error(path, e)));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&temporary);
+    }
+    written
 }
 
 /// A free text as one CSV field: on one line, quoted when it holds a comma or a quote.

@@ -261,3 +261,59 @@ fn a_one_based_sequence_pairs_by_number_as_a_pattern_and_as_a_folder() {
     }
     assert_eq!(outcomes[0], outcomes[1], "the same rows, frame numbers included");
 }
+
+/// A full disk (here the file-size limit, its error EFBIG as a full disk's ENOSPC) in the middle
+/// of a run: the overlay PNGs and `summary.json` are whole or absent, never a `.partial` left.
+#[test]
+fn a_full_disk_leaves_whole_files_or_none() {
+    let dir = scratch(&format!("full-disk-{}", "x".repeat(160)));
+    let images = cube_frames(&dir);
+    for overlay in [false, true] {
+        let out = dir.join(format!("out-{overlay}"));
+        let mut args = vec!["track", "--quiet", "--model", "M", "--camera", "C", "--init", "I", "--images", &images];
+        let (model, camera, init) = (mbt("cube.cao"), mbt("cube.xml"), mbt("cube.0.pos"));
+        args[3] = &model;
+        args[5] = &camera;
+        args[7] = &init;
+        let out_text = out.to_string_lossy().into_owned();
+        args.extend(["--out", &out_text]);
+        if overlay {
+            args.push("--overlay");
+        }
+        // SIGXFSZ ignored, so that a write past the limit fails with EFBIG as on a full disk.
+        let run = Command::new("bash")
+            .arg("-c")
+            .arg("trap '' XFSZ; ulimit -f 1; exec \"$0\" \"$@\"")
+            .arg(env!("CARGO_BIN_EXE_cservo"))
+            .args(&args)
+            .output()
+            .expect("bash runs");
+        assert_eq!(run.status.code(), Some(1), "{}", text(&run.stderr));
+        let mut files = vec![];
+        for entry in walk(&out) {
+            let name = entry.to_string_lossy().into_owned();
+            assert!(!name.ends_with(".partial"), "{name} left behind");
+            if name.ends_with(".png") {
+                assert!(constrained_servo::image::GrayImage::read(&entry).is_ok(), "{name} is not a whole PNG");
+            }
+            files.push(name);
+        }
+        if let Ok(summary) = std::fs::read_to_string(out.join("summary.json")) {
+            serde_json::from_str::<Value>(&summary).expect("a whole summary");
+        }
+        assert!(files.iter().any(|f| f.ends_with("poses.csv")), "{files:?}");
+    }
+}
+
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(dir).expect("folder").flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            found.extend(walk(&path));
+        } else {
+            found.push(path);
+        }
+    }
+    found
+}

@@ -17,7 +17,7 @@ use crate::perception::model_tracking::{
     TrackingHealth,
 };
 use crate::perception::stream::{frame_number, not_a_file, open_stream, Frame, FrameRange, ImageStream, StreamError};
-use crate::record::{csv_text, write_whole, RunEnd};
+use crate::record::{csv_text, write_whole, write_whole_bytes, RunEnd};
 use crate::render::annotate::{colour, Canvas};
 use crate::visp::VispError;
 use crate::world::cad::CadModel;
@@ -519,7 +519,8 @@ fn draw_overlay(tracker: &ObjectTracker, image: &GrayImage, tracked: &TrackedFra
         (FrameStatus::Lost(reason), _) => canvas.label(&format!("LOST: {reason}"), 10, 20, colour::red())?,
         (FrameStatus::Ok, None) => {}
     }
-    canvas.write(file).map_err(|e| e.to_string())
+    // Whole or not at all: a SIGKILL or a full disk never leaves an unreadable PNG.
+    write_whole_bytes(file, &canvas.png()?).map_err(|e| e.to_string())
 }
 
 fn model_segments(tracker: &ObjectTracker, image: &GrayImage, c_m_o: &Pose) -> Result<Vec<[f64; 4]>, String> {

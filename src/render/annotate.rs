@@ -72,6 +72,17 @@ impl Canvas {
         .map_err(cv)
     }
 
+    /// The image as PNG bytes.
+    pub fn png(&self) -> Result<Vec<u8>, String> {
+        let mut bytes = opencv::core::Vector::<u8>::new();
+        let encoded =
+            opencv::imgcodecs::imencode(".png", &self.mat, &mut bytes, &opencv::core::Vector::new()).map_err(cv)?;
+        if !encoded {
+            return Err("OpenCV cannot encode the image as PNG".to_owned());
+        }
+        Ok(bytes.as_slice().to_vec())
+    }
+
     pub fn mat(&self) -> &Mat {
         &self.mat
     }
