@@ -34,12 +34,17 @@ fn cube_frame(i: usize) -> GrayImage {
 
 /// The first `FRAMES` cube frames as a Motion-JPEG AVI (OpenCV's own encoder), in colour.
 fn record_video(path: &Path) {
+    record_frames(path, FRAMES)
+}
+
+/// The first `count` cube frames as a Motion-JPEG AVI.
+fn record_frames(path: &Path, count: usize) {
     let mut writer = VideoWriter::default().expect("writer");
     let fourcc = VideoWriter::fourcc('M', 'J', 'P', 'G').expect("fourcc");
     let opened =
         writer.open(path.to_string_lossy().into_owned(), fourcc, 30.0, Size::new(640, 480), true).expect("open");
     assert!(opened, "OpenCV cannot write {}", path.display());
-    for i in 0..FRAMES {
+    for i in 0..count {
         let gray = cube_frame(i).to_mat().expect("mat");
         let mut colour = Mat::default();
         opencv::imgproc::cvt_color(&gray, &mut colour, opencv::imgproc::COLOR_GRAY2BGR, 0).expect("to BGR");
@@ -100,6 +105,36 @@ fn a_recorded_video_is_read_frame_by_frame_and_tracked() {
     assert_eq!(picked, [3, 6, 9, 12]);
     let past = open_stream(&spec, FrameRange { first: Some(500), ..FrameRange::default() });
     assert!(past.is_err_and(|e| e.to_string().contains("--first 500")));
+    // --last past the end is refused as for a folder.
+    let past = open_stream(&spec, FrameRange { last: Some(1000), ..FrameRange::default() });
+    let message = past.err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(message.contains("--last 1000 is past the video's last frame (frame 29, 30 frames decode)"), "{message}");
+
+    // Cut inside frame 9 of 20: the torn frame is an error naming it, never tracked as an image.
+    let short = dir.join("short.avi");
+    record_frames(&short, 20);
+    let bytes = std::fs::read(&short).expect("video bytes");
+    let chunks: Vec<usize> = bytes.windows(4).enumerate().filter(|(_, w)| *w == b"00dc").map(|(k, _)| k).collect();
+    assert!(chunks.len() >= 20, "{} frame chunks", chunks.len());
+    let size = u32::from_le_bytes(bytes[chunks[9] + 4..chunks[9] + 8].try_into().expect("size")) as usize;
+    let cut = dir.join("cut.avi");
+    std::fs::write(&cut, &bytes[..chunks[9] + 8 + size / 2]).expect("cut video");
+    let message = open_stream(&cut.to_string_lossy(), FrameRange::default()).err().map(|e| e.to_string());
+    let message = message.unwrap_or_default();
+    eprintln!("cut video: {message}");
+    assert!(message.contains("frame 9 does not decode (torn or missing): the container announces 20"), "{message}");
+
+    // ViSP's own cube.mpeg: its container announces 1 frame, 79 decode.
+    let mpeg = "/usr/share/visp-images-data/ViSP-images/video/cube.mpeg";
+    let frames = open_stream(mpeg, FrameRange::default()).expect("cube.mpeg").map(|f| f.expect("frame").index);
+    assert_eq!(frames.collect::<Vec<_>>(), (0..79).collect::<Vec<_>>());
+
+    // One image file is a one-frame stream.
+    let one = mbt("cube/image0042.pgm").to_string_lossy().into_owned();
+    let frames: Vec<usize> =
+        open_stream(&one, FrameRange::default()).expect("image").map(|f| f.expect("frame").index).collect();
+    assert_eq!(frames, [42]);
+    assert!(open_stream(&one, FrameRange { last: Some(50), ..FrameRange::default() }).is_err());
 
     // Tracked from the video, the cube's poses stay within 2 mm of those tracked on the PGMs.
     let pattern = mbt("cube/image%04d.pgm").to_string_lossy().into_owned();

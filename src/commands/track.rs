@@ -11,8 +11,10 @@ pub const IMAGES_HELP: &str = "The image stream: a folder of images (pgm, ppm, p
     each frame indexed by the number in its file name, Image_0001.pgm is frame 1, as ViSP numbers its sequences, \
     or by name order from 0 when no name carries a number; \
     a link that does not resolve or a non-file among them is an error), a printf pattern with %d or %0Nd in the file name (e.g. dir/image%04d.pgm; \
-    indexed by the number; a missing index is an error), a video file (avi, mp4, mkv, mov, webm, mpg, mpeg, m4v, \
-    ogv; converted to grayscale, indexed by frame from 0) or a camera (/dev/video0 or camera:0)";
+    indexed by the number; a missing index is an error), a single image file (a one-frame stream), a video file \
+    (avi, mp4, mkv, mov, webm, mpg, mpeg, m4v, ogv, as ViSP's video/cube.mpeg; converted to grayscale, indexed by \
+    frame from 0; its length is what decodes, and a frame that does not decode is an error naming it) or a camera \
+    (/dev/video0 or camera:0)";
 
 /// `--first`, `--last` and `--step`, shared by the commands that read a stream.
 #[derive(Debug, Clone, Copy, clap::Args)]

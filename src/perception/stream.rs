@@ -6,8 +6,10 @@
 //!   number, by name order from 0;
 //! - a printf pattern with one `%d` or `%0Nd` in the file name (`dir/image%04d.pgm`), indexed by
 //!   the number in the name;
+//! - a single image file, a one-frame stream (its frame the number in its name, else 0);
 //! - a video file (avi, mp4, mkv, mov, webm, mpg, mpeg, m4v, ogv), indexed by frame from 0,
-//!   decoded by OpenCV and converted to grayscale;
+//!   decoded by OpenCV and converted to grayscale; its length is what decodes, counted when it is
+//!   opened (a container announcing more frames than decode is refused: a cut or torn file);
 //! - a camera device, `/dev/videoN` or `camera:N`, indexed by frame from 0.
 //!
 //! [`FrameRange`] keeps the frames `first..=last` every `step` (indices of the stream). A pattern
@@ -99,6 +101,8 @@ impl FrameRange {
 #[derive(Debug, Clone, PartialEq)]
 pub enum StreamSpec {
     Folder(PathBuf),
+    /// One image file: a one-frame stream.
+    Image(PathBuf),
     Pattern(ImagePattern),
     Video(PathBuf),
     /// A camera by number (`camera:N`) or device path (`/dev/videoN`).
@@ -137,8 +141,12 @@ impl StreamSpec {
         if VIDEO_EXTENSIONS.contains(&extension.as_str()) {
             return Ok(StreamSpec::Video(path.to_owned()));
         }
+        if IMAGE_EXTENSIONS.contains(&extension.as_str()) {
+            return Ok(StreamSpec::Image(path.to_owned()));
+        }
         Err(format!(
-            "not a folder, a pattern with %d or %0Nd, a video ({}), /dev/videoN or camera:N",
+            "not a folder, an image file ({}), a pattern with %d or %0Nd, a video ({}), /dev/videoN or camera:N",
+            IMAGE_EXTENSIONS.join(", "),
             VIDEO_EXTENSIONS.join(", ")
         ))
     }
@@ -147,6 +155,7 @@ impl StreamSpec {
     pub fn kind(&self) -> &'static str {
         match self {
             StreamSpec::Folder(_) => "folder",
+            StreamSpec::Image(_) => "image",
             StreamSpec::Pattern(_) => "pattern",
             StreamSpec::Video(_) => "video",
             StreamSpec::Camera(_) => "camera",
@@ -243,7 +252,12 @@ pub struct Frame {
 
 enum Source {
     Files(std::vec::IntoIter<(usize, PathBuf)>),
-    Capture { capture: Box<VideoCapture>, next: usize },
+    /// A video (with the number of frames it decodes to) or a camera (`frames: None`).
+    Capture {
+        capture: Box<VideoCapture>,
+        next: usize,
+        frames: Option<usize>,
+    },
 }
 
 /// An open stream: an iterator of frames, read one at a time.
@@ -264,14 +278,29 @@ pub fn open_stream(spec: &str, range: FrameRange) -> Result<ImageStream, StreamE
     let source = match parsed {
         StreamSpec::Folder(folder) => Source::Files(list_folder(&folder, spec, &range)?.into_iter()),
         StreamSpec::Pattern(pattern) => Source::Files(pattern_frames(&pattern, spec, &range)?.into_iter()),
+        StreamSpec::Image(path) => {
+            if let Some(why) = not_a_file(&path) {
+                return Err(StreamError::Spec { stream: spec.to_owned(), message: why });
+            }
+            let index = frame_number(&path).unwrap_or(0);
+            for (what, asked) in [("--first", range.first), ("--last", range.last)] {
+                if let Some(asked) = asked.filter(|a| *a != index) {
+                    return Err(StreamError::Spec {
+                        stream: spec.to_owned(),
+                        message: format!("{what} {asked}: this one image is frame {index}"),
+                    });
+                }
+            }
+            Source::Files(vec![(index, path)].into_iter())
+        }
         StreamSpec::Video(path) => {
             if !path.is_file() {
                 return Err(StreamError::Video { stream: spec.to_owned(), message: "no such video file".into() });
             }
-            open_capture(spec, &CameraDevice::Path(path), CAP_ANY, &range)?
+            open_capture(spec, &CameraDevice::Path(path), CAP_ANY, &range, true)?
         }
         // Cameras through Video4Linux directly: the other backends only add warnings.
-        StreamSpec::Camera(device) => open_capture(spec, &device, CAP_V4L2, &range)?,
+        StreamSpec::Camera(device) => open_capture(spec, &device, CAP_V4L2, &range, false)?,
     };
     Ok(ImageStream { spec: spec.to_owned(), kind, range, source, size: None, finished: false })
 }
@@ -298,7 +327,7 @@ impl ImageStream {
                 })?;
                 Frame { index, name: path.display().to_string(), image }
             }
-            Source::Capture { capture, next } => {
+            Source::Capture { capture, next, frames } => {
                 let video = |message: String| StreamError::Video { stream: self.spec.clone(), message };
                 loop {
                     if self.range.last.is_some_and(|last| *next > last) {
@@ -313,8 +342,14 @@ impl ImageStream {
                         continue;
                     }
                     let mut mat = Mat::default();
-                    if !capture.read(&mut mat).map_err(|e| video(e.message))? || mat.empty() {
-                        return Ok(None);
+                    let read = capture.read(&mut mat).map_err(|e| video(e.message))? && !mat.empty();
+                    if !read {
+                        return match frames {
+                            Some(count) if index < *count => Err(video(format!(
+                                "frame {index} does not decode on this second reading ({count} frames decoded when the video was opened)"
+                            ))),
+                            _ => Ok(None),
+                        };
                     }
                     let image = gray(&mat).map_err(|m| video(format!("frame {index}: {m}")))?;
                     break Frame { index, name: format!("frame {index} of {}", self.spec), image };
@@ -462,7 +497,14 @@ fn pattern_frames(
     Ok(existing.into_iter().filter(|i| taken(i)).map(|i| (i, pattern.path(i))).collect())
 }
 
-fn open_capture(stream: &str, device: &CameraDevice, backend: i32, range: &FrameRange) -> Result<Source, StreamError> {
+/// A camera, or a video file (`file`: counted by decoding it whole, then opened again).
+fn open_capture(
+    stream: &str,
+    device: &CameraDevice,
+    backend: i32,
+    range: &FrameRange,
+    file: bool,
+) -> Result<Source, StreamError> {
     let video = |message: String| StreamError::Video { stream: stream.to_owned(), message };
     let capture = match device {
         CameraDevice::Index(index) => VideoCapture::new(*index as i32, backend),
@@ -475,14 +517,48 @@ fn open_capture(stream: &str, device: &CameraDevice, backend: i32, range: &Frame
     if !capture.is_opened().map_err(|e| video(e.message))? {
         return Err(video("OpenCV cannot open it (no such device, or a format it cannot decode)".into()));
     }
-    if let (CameraDevice::Path(_), Some(first)) = (device, range.first) {
-        // A file knows its length: refuse a first frame past it now rather than yield nothing.
-        let count = capture.get(CAP_PROP_FRAME_COUNT).unwrap_or(0.0);
-        if count >= 1.0 && first as f64 >= count {
-            return Err(video(format!("--first {first} is past the last frame (the video has {count} frames)")));
-        }
+    let (CameraDevice::Path(path), true) = (device, file) else {
+        return Ok(Source::Capture { capture: Box::new(capture), next: 0, frames: None });
+    };
+    // A file's length is what decodes: the container's count can be wrong (ViSP's cube.mpeg
+    // announces 1 frame and holds 79) or promise frames a cut file no longer has.
+    let announced = capture.get(CAP_PROP_FRAME_COUNT).unwrap_or(0.0);
+    let decoded = count_decoded(capture, &video)?;
+    if decoded == 0 {
+        return Err(video("no frame decodes".into()));
     }
-    Ok(Source::Capture { capture: Box::new(capture), next: 0 })
+    if announced.is_finite() && announced > decoded as f64 {
+        return Err(video(format!(
+            "frame {decoded} does not decode (torn or missing): the container announces {announced} frames and \
+             only frames 0 to {} decode; the file is cut or damaged",
+            decoded - 1
+        )));
+    }
+    let beyond = |what: &str, index: usize| {
+        video(format!("{what} {index} is past the video's last frame (frame {}, {decoded} frames decode)", decoded - 1))
+    };
+    if let Some(first) = range.first.filter(|f| *f >= decoded) {
+        return Err(beyond("--first", first));
+    }
+    if let Some(last) = range.last.filter(|l| *l >= decoded) {
+        return Err(beyond("--last", last));
+    }
+    let text = path.to_str().ok_or_else(|| video("the path is not UTF-8".into()))?;
+    let capture = VideoCapture::from_file(text, backend).map_err(|e| video(e.message))?;
+    if !capture.is_opened().map_err(|e| video(e.message))? {
+        return Err(video("OpenCV cannot open it a second time".into()));
+    }
+    Ok(Source::Capture { capture: Box::new(capture), next: 0, frames: Some(decoded) })
+}
+
+/// The frames a video file decodes to, each read whole (the capture is used up).
+fn count_decoded(mut capture: VideoCapture, video: &dyn Fn(String) -> StreamError) -> Result<usize, StreamError> {
+    let mut count = 0;
+    let mut mat = Mat::default();
+    while capture.read(&mut mat).map_err(|e| video(e.message))? && !mat.empty() {
+        count += 1;
+    }
+    Ok(count)
 }
 
 /// An 8-bit grayscale copy of a decoded frame (gray, BGR or BGRA).
@@ -521,7 +597,8 @@ mod tests {
         for bad in ["image%s.pgm", "a%d%d", "x%65536d.pgm", "a%4d.pgm", "dir%d/image.pgm"] {
             assert!(ImagePattern::parse(bad).is_err(), "{bad}");
         }
-        assert!(StreamSpec::parse("image.pgm").is_err());
+        assert_eq!(StreamSpec::parse("image.pgm").map(|s| s.kind()), Ok("image"));
+        assert!(StreamSpec::parse("notes.txt").is_err());
         assert!(StreamSpec::parse("camera:1000").is_err());
         assert_eq!(StreamSpec::parse("camera:0"), Ok(StreamSpec::Camera(CameraDevice::Index(0))));
         assert_eq!(StreamSpec::parse("run.MP4").map(|s| s.kind()), Ok("video"));
