@@ -93,7 +93,7 @@ pub fn main(args: Args) -> Result<(), String> {
         Conditions { calibration_error: args.calibration_error, noise_sigma: args.noise, seed: args.noise_seed };
     let request = ExperimentRequest {
         cases: args.case.0.clone(),
-        scenario: args.scenario.clone().map_or_else(default_scenario, Ok)?,
+        scenario: args.scenario.as_deref().map_or_else(default_scenario, super::defaults::shipped)?,
         perception: args.perception,
         out: args.out.clone(),
         frame_every: args.frame_every.map_or(DEFAULT_FRAME_EVERY, |n| n as usize),

@@ -30,7 +30,9 @@ pub struct Args {
 
 /// Runs `cservo toy` and prints one line per variant (or one for the weight curve).
 pub fn main(args: Args) -> Result<(), String> {
-    let plot_errors = match run_file_into(&args.scenario, &args.out, Some(args.force)).map_err(|e| e.to_string())? {
+    let plot_errors = match run_file_into(&super::defaults::shipped(&args.scenario)?, &args.out, Some(args.force))
+        .map_err(|e| e.to_string())?
+    {
         ToyOutput::Robot(report) => {
             for v in &report.variants {
                 print_variant(v);
