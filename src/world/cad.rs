@@ -32,10 +32,10 @@ pub enum CadError {
 
 impl CadModel {
     /// Reads a `.cao`; lines, faces from lines, cylinders and circles must be absent (count 0).
+    /// A `load("part.cao")` line (ViSP's chateau models) is followed, relative to the folder
+    /// of the file that holds it, and the part's points and faces join the model's.
     pub fn read(path: &Path) -> Result<Self, CadError> {
-        let shown = path.display().to_string();
-        let text = read_text(path).map_err(|source| CadError::Read { path: shown.clone(), source })?;
-        parse_cao(&text).map_err(|message| CadError::Format { path: shown, message })
+        read_with_parts(path, 0)
     }
 
     /// Outward unit normal of a face, in the object frame.
@@ -46,11 +46,56 @@ impl CadModel {
     }
 }
 
-/// Tokens of a `.cao` with their line numbers; `#` starts a comment.
+/// Deepest chain of `load()` followed (a file loading itself would never end).
+pub const MAX_LOAD_DEPTH: usize = 16;
+
+fn read_with_parts(path: &Path, depth: usize) -> Result<CadModel, CadError> {
+    let shown = path.display().to_string();
+    let format = |message: String| CadError::Format { path: shown.clone(), message };
+    if depth > MAX_LOAD_DEPTH {
+        return Err(format(format!("load() nested deeper than {MAX_LOAD_DEPTH} files")));
+    }
+    let text = read_text(path).map_err(|source| CadError::Read { path: shown.clone(), source })?;
+    let folder = path.parent().unwrap_or(Path::new(""));
+    let mut model = CadModel { nodes: Vec::new(), faces: Vec::new() };
+    let mut own = String::with_capacity(text.len());
+    for (number, line) in text.lines().enumerate() {
+        let content = line.split('#').next().unwrap_or("").trim();
+        if let Some(inner) = content.strip_prefix("load(") {
+            let part = inner
+                .trim_end()
+                .strip_suffix(')')
+                .map(str::trim)
+                .and_then(|q| q.strip_prefix('"'))
+                .and_then(|q| q.strip_suffix('"'))
+                .ok_or_else(|| format(format!("line {}: `{content}` is not load(\"file.cao\")", number + 1)))?;
+            model.append(read_with_parts(&folder.join(part), depth + 1)?);
+            own.push('\n');
+        } else {
+            own.push_str(line);
+            own.push('\n');
+        }
+    }
+    model.append(parse_cao(&own).map_err(format)?);
+    Ok(model)
+}
+
+impl CadModel {
+    /// Adds another model's nodes and faces (its indices shifted past ours).
+    fn append(&mut self, other: CadModel) {
+        let offset = self.nodes.len();
+        self.nodes.extend(other.nodes);
+        self.faces.extend(other.faces.into_iter().map(|f| f.into_iter().map(|i| i + offset).collect()));
+    }
+}
+
+/// Tokens of a `.cao` with their line numbers; `#` starts a comment; a face's attributes
+/// (`name=floor`, ViSP's `key=value` after its indices) are left out.
 fn tokens(text: &str) -> impl Iterator<Item = (usize, &str)> {
     text.lines()
         .enumerate()
         .flat_map(|(n, line)| line.split('#').next().unwrap_or("").split_whitespace().map(move |t| (n + 1, t)))
+        .filter(|(_, t)| !t.contains('='))
 }
 
 /// Parses the text of a `.cao` (see [`CadModel::read`]). Counts are bounded ([`MAX_POINTS`],
@@ -119,6 +164,17 @@ mod tests {
         let model = parse_cao(text).expect("valid cube");
         assert_eq!(model.nodes.len(), 8);
         assert!((model.face_normal(0) - Vector3::new(0.0, -1.0, 0.0)).norm() < 1e-12);
+    }
+
+    /// ViSP's chateau model is four `load()`ed parts and nothing of its own.
+    #[test]
+    fn load_is_followed_relative_to_the_file() {
+        let chateau = Path::new("/usr/share/visp-images-data/ViSP-images/mbt-depth/castel/chateau.cao");
+        let model = CadModel::read(chateau).expect("chateau with its parts");
+        let floor = CadModel::read(&chateau.with_file_name("chateau_parts/chateau_floor.cao")).expect("floor");
+        assert_eq!(floor.nodes.len(), 6);
+        assert!(model.nodes.len() > floor.nodes.len() && !model.faces.is_empty(), "{} nodes", model.nodes.len());
+        assert_eq!(model.nodes[..6], floor.nodes[..], "the parts in the order loaded");
     }
 
     #[test]
