@@ -136,7 +136,7 @@ fn image_patterns_and_streams_are_checked() {
         ("x%99999999999999999999999d.pgm", "%0Nd"),
         ("x%s.pgm", "conversion must be d"),
         ("a%d%d.pgm", "only one"),
-        ("nothing.pgm", "not a folder"),
+        ("nothing.pgm", "no such image file"),
         ("missing.avi", "no such video"),
         ("camera:99999", "camera number"),
     ] {

@@ -279,6 +279,12 @@ pub fn open_stream(spec: &str, range: FrameRange) -> Result<ImageStream, StreamE
         StreamSpec::Folder(folder) => Source::Files(list_folder(&folder, spec, &range)?.into_iter()),
         StreamSpec::Pattern(pattern) => Source::Files(pattern_frames(&pattern, spec, &range)?.into_iter()),
         StreamSpec::Image(path) => {
+            if !path.exists() && !path.is_symlink() {
+                return Err(StreamError::Spec {
+                    stream: spec.to_owned(),
+                    message: "no such image file (nor a folder, a pattern with %d or %0Nd, a video or a camera)".into(),
+                });
+            }
             if let Some(why) = not_a_file(&path) {
                 return Err(StreamError::Spec { stream: spec.to_owned(), message: why });
             }
