@@ -199,6 +199,27 @@ fn a_tag_alone_is_localized_on_visps_apriltag_image() {
     assert!(error.amax() < 5e-3, "{error:?}");
     let overlay = std::fs::metadata(out.join("overlay/frame_0000.png")).expect("overlay");
     assert!(overlay.len() > 10_000);
+    // With --tag-frame visp, the rotation is ViSP's too (its θu 2.1629 0.9604 -0.3543), to 3°;
+    // ours is 180° from it.
+    let visp_rotation = |row: &[String]| {
+        let v: Vec<f64> = row[4..7].iter().map(|t| t.parse().expect("θu")).collect();
+        nalgebra::UnitQuaternion::from_scaled_axis(nalgebra::Vector3::new(v[0], v[1], v[2]))
+    };
+    let truth =
+        nalgebra::UnitQuaternion::from_scaled_axis(nalgebra::Vector3::new(2.162893372, 0.9603661689, -0.3542513573));
+    let ours = visp_rotation(&rows[0]).angle_to(&truth).to_degrees();
+    assert!((ours - 180.0).abs() < 3.0, "ours {ours}° from ViSP's");
+    let out = dir.join("tag8-visp");
+    let run = cservo(
+        &[&args[..], &[os("--target"), tag8.as_os_str(), os("--tag-frame"), os("visp"), os("--out"), out.as_os_str()]]
+            .concat(),
+        None,
+    );
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let visp_rows = pose_rows(&out);
+    let gap = visp_rotation(&visp_rows[0]).angle_to(&truth).to_degrees();
+    assert!(gap < 3.0, "--tag-frame visp: {gap}° from ViSP's ground truth");
+    assert!((translation(&visp_rows[0]) - visp).amax() < 5e-3);
 
     let out = dir.join("tag5");
     let tag5 = target(5);

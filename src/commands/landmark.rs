@@ -62,6 +62,12 @@ pub struct Args {
     /// default suits rendered images; a real camera's tag corners may need 1 or 2.
     #[arg(long, default_value_t = LandmarkQuality::default().max_rms_px, value_parser = parse_max_rms)]
     pub max_rms_px: f64,
+    /// The target frame of landmark.csv's poses: `ours` (x right, y down, z into the target, as
+    /// a camera facing it sees it: ViSP's setZAlignedWithCameraAxis(true)), or `visp` (ViSP's
+    /// default tag frame, ours turned 180° about x: y up, z out of the target, as in ViSP's
+    /// AprilTag/ground_truth_pose.txt).
+    #[arg(long, value_enum, default_value_t = TagFrame::Ours)]
+    pub tag_frame: TagFrame,
 }
 
 /// An RMS bound in (0, 100] pixels: NaN or ∞ would turn the check off.
@@ -93,6 +99,7 @@ pub fn main(args: Args) -> Result<(), String> {
         force: args.force,
         overlay: args.overlay,
         quality: LandmarkQuality { max_rms_px: args.max_rms_px, ..LandmarkQuality::default() },
+        tag_frame: args.tag_frame,
     };
     let report = run_watched(&request, &mut |index, frame| {
         if let Some(reason) = frame.reason() {
@@ -111,6 +118,31 @@ pub fn main(args: Args) -> Result<(), String> {
     Ok(())
 }
 
+/// The frame landmark.csv gives the target's pose in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TagFrame {
+    /// x right, y down, z into the target (the project's landmark frame o2).
+    Ours,
+    /// ViSP's default tag frame: ours turned 180° about x.
+    Visp,
+}
+
+impl TagFrame {
+    /// c2Mo2 in this frame, from c2Mo2 in ours.
+    pub fn of(self, c2_m_o2: Pose) -> Pose {
+        match self {
+            TagFrame::Ours => c2_m_o2,
+            TagFrame::Visp => {
+                c2_m_o2
+                    * Pose::from_parts(
+                        nalgebra::Translation3::identity(),
+                        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+                    )
+            }
+        }
+    }
+}
+
 /// What `cservo landmark` is asked to do.
 #[derive(Debug, Clone)]
 pub struct LandmarkRequest {
@@ -125,6 +157,8 @@ pub struct LandmarkRequest {
     pub force: bool,
     pub overlay: bool,
     pub quality: LandmarkQuality,
+    /// The frame of the poses written.
+    pub tag_frame: TagFrame,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -199,7 +233,7 @@ pub fn run_watched(
         .map_err(|e| frame_error(first.index, &first.name, e))?;
 
     run_control::prepare_out(&request.out, request.force).map_err(LandmarkCommandError::Out)?;
-    let mut rows = Rows::create(&request.out)?;
+    let mut rows = Rows::create(&request.out, request.tag_frame)?;
     let overlay_dir = request.out.join("overlay");
     if request.overlay {
         std::fs::create_dir_all(&overlay_dir).map_err(|e| output(&overlay_dir, e.to_string()))?;
@@ -286,10 +320,11 @@ struct Rows {
     dots: BufWriter<File>,
     poses_path: PathBuf,
     dots_path: PathBuf,
+    tag_frame: TagFrame,
 }
 
 impl Rows {
-    fn create(out: &Path) -> Result<Self, LandmarkCommandError> {
+    fn create(out: &Path, tag_frame: TagFrame) -> Result<Self, LandmarkCommandError> {
         let open = |name: &str, header: &str| -> Result<(BufWriter<File>, PathBuf), LandmarkCommandError> {
             let path = out.join(name);
             let mut file = BufWriter::new(File::create(&path).map_err(|e| output(&path, e.to_string()))?);
@@ -298,13 +333,13 @@ impl Rows {
         };
         let (poses, poses_path) = open("landmark.csv", "frame,tx,ty,tz,tux,tuy,tuz,rms_px,from_tag,status,reason")?;
         let (dots, dots_path) = open("dots.csv", "frame,dot,u,v")?;
-        Ok(Rows { poses, dots, poses_path, dots_path })
+        Ok(Rows { poses, dots, poses_path, dots_path, tag_frame })
     }
 
     fn write(&mut self, index: usize, frame: &LandmarkFrame) -> Result<(), LandmarkCommandError> {
         let pose = frame
             .c2_m_o2
-            .map(|p| pose_to_vector(&p).map(|v| format!("{v:.9}")).join(","))
+            .map(|p| pose_to_vector(&self.tag_frame.of(p)).map(|v| format!("{v:.9}")).join(","))
             .unwrap_or_else(|| ",,,,,".to_owned());
         let rms = frame.rms_px.map(|r| format!("{r:.6}")).unwrap_or_default();
         let (status, reason) = match frame.reason() {
