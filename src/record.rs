@@ -139,6 +139,22 @@ impl RowFile {
     }
 }
 
+/// [`write_whole`] for any bytes (an image): the previous whole file, if any, stays when the
+/// write fails.
+pub fn write_whole_bytes(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
+    write_whole_with(path, |temporary| std::fs::write(temporary, bytes))
+}
+
+/// A free text as one CSV field: on one line, quoted when it holds a comma or a quote.
+pub fn csv_text(text: &str) -> String {
+    let line = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    if line.contains([',', '"']) {
+        format!("\"{}\"", line.replace('"', "\"\""))
+    } else {
+        line
+    }
+}
+
 /// One line of `log.jsonl`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct IterationRecord {

@@ -79,7 +79,13 @@ fn tracker_xml_values_are_checked_before_visp() {
         ("<size>5</size>", "<size>-1</size>", vec!["<ecm><mask><size>", "`-1`"]),
         ("<nb_mask>180</nb_mask>", "<nb_mask>0</nb_mask>", vec!["<nb_mask> = 0", "1..=360"]),
         ("<tracking>7</tracking>", "<tracking>1000</tracking>", vec!["<range><tracking> = 1000", "1..=100"]),
-        ("<step>4</step>", "<step>0</step>", vec!["<sample><step> = 0", "[0.5, 1000]"]),
+        ("<step>4</step>", "<step>0</step>", vec!["<sample><step> = 0", "1..=1000"]),
+        ("<step>4</step>", "<step>4.5</step>", vec!["<sample><step> = `4.5`", "not a whole number"]),
+        (
+            "<step>4</step>",
+            "<stepp>4</stepp>",
+            vec!["line ", "<stepp> is not an element ViSP reads in <conf><ecm><sample>", "<step>"],
+        ),
         ("<step>4</step>", "<step>inf</step>", vec!["<sample><step>", "inf"]),
         ("<mu1>0.5</mu1>", "<mu1>abc</mu1>", vec!["<contrast><mu1> = `abc`", "[0, 1]"]),
         ("<mu2>0.5</mu2>", "<mu2>2</mu2>", vec!["<mu2> = 2", "[0, 1]"]),
@@ -130,7 +136,7 @@ fn image_patterns_and_streams_are_checked() {
         ("x%99999999999999999999999d.pgm", "%0Nd"),
         ("x%s.pgm", "conversion must be d"),
         ("a%d%d.pgm", "only one"),
-        ("nothing.pgm", "not a folder"),
+        ("nothing.pgm", "no such image file"),
         ("missing.avi", "no such video"),
         ("camera:99999", "camera number"),
     ] {

@@ -2,8 +2,8 @@
 //! breaks mid-stream, the `--out` policy, a reason for every lost frame with `--on-loss stop`
 //! and `continue`, and `--truth` in ViSP's one-matrix-per-file layout.
 
-use constrained_servo::commands::track::POSES_HEADER;
 use constrained_servo::geometry::{pose_from_vector, to_row_major};
+use constrained_servo::perception::track_session::POSES_HEADER;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -174,12 +174,35 @@ fn truth_in_visps_one_matrix_per_file_layout() {
     assert!(s["worst_translation_error_m"].as_f64().is_some_and(|w| w < 1e-8), "{s}");
     assert!(s["mean_rotation_error_rad"].as_f64().is_some(), "{s}");
 
-    // Shifted by one file, every frame but the first is off by its motion.
+    assert_eq!((s["frames_without_truth"].as_u64(), s["truth_without_frame"].as_u64()), (Some(0), Some(0)));
+
+    // Paired by number: without frame 0's file, frame 0 is counted as without truth and the
+    // others still pair.
     std::fs::remove_file(truth.join("cMo_0000.txt")).expect("remove");
-    let out = dir.join("shifted");
+    let out = dir.join("fewer");
     let run = track(&images, &mbt("cube.0.pos"), &out, &["--truth", truth.to_str().expect("path")]);
     assert_eq!(run.status.code(), Some(0));
-    assert!(summary(&out)["worst_translation_error_m"].as_f64().is_some_and(|w| w > 1e-5));
+    let s = summary(&out);
+    assert_eq!((s["frames_against_truth"].as_u64(), s["frames_without_truth"].as_u64()), (Some(19), Some(1)), "{s}");
+    assert!(s["worst_translation_error_m"].as_f64().is_some_and(|w| w < 1e-8), "{s}");
+    // Numbered one off (frame k's file named k + 1), every frame but one is off by its motion,
+    // and the truth of number 20 has no frame.
+    let shifted = dir.join("cMo-shifted");
+    std::fs::create_dir_all(&shifted).expect("dir");
+    for k in 1..20 {
+        std::fs::copy(truth.join(format!("cMo_{k:04}.txt")), shifted.join(format!("cMo_{:04}.txt", k + 1)))
+            .expect("copy");
+    }
+    let out = dir.join("shifted");
+    let run = track(&images, &mbt("cube.0.pos"), &out, &["--truth", shifted.to_str().expect("path")]);
+    assert_eq!(run.status.code(), Some(0));
+    let s = summary(&out);
+    assert!(s["worst_translation_error_m"].as_f64().is_some_and(|w| w > 1e-5), "{s}");
+    assert_eq!((s["frames_without_truth"].as_u64(), s["truth_without_frame"].as_u64()), (Some(2), Some(1)), "{s}");
+    // A link that does not resolve among the truth files is named.
+    std::os::unix::fs::symlink(dir.join("gone.txt"), shifted.join("cMo_0001.txt")).expect("link");
+    let run = track(&images, &mbt("cube.0.pos"), &dir.join("bad"), &["--truth", shifted.to_str().expect("path")]);
+    assert!(text(&run.stderr).contains("cMo_0001.txt is a link that does not resolve"), "{}", text(&run.stderr));
 
     // A file that is not a matrix is named.
     std::fs::write(truth.join("cMo_0005.txt"), "1 0 0 0\n0 1 0 0\n0 0 1 0.5\n").expect("write");
@@ -193,4 +216,104 @@ fn truth_in_visps_one_matrix_per_file_layout() {
     std::fs::write(&csv, "frame,x\n0,1\n").expect("write");
     let run = track(&images, &mbt("cube.0.pos"), &dir.join("bad"), &["--truth", csv.to_str().expect("path")]);
     assert!(text(&run.stderr).contains("no `tx` column"), "{}", text(&run.stderr));
+}
+
+/// ViSP numbers its sequences from 1 (Castle-simu's `Image_0001.pgm`, `Camera_001.txt`): the
+/// frames pair with their truth by that number whether the images are a pattern or a folder.
+#[test]
+fn a_one_based_sequence_pairs_by_number_as_a_pattern_and_as_a_folder() {
+    let dir = scratch("one-based");
+    let images = dir.join("Images");
+    std::fs::create_dir_all(&images).expect("dir");
+    for k in 1..=8 {
+        std::fs::copy(
+            Path::new(MBT).join(format!("cube/image{:04}.pgm", k - 1)),
+            images.join(format!("Image_{k:04}.pgm")),
+        )
+        .expect("copy");
+    }
+    let pattern = images.join("Image_%04d.pgm").to_string_lossy().into_owned();
+    let reference = dir.join("reference");
+    let run = track(&pattern, &mbt("cube.0.pos"), &reference, &[]);
+    assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+    let truth = dir.join("CameraPose");
+    std::fs::create_dir_all(&truth).expect("dir");
+    let reference_rows = rows(&reference);
+    assert_eq!(reference_rows[0][0], "1", "the first frame is number 1");
+    for row in &reference_rows {
+        let v: Vec<f64> = row[1..7].iter().map(|t| t.parse().expect("number")).collect();
+        let m = to_row_major(&pose_from_vector(&[v[0], v[1], v[2], v[3], v[4], v[5]]));
+        let text: Vec<String> =
+            m.chunks(4).map(|r| r.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(" ")).collect();
+        let number: usize = row[0].parse().expect("frame");
+        std::fs::write(truth.join(format!("Camera_{number:03}.txt")), text.join("\n")).expect("write");
+    }
+    let mut outcomes = Vec::new();
+    for (name, images) in [("pattern", pattern.clone()), ("folder", images.to_string_lossy().into_owned())] {
+        let out = dir.join(name);
+        let run = track(&images, &mbt("cube.0.pos"), &out, &["--truth", truth.to_str().expect("path")]);
+        assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+        let s = summary(&out);
+        assert_eq!(s["frames_against_truth"], 8, "{name}: {s}");
+        assert_eq!((s["frames_without_truth"].as_u64(), s["truth_without_frame"].as_u64()), (Some(0), Some(0)));
+        assert!(s["worst_translation_error_m"].as_f64().is_some_and(|w| w < 1e-8), "{name}: {s}");
+        outcomes.push(rows(&out));
+    }
+    assert_eq!(outcomes[0], outcomes[1], "the same rows, frame numbers included");
+}
+
+/// A full disk (here the file-size limit, its error EFBIG as a full disk's ENOSPC) in the middle
+/// of a run: the overlay PNGs and `summary.json` are whole or absent, never a `.partial` left.
+#[test]
+fn a_full_disk_leaves_whole_files_or_none() {
+    let dir = scratch(&format!("full-disk-{}", "x".repeat(160)));
+    let images = cube_frames(&dir);
+    for overlay in [false, true] {
+        let out = dir.join(format!("out-{overlay}"));
+        let mut args = vec!["track", "--quiet", "--model", "M", "--camera", "C", "--init", "I", "--images", &images];
+        let (model, camera, init) = (mbt("cube.cao"), mbt("cube.xml"), mbt("cube.0.pos"));
+        args[3] = &model;
+        args[5] = &camera;
+        args[7] = &init;
+        let out_text = out.to_string_lossy().into_owned();
+        args.extend(["--out", &out_text]);
+        if overlay {
+            args.push("--overlay");
+        }
+        // SIGXFSZ ignored, so that a write past the limit fails with EFBIG as on a full disk.
+        let run = Command::new("bash")
+            .arg("-c")
+            .arg("trap '' XFSZ; ulimit -f 1; exec \"$0\" \"$@\"")
+            .arg(env!("CARGO_BIN_EXE_cservo"))
+            .args(&args)
+            .output()
+            .expect("bash runs");
+        assert_eq!(run.status.code(), Some(1), "{}", text(&run.stderr));
+        let mut files = vec![];
+        for entry in walk(&out) {
+            let name = entry.to_string_lossy().into_owned();
+            assert!(!name.ends_with(".partial"), "{name} left behind");
+            if name.ends_with(".png") {
+                assert!(constrained_servo::image::GrayImage::read(&entry).is_ok(), "{name} is not a whole PNG");
+            }
+            files.push(name);
+        }
+        if let Ok(summary) = std::fs::read_to_string(out.join("summary.json")) {
+            serde_json::from_str::<Value>(&summary).expect("a whole summary");
+        }
+        assert!(files.iter().any(|f| f.ends_with("poses.csv")), "{files:?}");
+    }
+}
+
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(dir).expect("folder").flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            found.extend(walk(&path));
+        } else {
+            found.push(path);
+        }
+    }
+    found
 }

@@ -32,10 +32,18 @@ pub enum CadError {
 
 impl CadModel {
     /// Reads a `.cao`; lines, faces from lines, cylinders and circles must be absent (count 0).
+    /// A `load("part.cao")` line (ViSP's chateau models) is followed, relative to the folder
+    /// of the file that holds it, and the part's points and faces join the model's, in the
+    /// order loaded.
     pub fn read(path: &Path) -> Result<Self, CadError> {
-        let shown = path.display().to_string();
-        let text = read_text(path).map_err(|source| CadError::Read { path: shown.clone(), source })?;
-        parse_cao(&text).map_err(|message| CadError::Format { path: shown, message })
+        read_with_parts(path, 0)
+    }
+
+    /// Adds another model's nodes and faces (its indices shifted past ours).
+    fn append(&mut self, other: CadModel) {
+        let offset = self.nodes.len();
+        self.nodes.extend(other.nodes);
+        self.faces.extend(other.faces.into_iter().map(|f| f.into_iter().map(|i| i + offset).collect()));
     }
 
     /// Outward unit normal of a face, in the object frame.
@@ -210,8 +218,36 @@ pub fn parse_cao(text: &str) -> Result<CadModel, String> {
     }
 }
 
-/// Most nested `load(…)` levels [`check_for_visp`] follows.
-const MAX_INCLUDE_DEPTH: usize = 16;
+/// Most nested `load(…)` levels [`CadModel::read`] and [`check_for_visp`] follow (a file
+/// loading itself would never end).
+pub const MAX_INCLUDE_DEPTH: usize = 16;
+
+/// A `.cao` and the parts it loads, depth `depth` of the chain of includes.
+fn read_with_parts(path: &Path, depth: usize) -> Result<CadModel, CadError> {
+    let shown = path.display().to_string();
+    let format = |message: String| CadError::Format { path: shown.clone(), message };
+    if depth > MAX_INCLUDE_DEPTH {
+        return Err(format(format!("load() nested deeper than {MAX_INCLUDE_DEPTH} files")));
+    }
+    let text = read_text(path).map_err(|source| CadError::Read { path: shown.clone(), source })?;
+    let file = parse_cao_file(&text).map_err(format)?;
+    let folder = path.parent().unwrap_or(Path::new(""));
+    let mut model = CadModel { nodes: Vec::new(), faces: Vec::new() };
+    for include in &file.includes {
+        model.append(read_with_parts(&folder.join(include), depth + 1)?);
+    }
+    let own = parse_cao(&strip_includes(&text)).map_err(format)?;
+    model.append(own);
+    Ok(model)
+}
+
+/// The text without its `load(…)` lines (kept as empty lines: the line numbers stay).
+fn strip_includes(text: &str) -> String {
+    text.lines()
+        .map(|line| if line.split('#').next().unwrap_or("").trim().starts_with("load(") { "" } else { line })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
 
 /// Checks a `.cao` ViSP's tracker is to load, and every file it includes (paths relative to the
 /// including file's folder, as ViSP resolves them), with the parser of [`parse_cao`] but
@@ -252,6 +288,17 @@ mod tests {
         let model = parse_cao(text).expect("valid cube");
         assert_eq!(model.nodes.len(), 8);
         assert!((model.face_normal(0) - Vector3::new(0.0, -1.0, 0.0)).norm() < 1e-12);
+    }
+
+    /// ViSP's chateau model is four `load()`ed parts and nothing of its own.
+    #[test]
+    fn load_is_followed_relative_to_the_file() {
+        let chateau = Path::new("/usr/share/visp-images-data/ViSP-images/mbt-depth/castel/chateau.cao");
+        let model = CadModel::read(chateau).expect("chateau with its parts");
+        let floor = CadModel::read(&chateau.with_file_name("chateau_parts/chateau_floor.cao")).expect("floor");
+        assert_eq!(floor.nodes.len(), 6);
+        assert!(model.nodes.len() > floor.nodes.len() && !model.faces.is_empty(), "{} nodes", model.nodes.len());
+        assert_eq!(model.nodes[..6], floor.nodes[..], "the parts in the order loaded");
     }
 
     #[test]
