@@ -453,8 +453,8 @@ int vs_reference_track(const char *config, const char *model, const char *init, 
       c_m_o.load(file);
       tracker->initFromPose(I, c_m_o);
     } else {
-      std::lock_guard<std::mutex> lock(capture_mutex);
-      CapturedStreams captured;
+      std::lock_guard<std::mutex> lock(vs::capture_mutex());
+      vs::CapturedStreams captured;
       tracker->initFromPose(I, std::string(init));
     }
     for (unsigned int k = 0; k < count; ++k) {

@@ -45,24 +45,17 @@ const SCALES: [f64; N] = [
 
 fn apply(base: &(Experiment, Scenario), x: &[f64; N]) -> (Experiment, Scenario) {
     let (mut experiment, mut scenario) = (base.0.clone(), base.1.clone());
-    for j in 0..6 {
-        scenario.robot.q_start[j] += x[j];
-    }
+    let add = |values: &mut [f64], offsets: &[f64]| values.iter_mut().zip(offsets).for_each(|(v, d)| *v += d);
+    add(&mut scenario.robot.q_start, &x[0..6]);
     let mut desired = pose_to_vector(&experiment.desired_c_m_o);
-    for k in 0..6 {
-        desired[k] += x[6 + k];
-    }
+    add(&mut desired, &x[6..12]);
     experiment.desired_c_m_o = pose_from_vector(&desired);
-    for k in 0..3 {
-        scenario.eye_to_hand.f_m_c2[k] += x[12 + k];
-    }
+    add(&mut scenario.eye_to_hand.f_m_c2[..3], &x[12..15]);
     scenario.robot.experiment_q_min[1] += x[15];
     scenario.robot.experiment_q_max[1] += x[16];
     scenario.robot.experiment_q_max[2] += x[17];
     scenario.object.f_m_o[5] += x[18];
-    for k in 0..3 {
-        scenario.landmark.c_m_o2[k] += x[19 + k];
-    }
+    add(&mut scenario.landmark.c_m_o2[..3], &x[19..22]);
     let camera = &mut scenario.eye_to_hand.camera;
     let ratio = camera.py / camera.px;
     camera.px = (camera.px + x[22]).max(300.0);

@@ -25,8 +25,7 @@ const HOLDING: &[&str] = &[
     "case2_views_held",
     "case3_all_held",
     "case3_crux",
-    "case3_long_run",
-    "case3_needs_eq49",
+    "case3_crux_early",
 ];
 
 #[test]
@@ -47,37 +46,45 @@ fn the_events_that_hold_on_the_default_world_hold_with_their_margins() {
 }
 
 fn row<'a>(rows: &'a [AblationRow], mechanism: &str, variant: &str) -> &'a AblationRow {
-    rows.iter().find(|r| r.mechanism.starts_with(mechanism) && r.variant.starts_with(variant)).expect("a variant")
+    rows.iter().find(|r| r.mechanism == mechanism && r.variant.starts_with(variant)).expect("a variant")
 }
+
+const ADAPTIVE: &str = "adaptive gain (eq 50)";
 
 #[test]
 fn switching_each_mechanism_off_changes_the_run() {
     let experiment = default_experiment();
     let fig7 = Experiment::read(&defaults::fig7_experiment().expect("Fig. 7")).expect("Fig. 7's experiment");
-    let rows: Vec<AblationRow> = variants(&experiment, &fig7)
+    let world = Scenario::read(&experiment.world_path).expect("world");
+    let rows: Vec<AblationRow> = variants(&experiment, &world, &fig7)
         .iter()
         .map(|v| run_variant(v, &scratch(&format!("{}-{}", v.mechanism.len(), v.variant.len()))).expect("a run"))
         .collect();
-    // eq 49: the desired q3 lies beyond its activation limit; without eq 49 the joint weight
-    // holds the robot at a compromise, centimetres from the goal.
-    let (on, off) = (row(&rows, "progress", "on"), row(&rows, "progress", "off"));
+    // eq 49: on the default world the desired q3 lies inside its activation limit, where the
+    // minimal weight vanishes at the goal: both converge. With the desired q3 beyond it, without
+    // eq 49 the joint weight holds the robot at a compromise, centimetres from the goal.
+    let (on, off) = (row(&rows, "progress parameter (eq 49)", "on"), row(&rows, "progress parameter (eq 49)", "off"));
+    assert!(on.converged && off.converged, "{on:?} {off:?}");
+    let beyond = "progress parameter (eq 49), desired q3 beyond its activation limit";
+    let (on, off) = (row(&rows, beyond, "on"), row(&rows, beyond, "off"));
     assert!(on.converged, "{on:?}");
     assert!(!off.converged && off.final_translation_error_m.unwrap_or(0.0) > 0.01, "{off:?}");
     // eq 50 against constant gains: λ = 0.1 is several times slower, λ = 1 faster.
     let (adaptive, one, tenth) =
-        (row(&rows, "adaptive", "eq 50"), row(&rows, "adaptive", "λ = 1"), row(&rows, "adaptive", "λ = 0.1"));
+        (row(&rows, ADAPTIVE, "eq 50"), row(&rows, ADAPTIVE, "λ = 1"), row(&rows, ADAPTIVE, "λ = 0.1"));
     assert!(adaptive.converged && one.converged && tenth.converged);
     assert!(tenth.iterations > 3 * adaptive.iterations, "{tenth:?} {adaptive:?}");
     assert!(one.iterations < adaptive.iterations, "{one:?} {adaptive:?}");
     // Algorithm 1 leaves Fig. 7's local minimum; without it the robot stays there.
-    let (escape, stuck) = (row(&rows, "Algorithm 1", "on"), row(&rows, "Algorithm 1", "off"));
+    let (escape, stuck) = (row(&rows, "Algorithm 1 (Fig. 7)", "on"), row(&rows, "Algorithm 1 (Fig. 7)", "off"));
     assert!(escape.converged && !stuck.converged, "{escape:?} {stuck:?}");
     // Minimal against generic joint weights, and the band's two readings: both converge, and the
     // runs differ (the measured differences are the README's table).
     let (minimal, generic) = (row(&rows, "joint weighting", "minimal"), row(&rows, "joint weighting", "generic"));
+    assert!(generic.converged, "{generic:?}");
     assert!(minimal.converged && minimal.violations == 0, "{minimal:?}");
     assert_ne!(minimal.iterations, generic.iterations);
-    let (normalised, literal) = (row(&rows, "eq 44", "normalised"), row(&rows, "eq 44", "literal"));
+    let (normalised, literal) = (row(&rows, "eq 44's band", "normalised"), row(&rows, "eq 44's band", "literal"));
     assert!(normalised.converged && normalised.violations == 0, "{normalised:?}");
     assert_ne!(normalised.max_command_step, literal.max_command_step);
 }

@@ -5,7 +5,7 @@ use crate::closed_loop::observers::{progress_bar, Replay, Streams};
 use crate::closed_loop::{LoopError, Method, Perception, PerceptionMode};
 use crate::experiment::config::{Experiment, ExperimentConfigError};
 use crate::experiment::figures::{case_figures, trajectories, Titles};
-use crate::experiment::perturb::{hold_rates, table as perturb_table, Tolerances, ROWS_HEADER};
+use crate::experiment::perturb::{hold_rates, table as perturb_table, Perturbation, Tolerances, ROWS_HEADER};
 use crate::experiment::run::{record_failure, run_case, CaseRun, Outputs};
 use crate::experiment::{ablation, injection_figure};
 use crate::plot::PlotError;
@@ -147,9 +147,7 @@ fn perturbed(loaded: &Loaded, out: &Path, count: usize, seed: u64, progress: boo
     let rates = hold_rates(
         &loaded.experiment,
         &loaded.scenario,
-        &Tolerances::default(),
-        count,
-        seed,
+        &Perturbation { tolerances: Tolerances::default(), count, seed },
         &out.join("scratch"),
         &mut rows,
         |_| bar.inc(1),

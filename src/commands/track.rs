@@ -4,7 +4,7 @@
 use crate::perception::model_tracking::{FrameStatus, TrackerKind, TrackingHealth};
 use crate::perception::stream::FrameRange;
 use crate::perception::track_session::{OnLoss, Session, TrackRequest, TrackRow};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Help of `--images`, shared by the commands that read a stream.
 pub const IMAGES_HELP: &str = "The image stream: a folder of images (pgm, ppm, png, jpg, jpeg, bmp, tif, tiff; \

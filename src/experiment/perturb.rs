@@ -63,11 +63,12 @@ pub fn perturb(scenario: &Scenario, tolerances: &Tolerances, physical: &JointLim
         s.robot.q_start[j + 3] += within(tolerances.start_deg.to_radians());
     }
     let mut nudge = |pose: &mut [f64; 6], metres: f64, degrees: f64| {
-        for k in 0..3 {
-            pose[k] += within(metres);
+        let (translation, rotation) = pose.split_at_mut(3);
+        for t in translation {
+            *t += within(metres);
         }
-        for k in 3..6 {
-            pose[k] += within(degrees.to_radians());
+        for r in rotation {
+            *r += within(degrees.to_radians());
         }
     };
     nudge(&mut s.object.f_m_o, tolerances.camera_m, tolerances.camera_deg);
@@ -165,18 +166,26 @@ pub struct HoldRate {
     pub on_default: bool,
 }
 
-/// The default world (0) and `count` perturbed ones drawn from `seed`; one CSV row per world
-/// and event into `rows` as each world finishes.
+/// How many nudged worlds, drawn from which seed, within which tolerances.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Perturbation {
+    pub tolerances: Tolerances,
+    pub count: usize,
+    pub seed: u64,
+}
+
+/// The default world (0) and `perturbation.count` nudged ones; one CSV row per world and event
+/// into `rows` as each world finishes.
 pub fn hold_rates(
     experiment: &Experiment,
     scenario: &Scenario,
-    tolerances: &Tolerances,
-    count: usize,
-    seed: u64,
+    perturbation: &Perturbation,
     scratch: &Path,
     rows: &mut RowFile,
     mut progress: impl FnMut(usize),
 ) -> Result<Vec<HoldRate>, LoopError> {
+    let Perturbation { tolerances, count, seed } = *perturbation;
+    let tolerances = &tolerances;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let physical = Robot::afma6_limits().map_err(|e| LoopError::setup(e.to_string()))?;
     let default = world_events(experiment, scenario, scratch, 0)?;
