@@ -26,6 +26,7 @@ done
 figure() { cp "out/$1" "docs/results/$2"; }
 mkdir -p docs/results
 case0_last=$(cd out && ls experiment/case0/frames/iter_*.png | tail -n 1)
+figure experiment/fig3_injection.png fig3_injection.png
 figure experiment/case3/frames/iter_0000.png initial_views_images.png
 figure "$case0_last" case0_views_images.png
 figure experiment/case1/frames/iter_0040.png case1_views_images.png
