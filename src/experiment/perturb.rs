@@ -112,7 +112,7 @@ pub fn world_events(
         runs.push(run.ok());
     }
     // Case 3 once more without the progress parameter: eq 49 is at work when, without it, the
-    // run does not reach the goal (§IV-B: a desired position in the joints' unsafe area).
+    // run does not reach the goal (§IV-B: a desired position outside the joints' safe interval).
     let mut without = experiment.clone();
     without.controller.progress = None;
     let mut perception = Perception::new(PerceptionMode::Ideal, scenario, &scene, &experiment.perception_settings())?;

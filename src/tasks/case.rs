@@ -57,11 +57,11 @@ impl Case {
 /// The reference s* of the joint features (§V-D), the scenario's `[tasks] joint_reference`.
 ///
 /// §III-C1 assumes a constrained feature's reference lies in its confidence interval, and §IV-B
-/// (eq 48) says that a desired position in the unsafe area is then not the minimum of the
-/// weighted task, hence the progress parameter (eq 49) "as the desired position is likely to
-/// lie in the joint unsafe area" (§V-D). With s* = the joints at the goal, e = 0 there and
-/// eq 49 could change nothing: the paper's text reads s* as a reference inside the safe
-/// interval, its centre.
+/// (eq 48) says that a desired position outside the safe interval is then not the minimum of the
+/// weighted task, hence the progress parameter (eq 49), which §V-D uses because the desired
+/// position is likely to lie outside the joints' safe interval. With s* = the joints at the
+/// goal, e = 0 there and eq 49 could change nothing: the paper's text reads s* as a reference
+/// inside the safe interval, its centre.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum JointReference {
