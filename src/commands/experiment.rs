@@ -70,8 +70,8 @@ pub struct Args {
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=10_000))]
     pub perturb: Option<u64>,
     /// Run each mechanism of the method switched off (or read the other way) with ideal
-    /// perception, beside the default, and report what changes: DIR/ablation.md,
-    /// DIR/ablation.json. Case 3 of the experiment for the joint weighting, eq 49, eq 50 and
+    /// perception, beside the default, and report what changes: DIR/ablation.jsonl (a row per
+    /// variant as it ends), DIR/ablation.md. Case 3 of the experiment for the joint weighting, eq 49, eq 50 and
     /// eq 44's band; Fig. 7's experiment for Algorithm 1.
     #[arg(long, conflicts_with = "perturb")]
     pub ablation: bool,
@@ -160,17 +160,20 @@ fn perturbed(loaded: &Loaded, out: &Path, count: usize, seed: u64, progress: boo
     Ok(())
 }
 
-/// `--ablation`: every mechanism switched off beside the default, printed and written to `out`.
+/// `--ablation`: every mechanism switched off beside the default, printed and written to `out`
+/// (`ablation.jsonl` a row as each variant ends, `ablation.md` at the end).
 fn ablated(loaded: &Loaded, out: &Path) -> Result<(), String> {
     let fig7 = Experiment::read(&super::defaults::fig7_experiment()?).map_err(|e| e.to_string())?;
+    let rows_path = out.join("ablation.jsonl");
+    let mut file = RowFile::create(&rows_path, None).map_err(|e| format!("{}: {e}", rows_path.display()))?;
     let mut rows = Vec::new();
     for variant in ablation::variants(&loaded.experiment, &loaded.scenario, &fig7) {
         let row = ablation::run_variant(&variant, &out.join("scratch"))
             .map_err(|e| format!("{} ({}): {e}", variant.mechanism, variant.variant))?;
+        let line = serde_json::to_string(&row).map_err(|e| e.to_string())?;
+        file.append_line(&line).map_err(|e| format!("{}: {e}", rows_path.display()))?;
         rows.push(row);
     }
-    let json = serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?;
-    write_table(&out.join("ablation.json"), &(json + "\n")).map_err(|e| e.to_string())?;
     let table = ablation::table(&rows);
     write_table(&out.join("ablation.md"), &table).map_err(|e| e.to_string())?;
     super::print_report(&table);
