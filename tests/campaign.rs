@@ -188,7 +188,14 @@ fn sigint_keeps_whole_rows_and_says_interrupted() {
             .stderr(std::process::Stdio::null())
             .spawn()
             .expect("start cservo campaign");
-        std::thread::sleep(std::time::Duration::from_millis(1500));
+        // The signal goes once a run has ended: the handlers are set before runs.csv is
+        // created, so a loaded machine cannot deliver it before them (a fixed delay could).
+        let runs_csv = out.join("runs.csv");
+        let started = std::time::Instant::now();
+        while std::fs::read_to_string(&runs_csv).map_or(true, |t| t.lines().count() < 2) {
+            assert!(started.elapsed().as_secs() < 120, "no run ended in 120 s");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
         let sent = Command::new("kill").args([signal, &child.id().to_string()]).status().expect("kill");
         assert!(sent.success());
         let status = child.wait().expect("wait");
