@@ -85,6 +85,15 @@ pub struct Chart<'a> {
 
 impl<'a> Chart<'a> {
     /// A chart of `series` alone: no segments, no markers, free aspect.
+    /// Every point the chart draws: its series, its segments' ends and its markers.
+    fn all_points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.series
+            .iter()
+            .flat_map(|s| s.points.iter().copied())
+            .chain(self.segments.iter().flatten().copied())
+            .chain(self.markers.iter().copied())
+    }
+
     pub fn new(title: &'a str, x_label: &'a str, y_label: &'a str, series: &'a [Series]) -> Self {
         Chart {
             title,
@@ -404,14 +413,7 @@ const PLOT_SPARE: (u32, u32) = (2 * 12 + PLOT_LEFT as u32 - 12, 2 * 12 + 32 + 40
 /// 320 and 900 pixels.
 fn path_canvas(chart: &Chart) -> (u32, u32) {
     const WIDTH: u32 = 700;
-    let all = || {
-        chart
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().copied())
-            .chain(chart.segments.iter().flatten().copied())
-            .chain(chart.markers.iter().copied())
-    };
+    let all = || chart.all_points();
     let (x0, x1) = range(all().map(|p| p.0));
     let (y0, y1) = range(all().map(|p| p.1));
     let plot_width = f64::from(WIDTH - PLOT_SPARE.0);
@@ -484,14 +486,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, char
 
 fn draw_plot<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, chart: &Chart) -> Result<(), String> {
     let fail = |e: &dyn std::fmt::Display| e.to_string();
-    let all = || {
-        chart
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().copied())
-            .chain(chart.segments.iter().flatten().copied())
-            .chain(chart.markers.iter().copied())
-    };
+    let all = || chart.all_points();
     let (mut x0, mut x1) = range(all().map(|p| p.0));
     let zero = chart.include_zero.then_some(0.0);
     let (mut y0, mut y1) = range(all().map(|p| p.1).chain(zero));
@@ -696,6 +691,20 @@ fn draw_view<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>,
     }
     ctx.draw_series(view.markers.iter().map(|&p| Cross::new(p, 8, BLACK.stroke_width(2)))).map_err(|e| fail(&e))?;
     Ok(())
+}
+
+/// A PNG drawn by `draw` into a temporary file, renamed over `path`: a reader never meets half
+/// a figure; the drawing's error as the plot's.
+pub fn whole_png(path: &Path, draw: impl FnOnce(&Path) -> Result<(), PlotError>) -> Result<(), PlotError> {
+    let mut failure = None;
+    crate::record::write_whole_with(path, |temporary| {
+        draw(temporary).map_err(|e| {
+            let message = e.to_string();
+            failure = Some(e);
+            message
+        })
+    })
+    .map_err(|e| failure.unwrap_or(PlotError::Draw { path: path.display().to_string(), message: e.to_string() }))
 }
 
 #[cfg(test)]

@@ -234,7 +234,7 @@ pub fn run_robot(scenario: &Scenario, out: &Path) -> Result<ToyReport, ToyComman
         let summary = recorder.finish(outcome.stop == StopReason::Converged, outcome.stop.as_str(), extra)?;
         paths.push(Series::new(describe(variant), std::mem::take(&mut kept.path)));
         let weights = dir.join("weights.png");
-        if let Err(e) = whole_png(&weights, |temporary| draw_weights(scenario, variant, kept, temporary)) {
+        if let Err(e) = crate::plot::whole_png(&weights, |temporary| draw_weights(scenario, variant, kept, temporary)) {
             plot_errors.push(e);
         }
         variants.push(VariantReport { name: variant.name.clone(), dir, summary });
@@ -315,21 +315,5 @@ pub fn draw_weight_curve(curve: &WeightCurve, out: &Path) -> Result<CurveReport,
 
 /// [`line_chart`] written whole (a temporary PNG renamed), its error as the plot's.
 fn whole_chart(path: &Path, chart: &Chart) -> Result<(), crate::plot::PlotError> {
-    whole_png(path, |temporary| line_chart(temporary, chart))
-}
-
-/// A PNG drawn by `draw` into a temporary file, renamed over `path`; the drawing's error as
-/// the plot's.
-fn whole_png(path: &Path, draw: impl FnOnce(&Path) -> Result<(), PlotError>) -> Result<(), PlotError> {
-    let mut failure = None;
-    crate::record::write_whole_with(path, |temporary| {
-        draw(temporary).map_err(|e| {
-            let message = e.to_string();
-            failure = Some(e);
-            message
-        })
-    })
-    .map_err(|e| {
-        failure.unwrap_or(crate::plot::PlotError::Draw { path: path.display().to_string(), message: e.to_string() })
-    })
+    crate::plot::whole_png(path, |temporary| line_chart(temporary, chart))
 }

@@ -4,8 +4,7 @@
 //! and normalised image coordinates, a curve flattened towards ½ in pixels.
 
 use crate::control::weights::{band_sigmoid, BandReading};
-use crate::plot::{line_chart, Chart, PlotError, Series};
-use crate::record::write_whole_with;
+use crate::plot::{line_chart, whole_png, Chart, PlotError, Series};
 use crate::world::scenario::Scenario;
 use std::path::Path;
 
@@ -54,13 +53,5 @@ pub fn draw(path: &Path, bands: &[(String, f64)]) -> Result<(), PlotError> {
         &series,
     );
     // Drawn into a temporary file and renamed: a reader never meets half a PNG.
-    let mut failure = None;
-    write_whole_with(path, |temporary| {
-        line_chart(temporary, &chart).map_err(|e| {
-            let message = e.to_string();
-            failure = Some(e);
-            message
-        })
-    })
-    .map_err(|e| failure.unwrap_or(PlotError::Draw { path: path.display().to_string(), message: e.to_string() }))
+    whole_png(path, |temporary| line_chart(temporary, &chart))
 }

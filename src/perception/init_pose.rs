@@ -331,26 +331,10 @@ pub type InitPoints = (Vec<Vector3<f64>>, Vec<Vector2<f64>>);
 
 /// Reads the pairs of an `initFromPoints` file (see the module doc); lines and counts are checked.
 pub fn parse_init_points_text(text: &str) -> Result<InitPoints, String> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(n, l)| (n + 1, l.split('#').next().unwrap_or("").trim()))
-        .filter(|(_, l)| !l.is_empty());
+    let mut lines = meaningful_lines(text);
     let mut row = |what: &str, width: usize| -> Result<Option<(usize, Vec<f64>)>, String> {
         let Some((line, content)) = lines.next() else { return Ok(None) };
-        let values = content
-            .split_whitespace()
-            .map(|t| {
-                t.parse::<f64>()
-                    .ok()
-                    .filter(|v| v.is_finite())
-                    .ok_or_else(|| format!("line {line}: `{}` in {what} is not a number", shorten(t)))
-            })
-            .collect::<Result<Vec<f64>, String>>()?;
-        if values.len() != width {
-            return Err(format!("line {line}: {what} has {} values, expected {width}", values.len()));
-        }
-        Ok(Some((line, values)))
+        Ok(Some((line, values(line, content, what, width)?)))
     };
     let count = |line: usize, value: f64, what: &str| -> Result<usize, String> {
         if value.fract() != 0.0 || !(4.0..=MAX_INIT_POINTS as f64).contains(&value) {
