@@ -57,6 +57,7 @@ pub mod geometry;
 pub mod input;
 pub mod plot;
 pub mod record;
+pub mod robot;
 pub mod tasks;
 pub mod toy;
 
