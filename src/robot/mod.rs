@@ -3,11 +3,14 @@
 //! camera's pose and Jacobian, the joint limits and the period. On nalgebra alone.
 //!
 //! - [`FreeFlying`]: a camera moved by its own twist (the paper's simulations, §V-F);
+//! - [`Panda`]: the Franka Emika Panda, 7 joints, from its published DH parameters and limits;
 //! - with the `visp` feature, `world::robot::Robot`: the gantry of §V on `vpAfma6`.
 
 mod free_flying;
+mod panda;
 
 pub use free_flying::FreeFlying;
+pub use panda::{Panda, PandaSettings};
 
 use crate::geometry::Pose;
 use nalgebra::{DMatrix, DVector, Matrix6};
