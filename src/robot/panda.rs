@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector, Isometry3, Matrix6, SMatrix, Translation3, Unit
 use std::f64::consts::FRAC_PI_2;
 
 /// Number of joints.
-pub const PANDA_JOINTS: usize = 7;
+const PANDA_JOINTS: usize = 7;
 
 /// One row of the modified (Craig) DH table: ⁱ⁻¹Tᵢ = Rot_x(α) Trans_x(a) Rot_z(θᵢ) Trans_z(d).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -82,7 +82,7 @@ pub struct Panda {
 }
 
 impl Panda {
-    /// Franka's "ready" pose (robotics-toolbox's `qr`): the flange above the table, facing down.
+    /// The "ready" pose libfranka's examples start from: the flange above the table, facing down.
     pub const READY: [f64; PANDA_JOINTS] = [
         0.0,
         -std::f64::consts::FRAC_PI_4,
@@ -208,14 +208,14 @@ fn frames(q: &[f64; PANDA_JOINTS]) -> ([Pose; PANDA_JOINTS], Pose) {
 }
 
 /// The flange pose fMe(q).
-pub fn forward_kinematics(q: &[f64; PANDA_JOINTS]) -> Pose {
+fn forward_kinematics(q: &[f64; PANDA_JOINTS]) -> Pose {
     frames(q).1
 }
 
 /// ᵉJₑ(q), 6 × 7: joint velocities to the flange's twist (v, ω) in its own frame, v the velocity
 /// of its origin (ViSP's `get_eJe`). Each revolute joint i, of axis zᵢ through pᵢ, gives the
 /// base-frame column (zᵢ × (pₑ − pᵢ), zᵢ), turned into the flange frame by ᶠRₑᵀ.
-pub fn effector_jacobian(q: &[f64; PANDA_JOINTS]) -> SMatrix<f64, 6, PANDA_JOINTS> {
+fn effector_jacobian(q: &[f64; PANDA_JOINTS]) -> SMatrix<f64, 6, PANDA_JOINTS> {
     let (joints, f_m_e) = frames(q);
     let r_e_t = f_m_e.rotation.inverse();
     let p_e = f_m_e.translation.vector;
@@ -238,12 +238,8 @@ fn pose_error(f_m_e: &Pose, f_m_t: &Pose) -> Vector6<f64> {
     Vector6::new(translation.x, translation.y, translation.z, rotation.x, rotation.y, rotation.z)
 }
 
-/// Joints that put the flange at `f_m_t`, from `start`: damped least squares on the pose error,
-/// δq = ᵉJₑᵀ (ᵉJₑ ᵉJₑᵀ + μ² I)⁻¹ e with μ = 10⁻³, each step at most 0.5 rad per joint, the joints
-/// kept inside the physical limits. The redundant seventh degree of freedom stays near `start`
-/// (least squares take the smallest step). `None` unless the error falls under 10⁻⁹ m and
-/// 10⁻⁹ rad within 200 iterations (out of reach, or held at a limit).
-pub fn inverse_kinematics(f_m_t: &Pose, start: &[f64; PANDA_JOINTS]) -> Option<[f64; PANDA_JOINTS]> {
+/// Joints that put the flange at `f_m_t`, from `start` (the method: [`Panda`]'s `joints_at`).
+fn inverse_kinematics(f_m_t: &Pose, start: &[f64; PANDA_JOINTS]) -> Option<[f64; PANDA_JOINTS]> {
     let mut q = *start;
     for _ in 0..IK_ITERATIONS {
         let error = pose_error(&forward_kinematics(&q), f_m_t);
@@ -297,7 +293,12 @@ impl VelocityRobot for Panda {
         Ok(DMatrix::from_column_slice(6, PANDA_JOINTS, effector_jacobian(&self.q).as_slice()))
     }
 
-    /// [`inverse_kinematics`] of the flange at fMc · eMc⁻¹, from the current joints.
+    /// Joints putting the flange at fMc · eMc⁻¹, by numerical inverse kinematics from the current
+    /// joints: damped least squares on the pose error, δq = ᵉJₑᵀ (ᵉJₑ ᵉJₑᵀ + μ² I)⁻¹ e with
+    /// μ = 10⁻³, each step at most 0.5 rad per joint, the joints kept inside the physical limits;
+    /// the redundant seventh degree of freedom stays near the current joints (least squares take
+    /// the smallest step). `Ok(None)` unless the error falls under 10⁻⁹ m and 10⁻⁹ rad within
+    /// 200 iterations (out of reach, or held at a limit).
     fn joints_at(&self, f_m_c: &Pose) -> Result<Option<DVector<f64>>, RobotError> {
         if !is_finite_pose(f_m_c) {
             return Err(RobotError::Invalid(
