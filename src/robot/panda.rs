@@ -111,11 +111,14 @@ impl Panda {
                 if limits.len() != PANDA_JOINTS {
                     return invalid(format!("Panda: experiment limits for {} joints, not 7", limits.len()));
                 }
-                if let Some(i) = (0..PANDA_JOINTS)
-                    .find(|&i| limits.lower[i] < physical.lower[i] || limits.upper[i] > physical.upper[i])
-                {
+                // physical lower ≤ lower < upper ≤ physical upper (NaN fails it).
+                if let Some(i) = (0..PANDA_JOINTS).find(|&i| {
+                    !(limits.lower[i] >= physical.lower[i]
+                        && limits.lower[i] < limits.upper[i]
+                        && limits.upper[i] <= physical.upper[i])
+                }) {
                     return invalid(format!(
-                        "Panda: experiment limits of joint {} [{}, {}] exceed the physical ones [{}, {}]",
+                        "Panda: experiment limits of joint {} [{}, {}] are not an interval inside the physical ones [{}, {}]",
                         i + 1,
                         limits.lower[i],
                         limits.upper[i],
@@ -163,25 +166,14 @@ impl Panda {
         }
     }
 
-    /// Moves the joints directly (for tests and scripted motions), within the physical limits.
-    pub fn set_joint_positions(&mut self, q: &[f64]) -> Result<(), RobotError> {
-        self.q = Self::checked_joints(q)?;
-        Ok(())
-    }
-
-    /// The camera mounting eMc.
-    pub fn e_m_c(&self) -> &Pose {
-        &self.e_m_c
-    }
-
     /// Scales `q_dot` so that no joint exceeds q̇_max, keeping the direction of motion (as ViSP's
-    /// `vpRobot::saturateVelocities`); true when it was scaled.
-    pub fn saturate(q_dot: &DVector<f64>) -> (DVector<f64>, bool) {
+    /// `vpRobot::saturateVelocities`).
+    pub fn saturate(q_dot: &DVector<f64>) -> DVector<f64> {
         let excess = q_dot.iter().zip(&Q_DOT_MAX).map(|(v, max)| v.abs() / max).fold(0.0, f64::max);
         if excess > 1.0 {
-            (q_dot / excess, true)
+            q_dot / excess
         } else {
-            (q_dot.clone(), false)
+            q_dot.clone()
         }
     }
 }
@@ -314,7 +306,7 @@ impl VelocityRobot for Panda {
     /// a joint already on it).
     fn apply_joint_velocity(&mut self, q_dot: &DVector<f64>) -> Result<DVector<f64>, RobotError> {
         check_command(q_dot, PANDA_JOINTS)?;
-        let (mut applied, _) = Self::saturate(q_dot);
+        let mut applied = Self::saturate(q_dot);
         for i in 0..PANDA_JOINTS {
             let next = self.q[i] + self.period * applied[i];
             let clamped = next.clamp(Q_MIN[i], Q_MAX[i]);
@@ -430,7 +422,16 @@ mod tests {
             .expect("limits");
         let settings = PandaSettings { experiment_limits: Some(wide), ..PandaSettings::default() };
         let message = Panda::new(&Panda::READY, settings).unwrap_err().to_string();
-        assert!(message.contains("joint 4 [-3.1, -0.1] exceed the physical ones [-3.0718, -0.0698]"), "{message}");
+        assert!(
+            message.contains("joint 4 [-3.1, -0.1] are not an interval inside the physical ones [-3.0718, -0.0698]"),
+            "{message}"
+        );
+        let mut inverted = Panda::physical_limits();
+        inverted.lower[2] = 1.0;
+        inverted.upper[2] = f64::NAN;
+        let settings = PandaSettings { experiment_limits: Some(inverted), ..PandaSettings::default() };
+        let message = Panda::new(&Panda::READY, settings).unwrap_err().to_string();
+        assert!(message.contains("joint 3 [1, NaN] are not an interval"), "{message}");
         let message =
             Panda::new(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], PandaSettings::default()).unwrap_err().to_string();
         assert!(message.contains("joint 4 at 0 rad is outside"), "{message}");
