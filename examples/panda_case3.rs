@@ -92,6 +92,8 @@ pub struct Run {
     pub image_left_at: Option<usize>,
     /// The first iteration with a joint on or past its limit, and that joint (1 to 7).
     pub joint_passed_at: Option<(usize, usize)>,
+    /// Smallest gain λ of eq 50 over the run (1 while no constraint weighs).
+    pub min_lambda: f64,
     /// Final joints.
     pub q: DVector<f64>,
 }
@@ -134,6 +136,7 @@ pub fn run(scenario: &Scenario, task: Task) -> Result<Run, Box<dyn Error>> {
         min_joint_margin: f64::INFINITY,
         image_left_at: None,
         joint_passed_at: None,
+        min_lambda: f64::INFINITY,
         q: DVector::zeros(7),
     };
     for iteration in 0..=scenario.max_iterations {
@@ -185,6 +188,7 @@ pub fn run(scenario: &Scenario, task: Task) -> Result<Run, Box<dyn Error>> {
             groups.push(joint_group(&q, &centre, joint_limits.clone(), Weighting::Minimal));
         }
         let step = controller.step(&groups)?;
+        measured.min_lambda = measured.min_lambda.min(step.lambda);
         panda.apply_joint_velocity(&step.q_dot)?;
     }
     Ok(measured)
@@ -196,10 +200,11 @@ fn main() -> Result<(), Box<dyn Error>> {
         let r = run(&scenario, task)?;
         let status = if r.converged { "converged" } else { "not converged" };
         println!(
-            "{task:?}: {status} after {} iterations ({:.3} mm, {:.4}°)",
+            "{task:?}: {status} after {} iterations ({:.3} mm, {:.4}°), smallest λ {:.2}",
             r.iterations,
             1e3 * r.translation_error,
-            r.rotation_error.to_degrees()
+            r.rotation_error.to_degrees(),
+            r.min_lambda
         );
         println!(
             "  smallest margins: a corner {:.1} px from the image border, a joint {:.3} rad from its limit (negative: past it)",

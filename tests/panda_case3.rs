@@ -17,6 +17,7 @@ fn pbvs_alone_violates_both_constraints() {
     assert!(r.image_left_at.is_some());
     assert!(r.min_joint_margin < -0.3, "joint past its limit by {} rad", -r.min_joint_margin);
     assert_eq!(r.joint_passed_at.map(|(_, joint)| joint), Some(7));
+    assert!(r.converged, "PBVS alone reaches the goal all the same, past the limits");
 }
 
 #[test]
@@ -29,6 +30,7 @@ fn case_3_converges_with_every_constraint_held() {
     assert!(r.min_image_margin_px > 5.0, "closest corner {} px from the border", r.min_image_margin_px);
     assert!(r.min_joint_margin > 0.1, "closest joint {} rad from its limit", r.min_joint_margin);
     assert_eq!((r.image_left_at, r.joint_passed_at), (None, None));
+    assert!(r.min_lambda < 0.9, "the constraints weighed: λ fell to {}", r.min_lambda);
     // The seventh degree of freedom did the work joint 7 could not: the goal reached with it
     // inside its limit, where PBVS alone ends 0.33 rad past it.
     assert!(r.q[6] > -0.2 + 0.1, "joint 7 ends at {}", r.q[6]);
