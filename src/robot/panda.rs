@@ -465,5 +465,10 @@ mod tests {
         let moved = pose_error(&before, &panda.camera_pose().expect("pose")) / 1e-6;
         let predicted = &c_j_c * &q_dot;
         assert!((DVector::from_column_slice(moved.as_slice()) - predicted).amax() < 1e-5);
+        // A camera twist (vpRobot::CAMERA_FRAME) is sent as the least-norm q̇ that produces it.
+        let twist = DVector::from_column_slice(&[0.05, -0.02, 0.01, 0.1, 0.0, -0.2]);
+        let c_j_c = panda.camera_jacobian().expect("jacobian");
+        let applied = panda.set_velocity(crate::robot::VelocityFrame::Camera, &twist).expect("set_velocity");
+        assert!((&c_j_c * &applied - &twist).amax() < 1e-9);
     }
 }
