@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # The whole test suite: set-up, formatting, lints, then every test of the workspace, the
-# controller built alone (without ViSP), and the documentation without a warning.
+# crate built and tested alone (without ViSP), and the documentation, both ways, without a warning.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
 cargo test --workspace
-cargo build --no-default-features --lib --examples
+# On nalgebra alone: the law, the robots, the servo loop and the campaign with ideal perception.
+cargo clippy --no-default-features --lib --examples --test loop_without_visp --test panda_case3 -- -D warnings
+cargo test --no-default-features --lib --examples --test loop_without_visp --test panda_case3
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --no-default-features

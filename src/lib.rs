@@ -6,14 +6,43 @@
 //!   Algorithm 1), pure Rust, no I/O;
 //! - [`tasks`]: the paper's feature groups (PBVS, image points in a camera on the effector or
 //!   fixed, joints) and the cases of §V;
+//! - [`robot`]: **your robot** behind a velocity interface (`vpRobot`'s), any number of joints;
+//!   a free-flying camera and a 7-joint arm;
+//! - [`closed_loop`]: **the one servo loop** (robot, perception, law, observers, stop
+//!   conditions, records), with ideal perception or a caller's own measurement;
+//! - [`world`]: the scene of §V (scenario, CAD model, landmark); [`campaign`]: §V-F with ideal
+//!   perception on a free-flying camera; [`experiment`]'s settings;
 //! - [`geometry`], [`camera`]: poses and twists (ViSP's frames), intrinsics and ViSP XML;
 //! - [`toy`]: the 2D point robot of §III-C4 and §IV; [`record`], [`plot`]: run records, charts.
 //!
-//! With the default `visp` feature (ViSP 3.5, OpenCV 4.6, AprilTag):
-//! - [`closed_loop`]: the one servo loop (plant, perception, law, observers);
-//! - [`perception`]: from images to poses; [`render`]: both cameras' images; [`world`]: the
-//!   gantry and the scene of §V; [`visp`]: the safe wrappers over ViSP;
-//! - [`experiment`], [`campaign`], [`baselines`], [`commands`]: §V, §V-F, `cservo compare`, the CLI.
+//! With the default `visp` feature (ViSP 3.5, OpenCV 4.6, AprilTag), besides:
+#![cfg_attr(
+    feature = "visp",
+    doc = " - the gantry of §V on `vpAfma6` ([`world::robot::Robot`]), and the laws of `cservo compare`;"
+)]
+#![cfg_attr(
+    not(feature = "visp"),
+    doc = " - the gantry of §V on `vpAfma6` (`world::robot::Robot`), and the laws of `cservo compare`;"
+)]
+#![cfg_attr(
+    feature = "visp",
+    doc = " - [`perception`] from images (ViSP's edge tracker, the landmark), [`render`]: both cameras'"
+)]
+#![cfg_attr(
+    not(feature = "visp"),
+    doc = " - [`perception`] from images (ViSP's edge tracker, the landmark), `render`: both cameras'"
+)]
+#![cfg_attr(feature = "visp", doc = "   images, [`visp`]: the safe wrappers over ViSP;")]
+#![cfg_attr(not(feature = "visp"), doc = "   images, `visp`: the safe wrappers over ViSP;")]
+#![cfg_attr(
+    feature = "visp",
+    doc = " - the experiment's runs, figures and checks, [`baselines`], [`commands`]: §V, `cservo compare`,"
+)]
+#![cfg_attr(
+    not(feature = "visp"),
+    doc = " - the experiment's runs, figures and checks, `baselines`, `commands`: §V, `cservo compare`,"
+)]
+//!   the CLI.
 //!
 //! A free-flying camera servoed by PBVS under the visibility constraint, without ViSP (the
 //! loop of `examples/free_flying_pbvs.rs`, in short):
@@ -63,21 +92,16 @@ pub mod toy;
 
 #[cfg(feature = "visp")]
 pub mod baselines;
-#[cfg(feature = "visp")]
 pub mod campaign;
-#[cfg(feature = "visp")]
 pub mod closed_loop;
 #[cfg(feature = "visp")]
 pub mod commands;
-#[cfg(feature = "visp")]
 pub mod experiment;
 #[cfg(feature = "visp")]
 pub mod image;
-#[cfg(feature = "visp")]
 pub mod perception;
 #[cfg(feature = "visp")]
 pub mod render;
 #[cfg(feature = "visp")]
 pub mod visp;
-#[cfg(feature = "visp")]
 pub mod world;

@@ -405,13 +405,13 @@ fn a_failed_case_still_writes_its_summary_and_its_row() {
         .output()
         .expect("cservo runs");
     assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
-    assert!(stderr(&output).contains("out of the gantry's reach"), "{}", stderr(&output));
+    assert!(stderr(&output).contains("out of the robot's reach"), "{}", stderr(&output));
     let path = run.join("case3").join("summary.json");
     let text = read(&path);
     assert_unique_keys(&path, &text);
     let summary: Value = serde_json::from_str(&text).expect("JSON");
     assert_eq!(summary["status"], "failed");
-    assert!(summary["detail"].as_str().is_some_and(|d| d.contains("out of the gantry's reach")), "{summary}");
+    assert!(summary["detail"].as_str().is_some_and(|d| d.contains("out of the robot's reach")), "{summary}");
     assert_eq!((summary["iterations"].as_u64(), summary["converged"].as_bool()), (Some(0), Some(false)));
     let cases = read(&run.join("cases.md"));
     assert!(

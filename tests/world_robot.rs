@@ -9,10 +9,8 @@ fn settings() -> RobotSettings {
     RobotSettings {
         period: 1.0 / 30.0,
         max_joint_velocity: Vector6::new(0.2, 0.2, 0.2, 0.7, 0.7, 0.7),
-        experiment_limits: JointLimits {
-            lower: Vector6::new(-0.3, -0.2, -0.3, -1.5, -0.05, -1.5),
-            upper: Vector6::new(0.3, 0.2, 0.3, 1.5, 1.2, 1.5),
-        },
+        experiment_limits: JointLimits::new(&[-0.3, -0.2, -0.3, -1.5, -0.05, -1.5], &[0.3, 0.2, 0.3, 1.5, 1.2, 1.5])
+            .expect("limits"),
     }
 }
 

@@ -6,7 +6,7 @@ use super::pairs::Shard;
 use super::run::read_rows;
 use super::summary::{parse_row, summarize, table, LawSummary};
 use crate::closed_loop::PerceptionMode;
-use crate::perception::model_tracking::TrackerKind;
+use crate::perception::trust::TrackerKind;
 use crate::plot::{line_chart, Chart, Series};
 use crate::record::{write_whole, write_whole_with, RunEnd};
 use serde::{Deserialize, Serialize};

@@ -6,16 +6,20 @@
 //! object is inside the eye-in-hand safe region and every landmark dot inside the eye-to-hand
 //! one (eq 11): the pairs are then within the gantry's reach and both cameras' fields of view.
 
-use super::poses::{object_in_view, read_poses_file, PosesError};
-use crate::closed_loop::TaskSettings;
+use super::poses::{read_poses_file, PosesError};
 use crate::geometry::{pose_from_vector, pose_to_vector, Pose};
-use crate::visp::Afma6;
-use crate::world::robot::JointLimits;
-use crate::world::scene::Scene;
 use nalgebra::{Point3, Vector6};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use std::path::Path;
+#[cfg(feature = "visp")]
+use {
+    super::poses::object_in_view,
+    crate::closed_loop::TaskSettings,
+    crate::visp::Afma6,
+    crate::world::robot::JointLimits,
+    crate::world::scene::Scene,
+    rand::{Rng, SeedableRng},
+    rand_chacha::ChaCha8Rng,
+};
 
 /// The poses of a campaign.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,6 +31,7 @@ pub struct PoseSet {
 }
 
 /// Draws `count` poses on the gantry (see the module doc).
+#[cfg(feature = "visp")]
 pub fn sample_on_gantry(
     count: usize,
     seed: u64,

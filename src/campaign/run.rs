@@ -8,9 +8,9 @@ use super::pairs::{Pairs, Shard};
 use super::pose_set::PoseSet;
 use super::servoing::{servo, ServoingOutcome, ServoingSetup, StopReason};
 use crate::closed_loop::{LoopError, Perception, PerceptionMode, PerceptionSettings};
-use crate::perception::landmark::LandmarkQuality;
-use crate::perception::model_tracking::TrackingHealth;
+use crate::perception::trust::{LandmarkQuality, TrackingHealth};
 use crate::record::{write_whole, RowFile};
+#[cfg(feature = "visp")]
 use crate::visp::{handoff_after, handoff_before};
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
@@ -38,6 +38,7 @@ pub fn campaign_perception(landmark: LandmarkQuality) -> PerceptionSettings {
     PerceptionSettings {
         health: TrackingHealth { max_outside_fraction: 0.0, refresh_every: 10, ..TrackingHealth::default() },
         landmark,
+        #[cfg(feature = "visp")]
         hybrid: None,
         object_fusion: false,
     }
@@ -126,6 +127,7 @@ impl Campaign<'_> {
                         }
                         let row = self.run_one(law, pair, interrupted);
                         // The row's strings were made here and are read by the main thread.
+                        #[cfg(feature = "visp")]
                         handoff_before(next);
                         if row.outcome.stop_reason == StopReason::Interrupted || send.send(row).is_err() {
                             break;
@@ -145,6 +147,7 @@ impl Campaign<'_> {
                 }
                 drop(send);
                 for row in receive.iter() {
+                    #[cfg(feature = "visp")]
                     handoff_after(&next);
                     writer.append(&row, self.laws)?;
                     on_row(&row);

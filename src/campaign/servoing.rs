@@ -5,17 +5,19 @@
 use super::laws::{plant_of, PlantKind};
 use crate::closed_loop::observers::Facts;
 use crate::closed_loop::{
-    FreeFlying, Gantry, Law, LoopError, LoopSettings, Method, Observer, Perception, Plant, ServoLoop, Stop, Targets,
-    TaskSettings, Tasks,
+    Law, LoopError, LoopSettings, Method, Observer, Perception, ServoLoop, Stop, Targets, TaskSettings, Tasks,
 };
 use crate::control::ControllerSettings;
 use crate::experiment::config::Experiment;
 use crate::geometry::Pose;
 use crate::perception::measurement::Sensor;
-use crate::world::robot::{Robot, RobotSettings};
+use crate::robot::{FreeFlying, VelocityRobot};
+#[cfg(feature = "visp")]
+use crate::world::robot::Robot;
+use crate::world::robot::RobotSettings;
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
-use nalgebra::Vector6;
+use nalgebra::{DVector, Vector6};
 
 /// Everything a servoing needs besides its two poses and the world.
 #[derive(Debug, Clone)]
@@ -149,6 +151,7 @@ impl ServoingOutcome {
     }
 
     /// A servoing the gantry cannot make: a pose out of its reach.
+    #[cfg(feature = "visp")]
     fn outside_workspace() -> Self {
         Self::ended(StopReason::OutsideWorkspace)
     }
@@ -176,14 +179,15 @@ impl ServoingOutcome {
 
 /// The gantry at the start: its joints `q` when known, else the inverse kinematics of cMo; `None`
 /// when the start or the goal is out of its reach or outside its joint limits.
+#[cfg(feature = "visp")]
 fn gantry(
     scene: &Scene,
     start: (&Pose, Option<&Vector6<f64>>),
     goal: (&Pose, Option<&Vector6<f64>>),
     setup: &ServoingSetup,
-) -> Result<Option<(Gantry, Vector6<f64>)>, LoopError> {
+) -> Result<Option<(Robot, DVector<f64>)>, LoopError> {
     let model = crate::visp::Afma6::new()?;
-    let limits = setup.robot.experiment_limits;
+    let limits = &setup.robot.experiment_limits;
     let inside = |q: &Vector6<f64>| (0..6).all(|i| q[i] > limits.lower[i] && q[i] < limits.upper[i]);
     let joints = |pose: &Pose, known: Option<&Vector6<f64>>, guess: &Vector6<f64>| match known {
         Some(q) => Ok(Some(*q)),
@@ -194,7 +198,7 @@ fn gantry(
     if !(inside(&q) && inside(&q_goal)) {
         return Ok(None);
     }
-    Ok(Some((Gantry::new(Robot::new(q, setup.robot)?)?, q_goal)))
+    Ok(Some((Robot::new(q, setup.robot.clone())?, DVector::from_column_slice(q_goal.as_slice()))))
 }
 
 /// Servoes from `start` to `goal` (cMo, and the gantry's joints there when known) in `scene`
@@ -211,15 +215,23 @@ pub fn servo(
 ) -> Result<ServoingOutcome, LoopError> {
     let mut free = FreeFlying::new(scene.f_m_o * start.0.inverse(), setup.period);
     free.max_velocity = setup.max_velocity;
-    let (mut on_gantry, q_goal) = match setup.plant {
+    let (mut on_gantry, q_goal): (Option<Box<dyn VelocityRobot>>, Option<DVector<f64>>) = match setup.plant {
         PlantKind::FreeFlying => (None, None),
+        #[cfg(feature = "visp")]
         PlantKind::Gantry => match gantry(scene, start, goal, setup)? {
-            Some((gantry, q_goal)) => (Some(gantry), Some(q_goal)),
+            Some((gantry, q_goal)) => (Some(Box::new(gantry)), Some(q_goal)),
             None => return Ok(ServoingOutcome::outside_workspace()),
         },
+        #[cfg(not(feature = "visp"))]
+        PlantKind::Gantry => {
+            return Err(LoopError::setup(format!(
+                "{} runs on the gantry (vpAfma6): it needs the `visp` feature",
+                setup.method.name()
+            )))
+        }
     };
-    let plant: &mut dyn Plant = match on_gantry.as_mut() {
-        Some(gantry) => gantry,
+    let plant: &mut dyn VelocityRobot = match on_gantry.as_mut() {
+        Some(gantry) => gantry.as_mut(),
         None => &mut free,
     };
     let case = setup.method.features();
@@ -229,7 +241,7 @@ pub fn servo(
         controller.progress = None;
     }
     let mut law = Law::new(setup.method, controller, targets.nodes.len())?;
-    let joint_limits = (setup.plant == PlantKind::Gantry).then_some(setup.robot.experiment_limits);
+    let joint_limits = (setup.plant == PlantKind::Gantry).then(|| setup.robot.experiment_limits.clone());
     let mut facts = Facts::new(scene.eye_in_hand, scene.eye_to_hand, joint_limits);
     let mut settings = setup.settings;
     settings.watch_eye_to_hand = setup.plant == PlantKind::Gantry;

@@ -3,15 +3,15 @@
 //! file because every stage of the loop returns it.
 
 use crate::record::RecordError;
-use crate::visp::VispError;
-use crate::world::robot::RobotError;
+use crate::robot::RobotError;
 
 #[derive(Debug, thiserror::Error)]
 pub enum LoopError {
     #[error(transparent)]
     Robot(#[from] RobotError),
+    #[cfg(feature = "visp")]
     #[error(transparent)]
-    Visp(#[from] VispError),
+    Visp(#[from] crate::visp::VispError),
     #[error(transparent)]
     Record(#[from] RecordError),
     #[error("{0}")]

@@ -2,14 +2,18 @@
 //! references of `cservo compare`: ViSP's own `vpServo` tasks and a velocity-damper QP.
 
 use super::error::LoopError;
-use crate::baselines::velocity_damper_qp::{damped_qp_step, BoundedRow, DamperSettings, QpCommand};
 use crate::control::weights::StallVelocity;
 use crate::control::{Controller, ControllerSettings, FeatureGroup, StepOutput};
 use crate::geometry::Pose;
+use crate::robot::JointLimits;
 use crate::tasks::Case;
-use crate::visp::{Servo, ServoInteraction};
-use crate::world::robot::JointLimits;
-use nalgebra::{DMatrix, DVector, Matrix6, RowDVector, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix6, Vector3};
+#[cfg(feature = "visp")]
+use {
+    crate::baselines::velocity_damper_qp::{damped_qp_step, BoundedRow, DamperSettings, QpCommand},
+    crate::visp::{Servo, ServoInteraction},
+    nalgebra::{RowDVector, Vector6},
+};
 
 /// Which law drives the robot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -66,9 +70,10 @@ pub struct LawInputs<'a> {
     pub groups: &'a [FeatureGroup],
     pub cd_m_c: &'a Pose,
     pub c_v_e: &'a Matrix6<f64>,
-    pub e_j_e: &'a Matrix6<f64>,
-    /// Joints and their limits, on a plant that has them.
-    pub joints: Option<(&'a Vector6<f64>, &'a JointLimits)>,
+    /// The robot's Jacobian, 6 × n.
+    pub e_j_e: &'a DMatrix<f64>,
+    /// Joints and their limits, on a robot that has them.
+    pub joints: Option<(&'a DVector<f64>, &'a JointLimits)>,
     /// Current and desired (x, y, Z) of the object nodes.
     pub nodes: &'a [Vector3<f64>],
     pub desired_nodes: &'a [Vector3<f64>],
@@ -86,10 +91,15 @@ pub enum LawCommand {
     Stop(String),
 }
 
-/// A law with its state across iterations.
+/// A law with its state across iterations. Without the `visp` feature, the weighted law only.
 pub enum Law {
     Weighted(Box<Controller>),
-    Visp { servo: Box<Servo>, joint_limits: bool },
+    #[cfg(feature = "visp")]
+    Visp {
+        servo: Box<Servo>,
+        joint_limits: bool,
+    },
+    #[cfg(feature = "visp")]
     Qp(DamperSettings),
 }
 
@@ -97,12 +107,19 @@ impl Law {
     pub fn new(method: Method, settings: ControllerSettings, points: usize) -> Result<Self, LoopError> {
         Ok(match method {
             Method::Weighted(_) => Law::Weighted(Box::new(Controller::new(settings))),
+            #[cfg(not(feature = "visp"))]
+            _ => {
+                let _ = points;
+                return Err(LoopError::setup(format!("{} needs the `visp` feature", method.name())));
+            }
+            #[cfg(feature = "visp")]
             Method::VispPbvs | Method::VispPbvsJointLimits | Method::VispPbvsPoints => {
                 let stacked = if method == Method::VispPbvsPoints { points } else { 0 };
                 let mut servo = Servo::new_pbvs(ServoInteraction::Current, stacked)?;
                 servo.set_constant_gain(1.0)?;
                 Law::Visp { servo: Box::new(servo), joint_limits: method == Method::VispPbvsJointLimits }
             }
+            #[cfg(feature = "visp")]
             Method::DampedQp => Law::Qp(DamperSettings::default()),
         })
     }
@@ -111,7 +128,7 @@ impl Law {
         match self {
             Law::Weighted(controller) => {
                 if controller.settings.escape.velocity == StallVelocity::Effector {
-                    controller.set_effector_jacobian(&DMatrix::from_column_slice(6, 6, inputs.e_j_e.as_slice()));
+                    controller.set_effector_jacobian(inputs.e_j_e);
                 }
                 match controller.step(inputs.groups) {
                     Ok(step) => {
@@ -120,8 +137,18 @@ impl Law {
                     Err(e) => Ok(LawCommand::Stop(format!("controller refused: {e}"))),
                 }
             }
+            #[cfg(feature = "visp")]
             Law::Visp { servo, joint_limits } => {
-                servo.set_robot(inputs.c_v_e, inputs.e_j_e)?;
+                let six = |what: &str, m: &DMatrix<f64>| {
+                    (m.shape() == (6, 6)).then(|| Matrix6::from_column_slice(m.as_slice())).ok_or_else(|| {
+                        LoopError::setup(format!(
+                            "ViSP's vpServo here drives six joints; the {what} is {}×{}",
+                            m.nrows(),
+                            m.ncols()
+                        ))
+                    })
+                };
+                servo.set_robot(inputs.c_v_e, &six("robot Jacobian", inputs.e_j_e)?)?;
                 servo.set_pbvs(inputs.cd_m_c)?;
                 let stacked = (servo.rows() - 6) / 2;
                 for (i, (now, desired)) in inputs.nodes.iter().zip(inputs.desired_nodes).take(stacked).enumerate() {
@@ -132,7 +159,16 @@ impl Law {
                     let (q, limits) = inputs
                         .joints
                         .ok_or_else(|| LoopError::setup("joint-limit avoidance needs a plant with joints"))?;
-                    q_dot += servo.joint_limit_avoidance(q, &q_dot, &limits.lower, &limits.upper, 0.1, 0.3, 0.7)?;
+                    let vector = |v: &DVector<f64>| Vector6::from_column_slice(v.as_slice());
+                    q_dot += servo.joint_limit_avoidance(
+                        &vector(q),
+                        &q_dot,
+                        &vector(&limits.lower),
+                        &vector(&limits.upper),
+                        0.1,
+                        0.3,
+                        0.7,
+                    )?;
                 }
                 Ok(LawCommand::Velocity {
                     q_dot: DVector::from_column_slice(q_dot.as_slice()),
@@ -140,6 +176,7 @@ impl Law {
                     step: None,
                 })
             }
+            #[cfg(feature = "visp")]
             Law::Qp(settings) => {
                 let task = &inputs.groups[0];
                 let mut rows = Vec::new();

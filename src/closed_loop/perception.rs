@@ -3,20 +3,28 @@
 //! function of the caller's ([`Measure`]).
 
 use super::error::LoopError;
-use crate::geometry::{exponential_map, Pose};
-use crate::image::GrayImage;
-use crate::perception::landmark::{LandmarkModel, LandmarkQuality, LandmarkTracker};
-use crate::perception::measurement::{ideal_measurement, LandmarkMeasurement, Lost, Measurement, Sensor};
-use crate::perception::model_tracking::{FieldOfView, FrameStatus, ObjectTracker, TrackingHealth};
-use crate::perception::object_fusion::ObjectFusion;
-use crate::render::scene::SceneRenderer;
-use crate::visp::{EdgeTracker, KltSettings};
+use crate::geometry::Pose;
+use crate::perception::measurement::{ideal_measurement, Measurement};
+use crate::perception::trust::{LandmarkQuality, TrackingHealth};
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
-use nalgebra::{Point3, Vector2, Vector3, Vector6};
+use nalgebra::Vector6;
+#[cfg(feature = "visp")]
+use {
+    crate::geometry::exponential_map,
+    crate::image::GrayImage,
+    crate::perception::landmark::{LandmarkModel, LandmarkTracker},
+    crate::perception::measurement::{LandmarkMeasurement, Lost, Sensor},
+    crate::perception::model_tracking::{FieldOfView, FrameStatus, ObjectTracker},
+    crate::perception::object_fusion::ObjectFusion,
+    crate::render::scene::SceneRenderer,
+    crate::visp::{EdgeTracker, KltSettings},
+    nalgebra::{Point3, Vector2, Vector3},
+};
 
 /// How feature values are obtained.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[cfg_attr(feature = "visp", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum PerceptionMode {
     /// Rendered images, ViSP's edge tracker and the landmark localizer.
@@ -32,13 +40,16 @@ pub struct PerceptionSettings {
     pub landmark: LandmarkQuality,
     /// With images, ViSP's edge + KLT hybrid instead of the edge tracker alone (KLT needs a
     /// textured object: `render.object_texture`).
+    #[cfg(feature = "visp")]
     pub hybrid: Option<HybridSettings>,
     /// With images, the object's pose fused over frames with the camera's odometry
-    /// ([`ObjectFusion`]); this project's addition, not the paper's. Off by default.
+    /// ([`crate::perception::object_fusion::ObjectFusion`]); this project's addition, not the
+    /// paper's. Off by default.
     pub object_fusion: bool,
 }
 
 /// The edge + KLT hybrid: this project's choice for textured objects, not the paper's.
+#[cfg(feature = "visp")]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HybridSettings {
     /// Under the tracker file's `<klt>` values.
@@ -49,6 +60,7 @@ pub struct HybridSettings {
     pub face_angles_deg: (f64, f64),
 }
 
+#[cfg(feature = "visp")]
 impl Default for HybridSettings {
     /// ViSP's tutorial KLT settings, faces to 85° / 88°.
     fn default() -> Self {
@@ -63,6 +75,7 @@ pub trait Measure {
 }
 
 /// What the image path keeps between iterations.
+#[cfg(feature = "visp")]
 pub struct ImagePerception {
     renderer: SceneRenderer,
     /// Started on the first image, at the true initial pose (the paper initializes its tracker
@@ -101,14 +114,17 @@ pub struct PerceptionTimings {
 /// Where measurements come from.
 pub enum Perception {
     Ideal(TrackingHealth),
+    #[cfg(feature = "visp")]
     Images(Box<ImagePerception>),
     Custom(Box<dyn Measure>),
 }
 
+#[cfg(feature = "visp")]
 fn no_fused_pose() -> Lost {
     Lost { sensor: Sensor::EyeInHand, reason: "no fused pose".to_owned() }
 }
 
+#[cfg(feature = "visp")]
 fn setup(e: impl std::fmt::Display) -> LoopError {
     LoopError::setup(e)
 }
@@ -116,6 +132,7 @@ fn setup(e: impl std::fmt::Display) -> LoopError {
 /// The eye-in-hand tracker the image path uses, not started: the ViSP XML next to the model
 /// (`model.xml`) when there is one, the scene's intrinsics, the hybrid's faces and KLT when
 /// asked, the covariance when the object's pose is fused.
+#[cfg(feature = "visp")]
 pub fn eye_in_hand_tracker(
     scenario: &Scenario,
     scene: &Scene,
@@ -140,8 +157,8 @@ pub fn eye_in_hand_tracker(
 }
 
 impl Perception {
-    /// The perception of a run in `mode`. With images, the edge tracker
-    /// ([`eye_in_hand_tracker`]) starts at the true pose of the first frame.
+    /// The perception of a run in `mode`. With images (the `visp` feature), the edge tracker
+    /// starts at the true pose of the first frame.
     pub fn new(
         mode: PerceptionMode,
         scenario: &Scenario,
@@ -151,6 +168,82 @@ impl Perception {
         if mode == PerceptionMode::Ideal {
             return Ok(Perception::Ideal(settings.health));
         }
+        Self::images(scenario, scene, settings)
+    }
+
+    /// With images, each frame's edge tracker starts from the pose predicted by the commanded
+    /// camera twist ([`Self::moved`]), as a tracker on a robot that reads its own velocity
+    /// does; this project's addition, not the paper's. No effect on the other perceptions.
+    #[cfg_attr(not(feature = "visp"), allow(unused_mut))]
+    pub fn predicting_from_command(mut self) -> Self {
+        #[cfg(feature = "visp")]
+        if let Perception::Images(p) = &mut self {
+            p.predict_from_command = true;
+        }
+        self
+    }
+
+    /// A measurement function of the caller's.
+    pub fn custom(measure: impl Measure + 'static) -> Self {
+        Perception::Custom(Box::new(measure))
+    }
+
+    /// The mode, `None` for a caller's function.
+    pub fn mode(&self) -> Option<PerceptionMode> {
+        match self {
+            Perception::Ideal(_) => Some(PerceptionMode::Ideal),
+            #[cfg(feature = "visp")]
+            Perception::Images(_) => Some(PerceptionMode::Images),
+            Perception::Custom(_) => None,
+        }
+    }
+
+    /// Time spent in the image path, when there is one.
+    pub fn timings(&self) -> Option<PerceptionTimings> {
+        match self {
+            #[cfg(feature = "visp")]
+            Perception::Images(p) => Some(p.timings),
+            Perception::Ideal(_) | Perception::Custom(_) => None,
+        }
+    }
+
+    /// The camera moved by `camera_twist` (its own frame) over `period` seconds: with
+    /// prediction, the next frame starts from c'Mo = exp(v dt)⁻¹ cMo, the last tracked pose
+    /// carried by that motion (ViSP's `vpExponentialMap::direct`).
+    pub fn moved(&mut self, camera_twist: &Vector6<f64>, period: f64) {
+        #[cfg(feature = "visp")]
+        if let Perception::Images(p) = self {
+            if p.predict_from_command {
+                p.predicted = p.predicted.map(|c_m_o| exponential_map(camera_twist, period).inverse() * c_m_o);
+            }
+        }
+        #[cfg(not(feature = "visp"))]
+        let _ = (camera_twist, period);
+    }
+
+    /// The measurement with the eye-in-hand camera at `f_m_c` (true pose: what is rendered, or
+    /// what the analytic values are computed from). The landmark is localized only when the case
+    /// uses it (`landmark`); otherwise it is reported lost with that reason.
+    pub fn perceive(&mut self, scene: &Scene, f_m_c: &Pose, landmark: bool) -> Result<Measurement, LoopError> {
+        match self {
+            Perception::Ideal(health) => Ok(ideal_measurement(scene, f_m_c, health, landmark)),
+            Perception::Custom(measure) => measure.measure(scene, f_m_c, landmark),
+            #[cfg(feature = "visp")]
+            Perception::Images(p) => p.perceive(scene, f_m_c, landmark),
+        }
+    }
+
+    #[cfg(not(feature = "visp"))]
+    fn images(_: &Scenario, _: &Scene, _: &PerceptionSettings) -> Result<Self, LoopError> {
+        Err(LoopError::setup("perception from images needs the `visp` feature (ViSP's trackers and the renderer)"))
+    }
+}
+
+#[cfg(feature = "visp")]
+impl Perception {
+    /// The image path: the renderer, the edge tracker ([`eye_in_hand_tracker`]), started at the
+    /// true pose of the first frame, and the landmark tracker.
+    fn images(scenario: &Scenario, scene: &Scene, settings: &PerceptionSettings) -> Result<Self, LoopError> {
         let renderer = SceneRenderer::new(scene, scenario.render).map_err(setup)?;
         let tracker = eye_in_hand_tracker(scenario, scene, settings)?;
         let model = LandmarkModel::from_layout(&scene.landmark);
@@ -168,49 +261,6 @@ impl Perception {
             last: None,
             timings: PerceptionTimings::default(),
         })))
-    }
-
-    /// With images, each frame's edge tracker starts from the pose predicted by the commanded
-    /// camera twist ([`Self::moved`]), as a tracker on a robot that reads its own velocity
-    /// does; this project's addition, not the paper's. No effect on the other perceptions.
-    pub fn predicting_from_command(mut self) -> Self {
-        if let Perception::Images(p) = &mut self {
-            p.predict_from_command = true;
-        }
-        self
-    }
-
-    /// The camera moved by `camera_twist` (its own frame) over `period` seconds: with
-    /// prediction, the next frame starts from c'Mo = exp(v dt)⁻¹ cMo, the last tracked pose
-    /// carried by that motion (ViSP's `vpExponentialMap::direct`).
-    pub fn moved(&mut self, camera_twist: &Vector6<f64>, period: f64) {
-        if let Perception::Images(p) = self {
-            if p.predict_from_command {
-                p.predicted = p.predicted.map(|c_m_o| exponential_map(camera_twist, period).inverse() * c_m_o);
-            }
-        }
-    }
-
-    /// A measurement function of the caller's.
-    pub fn custom(measure: impl Measure + 'static) -> Self {
-        Perception::Custom(Box::new(measure))
-    }
-
-    /// The mode, `None` for a caller's function.
-    pub fn mode(&self) -> Option<PerceptionMode> {
-        match self {
-            Perception::Ideal(_) => Some(PerceptionMode::Ideal),
-            Perception::Images(_) => Some(PerceptionMode::Images),
-            Perception::Custom(_) => None,
-        }
-    }
-
-    /// Time spent in the image path, when there is one.
-    pub fn timings(&self) -> Option<PerceptionTimings> {
-        match self {
-            Perception::Images(p) => Some(p.timings),
-            Perception::Ideal(_) | Perception::Custom(_) => None,
-        }
     }
 
     /// The images of the last iteration, when rendered.
@@ -231,16 +281,14 @@ impl Perception {
             Perception::Ideal(_) | Perception::Custom(_) => None,
         }
     }
+}
 
-    /// The measurement with the eye-in-hand camera at `f_m_c` (true pose: what is rendered, or
-    /// what the analytic values are computed from). The landmark is localized only when the case
-    /// uses it (`landmark`); otherwise it is reported lost with that reason.
-    pub fn perceive(&mut self, scene: &Scene, f_m_c: &Pose, landmark: bool) -> Result<Measurement, LoopError> {
-        let p = match self {
-            Perception::Ideal(health) => return Ok(ideal_measurement(scene, f_m_c, health, landmark)),
-            Perception::Custom(measure) => return measure.measure(scene, f_m_c, landmark),
-            Perception::Images(p) => p,
-        };
+#[cfg(feature = "visp")]
+impl ImagePerception {
+    /// Renders both views with the camera at `f_m_c`, tracks the object, and the landmark when
+    /// the case uses it.
+    fn perceive(&mut self, scene: &Scene, f_m_c: &Pose, landmark: bool) -> Result<Measurement, LoopError> {
+        let p = self;
         let clock = std::time::Instant::now();
         // The last pair's buffers: its observers are done with it.
         let (eye_in_hand, eye_to_hand) = p.renderer.render_over(f_m_c, p.last.take()).map_err(setup)?;

@@ -6,7 +6,8 @@
 //! 4. [`ServoLoop::command`]: the feature groups of the case (eq 52) and the law's command;
 //! 5. [`ServoLoop::guard`]: never a non-finite command; this project's optional step guard;
 //! 6. observers ([`Observer::step`]): records, facts, figures, frames, progress;
-//! 7. [`Plant::actuate`]: the command for one period; the perception is told the motion applied.
+//! 7. [`VelocityRobot::apply_joint_velocity`]: the command for one period; the perception is told
+//!    the camera motion applied.
 //!
 //! A run ends with a [`Stop`]: converged, a sensor lost, the law unable to command, the
 //! iteration limit, or an interruption; observers see that last iteration too.
@@ -14,12 +15,13 @@
 use super::error::LoopError;
 use super::law::{Law, LawCommand, LawInputs};
 use super::perception::Perception;
-use super::plant::{Plant, PlantState};
+use super::plant::PlantState;
 use super::tasks::{Targets, Tasks};
 use crate::control::step_guard::step_scale;
 use crate::control::{FeatureGroup, StepOutput};
 use crate::geometry::Pose;
 use crate::perception::measurement::{ideal_from_truth, LandmarkMeasurement, Lost, Measurement};
+use crate::robot::VelocityRobot;
 use crate::world::scene::Scene;
 use nalgebra::{DVector, Vector3, Vector6};
 use std::time::Instant;
@@ -81,8 +83,8 @@ pub struct Command {
     pub raw: DVector<f64>,
     /// The step guard's factor (1 without it).
     pub scale: f64,
-    /// What is sent to the plant: `scale · raw`.
-    pub q_dot: Vector6<f64>,
+    /// What is sent to the robot: `scale · raw` (one value per joint).
+    pub q_dot: DVector<f64>,
     pub lambda: f64,
     /// The weighted law's step (weights, rank, crossings); `None` for ViSP's tasks and the QP.
     pub step: Option<StepOutput>,
@@ -194,7 +196,7 @@ impl Outcome {
 /// One run: the world, the plant, the perception, the law and its tasks.
 pub struct ServoLoop<'a> {
     pub scene: &'a Scene,
-    pub plant: &'a mut dyn Plant,
+    pub plant: &'a mut dyn VelocityRobot,
     pub perception: &'a mut Perception,
     pub law: &'a mut Law,
     pub targets: &'a Targets,
@@ -213,7 +215,7 @@ impl ServoLoop<'_> {
         let mut truth = Truth {
             iteration: 0,
             time: 0.0,
-            plant: self.plant.state()?,
+            plant: PlantState::read(self.plant)?,
             c_m_o: Pose::identity(),
             cd_m_c: Pose::identity(),
             nodes: Vec::with_capacity(self.targets.nodes.len()),
@@ -261,8 +263,9 @@ impl ServoLoop<'_> {
             for o in observers.iter_mut() {
                 o.step(&step)?;
             }
-            let applied = self.plant.actuate(&command.q_dot)?;
-            self.perception.moved(&applied, self.plant.period());
+            let applied = self.plant.apply_joint_velocity(&command.q_dot)?;
+            let camera_twist = Vector6::from_iterator((&truth.plant.c_w_j * applied).iter().copied());
+            self.perception.moved(&camera_twist, self.plant.period());
             k += 1;
         };
         let ending =
@@ -285,7 +288,7 @@ impl ServoLoop<'_> {
         let scene = self.scene;
         truth.iteration = k;
         truth.time = k as f64 * self.plant.period();
-        truth.plant = self.plant.state()?;
+        truth.plant = PlantState::read(self.plant)?;
         truth.c_m_o = scene.c_m_o(&truth.plant.f_m_c);
         truth.cd_m_c = self.targets.cd_m_o * truth.c_m_o.inverse();
         let c_m_o = truth.c_m_o;
@@ -365,7 +368,7 @@ impl ServoLoop<'_> {
         Ok(match self.law.command(&inputs)? {
             LawCommand::Velocity { q_dot, lambda, step } => Ok(Command {
                 scale: 1.0,
-                q_dot: Vector6::zeros(),
+                q_dot: DVector::zeros(0),
                 camera_velocity: Vector6::zeros(),
                 raw: q_dot,
                 lambda,
@@ -378,15 +381,15 @@ impl ServoLoop<'_> {
     /// Stage 5: a non-finite command is never sent; with the step guard, the command is scaled
     /// so that no constrained feature crosses more than its share of a margin band.
     pub fn guard(&self, mut command: Command, plant: &PlantState) -> Result<Command, Stop> {
-        if command.raw.len() != 6 || !command.raw.iter().all(|v| v.is_finite()) {
+        if command.raw.len() != plant.joints() || !command.raw.iter().all(|v| v.is_finite()) {
             return Err(Stop::NonFiniteCommand);
         }
         command.scale = self
             .settings
             .step_guard
             .map_or(1.0, |f| step_scale(self.tasks.groups(), &command.raw, self.plant.period(), f));
-        command.q_dot = Vector6::from_column_slice(command.raw.as_slice()) * command.scale;
-        command.camera_velocity = plant.c_w_j * command.q_dot;
+        command.q_dot = &command.raw * command.scale;
+        command.camera_velocity = Vector6::from_iterator((&plant.c_w_j * &command.q_dot).iter().copied());
         Ok(command)
     }
 }

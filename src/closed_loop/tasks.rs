@@ -3,18 +3,19 @@
 //! in place at each iteration from the measurement and the plant ([`Tasks`]).
 
 use super::error::LoopError;
-use super::plant::{Plant, PlantState};
+use super::plant::PlantState;
 use crate::control::config::RatioConstraintConfig;
 use crate::control::{FeatureGroup, Interaction, Limits, Weighting};
 use crate::geometry::Pose;
 use crate::perception::measurement::LandmarkMeasurement;
+use crate::robot::VelocityRobot;
 use crate::tasks::{
     eye_to_hand_group, fill_eye_to_hand, fill_pbvs, fill_points, image_points_task, joint_group, observe, pbvs_group,
     visibility_group, Case, ImageBounds, JointReference, Positioning,
 };
 use crate::world::scenario::CameraModel;
 use crate::world::scene::Scene;
-use nalgebra::{DMatrix, DVector, Point3, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Point3, Vector3};
 
 /// How each constraint of §V is set: ratios and weighting per group, and how far inside the
 /// eye-to-hand image a dot must stay to be measured.
@@ -55,6 +56,8 @@ impl Default for TaskSettings {
 /// The fixed parts of a run: desired features and the bounds of each constraint.
 #[derive(Debug, Clone)]
 pub struct Targets {
+    /// The robot's number of joints, n: the columns of every Jacobian.
+    pub joints: usize,
     /// Desired object pose in the eye-in-hand camera, c*Mo.
     pub cd_m_o: Pose,
     /// The object nodes (object frame): the 3D points of s_2d.
@@ -78,8 +81,8 @@ impl Targets {
     pub fn new(
         scene: &Scene,
         cd_m_o: Pose,
-        q_goal: Option<&Vector6<f64>>,
-        plant: &dyn Plant,
+        q_goal: Option<&DVector<f64>>,
+        plant: &dyn VelocityRobot,
         case: Case,
         settings: &TaskSettings,
     ) -> Result<Self, LoopError> {
@@ -107,21 +110,23 @@ impl Targets {
         )?;
         let (q_desired, joint_reference, joint_limits) = if case.uses_joints() {
             let q = match q_goal {
-                Some(q) => Some(*q),
+                Some(q) => Some(q.clone()),
                 None => plant.joints_at(&f_m_cd)?,
             };
             let q = q.ok_or_else(|| {
                 LoopError::setup(format!(
-                    "the desired pose c*Mo = {:?} is out of the gantry's reach",
+                    "the desired pose c*Mo = {:?} is out of the robot's reach",
                     crate::geometry::pose_to_vector(&cd_m_o)
                 ))
             })?;
-            let limits = plant.joint_limits().ok_or_else(|| LoopError::setup("the plant has no joint limits"))?;
-            let bounds: Vec<(f64, f64)> = (0..6).map(|i| (limits.lower[i], limits.upper[i])).collect();
+            let limits = plant.joint_limits().ok_or_else(|| LoopError::setup("the robot has no joint limits"))?;
+            let bounds: Vec<(f64, f64)> = (0..limits.len()).map(|i| (limits.lower[i], limits.upper[i])).collect();
             let joint_limits = settings.joints.limits("joints", &bounds).map_err(LoopError::setup)?;
-            let q_desired = DVector::from_column_slice(q.as_slice());
+            let q_desired = q;
             let reference = match settings.joint_reference {
-                JointReference::Centre => DVector::from_iterator(6, bounds.iter().map(|(l, u)| 0.5 * (l + u))),
+                JointReference::Centre => {
+                    DVector::from_iterator(bounds.len(), bounds.iter().map(|(l, u)| 0.5 * (l + u)))
+                }
                 JointReference::Goal => q_desired.clone(),
             };
             (Some(q_desired), Some(reference), joint_limits)
@@ -129,6 +134,7 @@ impl Targets {
             (None, None, Vec::new())
         };
         Ok(Targets {
+            joints: plant.joint_count(),
             cd_m_o,
             nodes,
             desired_nodes,
@@ -162,8 +168,7 @@ impl Tasks {
     /// eye-in-hand visibility, eye-to-hand visibility and the joints as the case adds them
     /// (§V-A to §V-D).
     pub fn new(case: Case, targets: &Targets, settings: &TaskSettings) -> Self {
-        let joints = 6;
-        let unit = DMatrix::identity(6, joints);
+        let unit = DMatrix::identity(6, targets.joints);
         let positioning = match settings.positioning {
             Positioning::Pbvs => pbvs_group(&Pose::identity(), &unit),
             Positioning::ImagePoints => image_points_task(&targets.desired_nodes, &targets.desired_nodes, &unit),
@@ -225,30 +230,29 @@ impl Tasks {
         scene: &Scene,
         targets: &Targets,
     ) {
-        let c_w_j = DMatrix::from_column_slice(6, 6, plant.c_w_j.as_slice());
+        let c_w_j = &plant.c_w_j;
         self.observed.clear();
         self.observed
             .extend(targets.nodes.iter().map(|n| crate::control::features::image_point::project(&(c_m_o * n).coords)));
         match self.positioning {
-            Positioning::Pbvs => fill_pbvs(&mut self.groups[POSITIONING], cd_m_c, &c_w_j),
+            Positioning::Pbvs => fill_pbvs(&mut self.groups[POSITIONING], cd_m_c, c_w_j),
             Positioning::ImagePoints => {
-                fill_points(&mut self.groups[POSITIONING], &self.observed, &targets.desired_nodes, &c_w_j)
+                fill_points(&mut self.groups[POSITIONING], &self.observed, &targets.desired_nodes, c_w_j)
             }
         }
         let mut next = EYE_IN_HAND;
         if self.case.uses_eye_in_hand_visibility() {
-            fill_points(&mut self.groups[next], &self.observed, &targets.desired_nodes, &c_w_j);
+            fill_points(&mut self.groups[next], &self.observed, &targets.desired_nodes, c_w_j);
             next += 1;
         }
         if self.case.uses_eye_to_hand() {
             if let Some(landmark) = landmark {
                 let c2_m_e = scene.f_m_c2.calibrated.inverse() * plant.f_m_e;
-                let e_j_e = DMatrix::from_column_slice(6, 6, plant.e_j_e.as_slice());
-                fill_eye_to_hand(&mut self.groups[next], &landmark.dots, &targets.desired_dots, &c2_m_e, &e_j_e);
+                fill_eye_to_hand(&mut self.groups[next], &landmark.dots, &targets.desired_dots, &c2_m_e, &plant.e_j_e);
             }
             next += 1;
         }
-        if let (true, Some(q)) = (self.case.uses_joints(), plant.q) {
+        if let (true, Some(q)) = (self.case.uses_joints(), &plant.q) {
             self.groups[next].value.copy_from_slice(q.as_slice());
         }
     }

@@ -150,7 +150,7 @@ fn measure(variant: &Variant, run: &CaseRun, goal: &Vector3<f64>) -> AblationRow
             signs.windows(2).filter(|w| w[0] != w[1]).count()
         })
         .sum();
-    let mut steps: Vec<f64> = h.q_dot.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
+    let mut steps: Vec<f64> = h.q_dot.windows(2).map(|w| (&w[1] - &w[0]).norm()).collect();
     let max_command_step = steps.iter().copied().fold(0.0, f64::max);
     steps.sort_by(f64::total_cmp);
     let median = steps.get(steps.len() / 2).copied().unwrap_or(0.0);

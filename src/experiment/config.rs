@@ -7,11 +7,15 @@ use crate::control::config::{ConfigError, ControllerConfig, RatioConstraintConfi
 use crate::control::{ControllerSettings, Weighting};
 use crate::geometry::{pose_from_vector, Pose};
 use crate::input::TomlKind;
-use crate::perception::landmark::LandmarkQuality;
-use crate::perception::model_tracking::TrackingHealth;
+use crate::perception::trust::{LandmarkQuality, TrackingHealth};
 use crate::tasks::{JointReference, Positioning};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
+
+/// The figures `figures::case_figures` draws, by the stem of their file: the keys of a scenario's
+/// `[figures]` table.
+pub const CASE_FIGURES: [&str; 6] =
+    ["weights_eye_in_hand", "weights_eye_to_hand", "weights_joints", "camera_velocity", "pbvs_error", "joints"];
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -199,6 +203,7 @@ impl Experiment {
                 dot_shape_precision: t.landmark_dot_shape_precision,
                 ..LandmarkQuality::default()
             },
+            #[cfg(feature = "visp")]
             hybrid: None,
             object_fusion: false,
         }
@@ -261,10 +266,10 @@ impl Experiment {
                 return Err(field("step_guard", format!("{g} is not in (0, 1]")));
             }
         }
-        if let Some(stem) = config.figures.keys().find(|k| !super::figures::CASE_FIGURES.contains(&k.as_str())) {
+        if let Some(stem) = config.figures.keys().find(|k| !CASE_FIGURES.contains(&k.as_str())) {
             return Err(field(
                 &format!("figures.{stem}"),
-                format!("is not a figure; the figures are {}", super::figures::CASE_FIGURES.join(", ")),
+                format!("is not a figure; the figures are {}", CASE_FIGURES.join(", ")),
             ));
         }
         let inset = config.eye_to_hand_inset_px;

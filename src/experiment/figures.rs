@@ -18,10 +18,7 @@ use std::path::{Path, PathBuf};
 const JOINT_COLOURS: [Colour; 6] =
     [(31, 80, 220), (30, 160, 40), (214, 39, 40), (0, 190, 210), (200, 50, 200), (170, 160, 0)];
 
-/// The figures [`case_figures`] draws, by the stem of their file: the keys of a scenario's
-/// `[figures]` table.
-pub const CASE_FIGURES: [&str; 6] =
-    ["weights_eye_in_hand", "weights_eye_to_hand", "weights_joints", "camera_velocity", "pbvs_error", "joints"];
+pub use super::config::CASE_FIGURES;
 
 /// How the figures are titled.
 #[derive(Debug, Clone, Copy)]

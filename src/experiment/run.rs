@@ -10,9 +10,7 @@
 use super::config::Experiment;
 use crate::closed_loop::observers::{Facts, Frames, History, JointPass, Progress, Records, Streams, VispPbvsCheck};
 use crate::closed_loop::PerceptionMode;
-use crate::closed_loop::{
-    Gantry, Law, LoopError, Method, Observer, Outcome, Perception, ServoLoop, Stop, Targets, Tasks,
-};
+use crate::closed_loop::{Law, LoopError, Method, Observer, Outcome, Perception, ServoLoop, Stop, Targets, Tasks};
 use crate::record::{RunEnd, Summary};
 use crate::render::frames::FrameWriter;
 use crate::tasks::Case;
@@ -69,7 +67,7 @@ pub struct CaseFacts {
     /// negative: passed).
     pub joint_min_margin: f64,
     /// The same per joint, q1 first.
-    pub joint_min_margins: [f64; 6],
+    pub joint_min_margins: Vec<f64>,
     /// Smallest over the run of the ⌈n/3⌉-th smallest dot margin: a third of the landmark's
     /// dots are at least this far inside the eye-to-hand image (negative: outside), pixels.
     pub eye_to_hand_third_min_margin_px: f64,
@@ -274,7 +272,7 @@ fn drive(
     compare_with_visp: bool,
 ) -> Result<Outcome, LoopError> {
     let case = method.features();
-    let mut plant = Gantry::new(Robot::new(scenario.q_start(), scenario.robot_settings())?)?;
+    let mut plant = Robot::new(scenario.q_start(), scenario.robot_settings())?;
     let tasks = experiment.task_settings();
     let targets = Targets::new(scene, experiment.desired_c_m_o, None, &plant, case, &tasks)?;
     let mut controller = experiment.controller;
@@ -355,7 +353,7 @@ fn case_facts(
         eye_in_hand_min_margin_px: facts.eye_in_hand_min_margin_px,
         eye_to_hand_min_margin_px: facts.eye_to_hand_min_margin_px,
         joint_min_margin: facts.joint_min_margin,
-        joint_min_margins: facts.joint_min_margins,
+        joint_min_margins: facts.joint_min_margins.clone(),
         eye_to_hand_third_min_margin_px: facts.eye_to_hand_third_min_margin_px,
         object_distance_start_m: facts.object_distance_start_m,
         object_distance_max_m: facts.object_distance_max_m,

@@ -45,27 +45,7 @@ impl LandmarkModel {
     }
 }
 
-/// When a landmark measurement is trusted.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct LandmarkQuality {
-    /// Largest RMS distance between the dots found and the dots reprojected at the pose, pixels.
-    pub max_rms_px: f64,
-    /// A dot whose rim comes closer than this to the image border is not trusted, pixels.
-    pub border_margin_px: f64,
-    /// Largest distance between a dot found at initialization and its tag-based prediction,
-    /// as a share of the dot's radius in the image.
-    pub max_init_offset: f64,
-    /// How ellipse-like a dot must be for `vpDot2`, in [0, 1]. A dot of a few tens of pixels
-    /// fails ViSP's default 0.65 on its pixel staircase now and then, and `vpDot2` then takes
-    /// another blob of its search window that passes: a neighbour.
-    pub dot_shape_precision: f64,
-}
-
-impl Default for LandmarkQuality {
-    fn default() -> Self {
-        LandmarkQuality { max_rms_px: 0.5, border_margin_px: 2.0, max_init_offset: 0.5, dot_shape_precision: 0.5 }
-    }
-}
+pub use super::trust::LandmarkQuality;
 
 #[derive(Debug, thiserror::Error)]
 pub enum LandmarkError {

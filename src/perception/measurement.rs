@@ -2,7 +2,7 @@
 //! state (ideal perception), and which sensor is lost when a measurement is not trustworthy.
 
 use crate::geometry::Pose;
-use crate::perception::model_tracking::TrackingHealth;
+use crate::perception::trust::TrackingHealth;
 use crate::world::scenario::CameraModel;
 use crate::world::scene::Scene;
 use nalgebra::{Vector2, Vector3};

@@ -61,53 +61,7 @@ pub fn tracker_from_files(
     Ok((tracker, file.intrinsics))
 }
 
-/// Which of ViSP's model-based trackers follows the object.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum TrackerKind {
-    /// The edge tracker (`EDGE_TRACKER`): model edges against image gradients.
-    Edge,
-    /// The edge + KLT hybrid (`EDGE_TRACKER | KLT_TRACKER`): also corners tracked inside the
-    /// faces, for textured objects.
-    Hybrid,
-}
-
-/// When a tracked pose is trusted.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct TrackingHealth {
-    /// Largest mean angle between model edges and image gradients, degrees.
-    pub max_projection_error_deg: f64,
-    /// Fewest moving-edge features the pose may rest on.
-    pub min_edge_features: u32,
-    /// Share of the model's nodes that may project outside the image before the object counts
-    /// as leaving the field of view (the edge tracker itself holds on to the visible part); 0:
-    /// none may.
-    pub max_outside_fraction: f64,
-    /// Restart the moving edges from the tracked pose every this many frames (0: never). On
-    /// long sequences ViSP's edge tracker keeps adding sites, more and more of them on wrong
-    /// gradients, and its pose drifts; a restart from its own estimate (no truth involved)
-    /// sheds them.
-    pub refresh_every: u32,
-}
-
-impl Default for TrackingHealth {
-    fn default() -> Self {
-        TrackingHealth {
-            max_projection_error_deg: 30.0,
-            min_edge_features: 20,
-            max_outside_fraction: 0.25,
-            refresh_every: 0,
-        }
-    }
-}
-
-impl TrackingHealth {
-    /// Why the object counts as out of view when `outside` of `nodes` nodes are outside the image.
-    pub fn out_of_view(&self, outside: usize, nodes: usize) -> Option<String> {
-        (nodes > 0 && outside > 0 && outside as f64 >= self.max_outside_fraction * nodes as f64)
-            .then(|| format!("{outside} of {nodes} model nodes outside the image"))
-    }
-}
+pub use super::trust::{TrackerKind, TrackingHealth};
 
 /// The model nodes and the image, for the field-of-view check of [`TrackingHealth`].
 #[derive(Debug, Clone)]

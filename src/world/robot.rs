@@ -6,43 +6,29 @@
 //! ("not the real limit so that it has been possible to realize this experiment"). The robot
 //! only reports the experiment limits: keeping inside them is the controller's job (eq 52).
 
-use crate::geometry::Pose;
-use crate::visp::{Afma6, VispError};
-use nalgebra::{Matrix6, Vector6};
-
-/// Joint bounds (m, m, m, rad, rad, rad).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointLimits {
-    pub lower: Vector6<f64>,
-    pub upper: Vector6<f64>,
-}
-
-impl JointLimits {
-    pub fn contains(&self, q: &Vector6<f64>) -> bool {
-        (0..6).all(|i| q[i] >= self.lower[i] && q[i] <= self.upper[i])
-    }
-}
+pub use crate::robot::{JointLimits, RobotError};
+use nalgebra::Vector6;
+#[cfg(feature = "visp")]
+use {
+    crate::geometry::Pose,
+    crate::robot::{check_command, VelocityRobot},
+    crate::visp::Afma6,
+    nalgebra::{DMatrix, DVector, Matrix6},
+};
 
 /// How the robot is driven, from the scenario.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RobotSettings {
     /// Integration period, s (the paper's camera rate: 1/30 s).
     pub period: f64,
     /// Largest speed of each joint (m/s, rad/s).
     pub max_joint_velocity: Vector6<f64>,
-    /// The experiment's joint limits, inside the physical ones.
+    /// The experiment's joint limits (six), inside the physical ones.
     pub experiment_limits: JointLimits,
 }
 
-#[derive(Debug, thiserror::Error)]
-pub enum RobotError {
-    #[error(transparent)]
-    Visp(#[from] VispError),
-    #[error("robot: {0}")]
-    Invalid(String),
-}
-
-/// What one [`Robot::step`] did.
+/// What one `Robot::step` did.
+#[cfg(feature = "visp")]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Step {
     /// The velocity actually applied, after saturation (and zeroed on joints stopped at a limit).
@@ -53,19 +39,23 @@ pub struct Step {
     pub at_physical_limit: [bool; 6],
 }
 
+#[cfg(feature = "visp")]
 /// The simulated gantry: joint positions, integrated deterministically (no wall clock).
 pub struct Robot {
     model: Afma6,
     q: Vector6<f64>,
     settings: RobotSettings,
     physical: JointLimits,
+    /// `cVe`, fixed by the camera mounting.
+    c_v_e: Matrix6<f64>,
 }
 
+#[cfg(feature = "visp")]
 impl Robot {
     /// vpAfma6's physical joint limits, without a robot.
     pub fn afma6_limits() -> Result<JointLimits, RobotError> {
         let (lower, upper) = Afma6::new()?.joint_limits()?;
-        Ok(JointLimits { lower, upper })
+        JointLimits::new(lower.as_slice(), upper.as_slice())
     }
 
     /// A robot at joint positions `q`. Fails when `q` or the experiment limits are outside the
@@ -73,7 +63,7 @@ impl Robot {
     pub fn new(q: Vector6<f64>, settings: RobotSettings) -> Result<Self, RobotError> {
         let model = Afma6::new()?;
         let physical = Self::afma6_limits()?;
-        let JointLimits { lower, upper } = physical;
+        let (lower, upper) = (&physical.lower, &physical.upper);
         if !(settings.period.is_finite() && settings.period > 0.0) {
             return Err(RobotError::Invalid(format!("period {} s is not positive", settings.period)));
         }
@@ -85,7 +75,10 @@ impl Robot {
                 settings.max_joint_velocity[i]
             )));
         }
-        let experiment = settings.experiment_limits;
+        let experiment = &settings.experiment_limits;
+        if experiment.len() != 6 {
+            return Err(RobotError::Invalid(format!("{} experiment joint limits for 6 joints", experiment.len())));
+        }
         for i in 0..6 {
             if experiment.lower[i].partial_cmp(&experiment.upper[i]) != Some(std::cmp::Ordering::Less) {
                 return Err(RobotError::Invalid(format!(
@@ -106,13 +99,14 @@ impl Robot {
                 )));
             }
         }
-        if !physical.contains(&q) {
+        if !physical.contains(&DVector::from_column_slice(q.as_slice())) {
             return Err(RobotError::Invalid(format!(
                 "initial joints {:?} are outside the physical limits",
                 q.as_slice()
             )));
         }
-        Ok(Robot { model, q, settings, physical })
+        let c_v_e = model.c_v_e()?;
+        Ok(Robot { model, q, settings, physical, c_v_e })
     }
 
     pub fn q(&self) -> &Vector6<f64> {
@@ -171,7 +165,7 @@ impl Robot {
 
     /// Moves the joints directly (for tests and scripted motions), within the physical limits.
     pub fn set_q(&mut self, q: Vector6<f64>) -> Result<(), RobotError> {
-        if !self.physical.contains(&q) {
+        if !self.physical.contains(&DVector::from_column_slice(q.as_slice())) {
             return Err(RobotError::Invalid(format!("joints {:?} are outside the physical limits", q.as_slice())));
         }
         self.q = q;
@@ -199,12 +193,59 @@ impl Robot {
     }
 
     /// Twist transform from effector to camera, `cVe`.
-    pub fn c_v_e(&self) -> Result<Matrix6<f64>, RobotError> {
-        Ok(self.model.c_v_e()?)
+    pub fn c_v_e(&self) -> Matrix6<f64> {
+        self.c_v_e
     }
 
     /// The kinematic model, e.g. for inverse kinematics.
     pub fn model(&self) -> &Afma6 {
         &self.model
+    }
+}
+
+#[cfg(feature = "visp")]
+/// The gantry as the servo loop drives it: joints saturated and stopped at the physical limits,
+/// the experiment's limits for the controller to keep.
+impl VelocityRobot for Robot {
+    fn joint_count(&self) -> usize {
+        6
+    }
+
+    fn period(&self) -> f64 {
+        self.settings.period
+    }
+
+    fn joint_positions(&self) -> Option<DVector<f64>> {
+        Some(DVector::from_column_slice(self.q.as_slice()))
+    }
+
+    fn joint_limits(&self) -> Option<JointLimits> {
+        Some(self.settings.experiment_limits.clone())
+    }
+
+    fn effector_pose(&self) -> Result<Pose, RobotError> {
+        self.f_m_e()
+    }
+
+    fn camera_pose(&self) -> Result<Pose, RobotError> {
+        self.f_m_c()
+    }
+
+    fn camera_from_effector(&self) -> Matrix6<f64> {
+        self.c_v_e
+    }
+
+    fn effector_jacobian(&self) -> Result<DMatrix<f64>, RobotError> {
+        Ok(DMatrix::from_column_slice(6, 6, self.e_j_e()?.as_slice()))
+    }
+
+    fn joints_at(&self, f_m_c: &Pose) -> Result<Option<DVector<f64>>, RobotError> {
+        Ok(self.model.inverse(f_m_c, &self.q)?.map(|q| DVector::from_column_slice(q.as_slice())))
+    }
+
+    fn apply_joint_velocity(&mut self, q_dot: &DVector<f64>) -> Result<DVector<f64>, RobotError> {
+        check_command(q_dot, 6)?;
+        let step = self.step(&Vector6::from_column_slice(q_dot.as_slice()))?;
+        Ok(DVector::from_column_slice(step.applied.as_slice()))
     }
 }

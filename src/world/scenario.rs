@@ -8,11 +8,12 @@
 use crate::camera::{Intrinsics, IMAGE_SIDE_RANGE};
 use crate::geometry::{check_pose_vector, pose_from_vector, Pose};
 use crate::input::{read_text, readable, TomlKind};
+#[cfg(feature = "visp")]
 use crate::perception::tracker_config::{TrackerConfig, TrackerConfigError};
 use crate::world::cad::{CadError, CadModel};
 use crate::world::landmark::LandmarkLayout;
 use crate::world::robot::{JointLimits, RobotSettings};
-use nalgebra::Vector6;
+use nalgebra::{DVector, Vector6};
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -125,6 +126,7 @@ pub enum ScenarioError {
     Field { path: String, field: String, message: String },
     #[error("{}field `object.model`: {source}", .world.as_ref().map(|w| format!("world {w}: ")).unwrap_or_default())]
     Model { world: Option<String>, source: CadError },
+    #[cfg(feature = "visp")]
     #[error(transparent)]
     TrackerConfig(#[from] TrackerConfigError),
 }
@@ -159,6 +161,7 @@ impl Scenario {
         // A missing or bad model is blamed on this file's field now, not on the model alone later.
         CadModel::read(&scenario.object.model).map_err(|source| ScenarioError::Model { world: Some(shown), source })?;
         // A bad tracker XML beside the model is refused now, not in every run that renders images.
+        #[cfg(feature = "visp")]
         scenario.tracker_config()?;
         Ok(scenario)
     }
@@ -237,8 +240,8 @@ impl Scenario {
             period: r.period,
             max_joint_velocity: Vector6::from_row_slice(&r.max_joint_velocity),
             experiment_limits: JointLimits {
-                lower: Vector6::from_row_slice(&r.experiment_q_min),
-                upper: Vector6::from_row_slice(&r.experiment_q_max),
+                lower: DVector::from_row_slice(&r.experiment_q_min),
+                upper: DVector::from_row_slice(&r.experiment_q_max),
             },
         }
     }
@@ -267,6 +270,7 @@ impl Scenario {
     }
 
     /// The edge-tracker settings beside the model (`model.xml`), checked, when there is such a file.
+    #[cfg(feature = "visp")]
     pub fn tracker_config(&self) -> Result<Option<TrackerConfig>, ScenarioError> {
         let path = self.object.model.with_extension("xml");
         if !path.is_file() {

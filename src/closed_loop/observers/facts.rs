@@ -5,7 +5,7 @@
 use super::super::run::{Ending, Observer, Step, Stop, Truth};
 use super::super::LoopError;
 use crate::perception::measurement::Sensor;
-use crate::world::robot::JointLimits;
+use crate::robot::JointLimits;
 use crate::world::scenario::CameraModel;
 
 /// The first time a joint passed its limit.
@@ -38,7 +38,7 @@ pub struct Facts {
     /// Smallest signed distance of a joint to its limit (m or rad; negative: passed).
     pub joint_min_margin: f64,
     /// The same for each joint (q1 first).
-    pub joint_min_margins: [f64; 6],
+    pub joint_min_margins: Vec<f64>,
     /// Smallest over the run of the margin that a third of the landmark's dots are beyond:
     /// the ⌈n/3⌉-th smallest signed dot margin of an iteration, pixels (−10: a third of the
     /// dots 10 px or more outside the eye-to-hand image).
@@ -57,6 +57,7 @@ pub struct Facts {
 
 impl Facts {
     pub fn new(eye_in_hand: CameraModel, eye_to_hand: CameraModel, joint_limits: Option<JointLimits>) -> Self {
+        let joints = joint_limits.as_ref().map_or(0, |l| l.len());
         Facts {
             eye_in_hand,
             eye_to_hand,
@@ -68,7 +69,7 @@ impl Facts {
             eye_in_hand_min_margin_px: f64::INFINITY,
             eye_to_hand_min_margin_px: f64::INFINITY,
             joint_min_margin: f64::INFINITY,
-            joint_min_margins: [f64::INFINITY; 6],
+            joint_min_margins: vec![f64::INFINITY; joints],
             eye_to_hand_third_min_margin_px: f64::INFINITY,
             object_distance_start_m: None,
             object_distance_max_m: 0.0,
@@ -120,9 +121,9 @@ impl Observer for Facts {
                 self.landmark_left_view_at.get_or_insert(k);
             }
         }
-        if let (Some(limits), Some(q)) = (self.joint_limits, truth.plant.q) {
+        if let (Some(limits), Some(q)) = (&self.joint_limits, &truth.plant.q) {
             let mut violated = false;
-            for j in 0..6 {
+            for j in 0..limits.len() {
                 let margin = (q[j] - limits.lower[j]).min(limits.upper[j] - q[j]);
                 self.joint_min_margin = self.joint_min_margin.min(margin);
                 self.joint_min_margins[j] = self.joint_min_margins[j].min(margin);

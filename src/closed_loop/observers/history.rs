@@ -2,16 +2,16 @@
 
 use super::super::run::{Observer, Step, Truth};
 use super::super::LoopError;
-use nalgebra::{Vector3, Vector6};
+use nalgebra::{DVector, Vector3, Vector6};
 use std::collections::BTreeMap;
 
 /// Per-iteration series.
 #[derive(Debug, Clone, Default)]
 pub struct History {
-    /// Joints at every iteration (zeros for a plant without joints).
-    pub q: Vec<Vector6<f64>>,
-    /// The joint command sent to the plant, per command.
-    pub q_dot: Vec<Vector6<f64>>,
+    /// Joints at every iteration (empty vectors for a robot without joints).
+    pub q: Vec<DVector<f64>>,
+    /// The joint command sent to the robot, per command.
+    pub q_dot: Vec<DVector<f64>>,
     /// Camera twist in the camera frame (v, ω), per command.
     pub camera_velocity: Vec<Vector6<f64>>,
     /// True s_3d − s*_3d at every iteration.
@@ -28,7 +28,7 @@ pub struct History {
 
 impl Observer for History {
     fn truth(&mut self, truth: &Truth) -> Result<(), LoopError> {
-        self.q.push(truth.plant.q.unwrap_or_else(Vector6::zeros));
+        self.q.push(truth.plant.q.clone().unwrap_or_else(|| DVector::zeros(0)));
         self.pbvs_error.push(Vector6::from_row_slice(&crate::geometry::pose_to_vector(&truth.cd_m_c)));
         self.camera_position.push(truth.plant.f_m_c.translation.vector);
         Ok(())
@@ -46,7 +46,7 @@ impl Observer for History {
         self.lambda.push(command.lambda);
         self.alpha.push(command.step.as_ref().map_or(1.0, |s| s.alpha));
         self.camera_velocity.push(command.camera_velocity);
-        self.q_dot.push(command.q_dot);
+        self.q_dot.push(command.q_dot.clone());
         Ok(())
     }
 }

@@ -4,6 +4,7 @@
 use super::super::run::{Observer, Step};
 use super::super::LoopError;
 use crate::visp::{Servo, ServoInteraction};
+use nalgebra::{Matrix6, Vector6};
 
 pub struct VispPbvsCheck {
     servo: Servo,
@@ -21,10 +22,14 @@ impl Observer for VispPbvsCheck {
     fn step(&mut self, step: &Step) -> Result<(), LoopError> {
         let plant = &step.truth.plant;
         self.servo.set_constant_gain(step.command.lambda)?;
-        self.servo.set_robot(&plant.c_v_e, &plant.e_j_e)?;
+        if plant.e_j_e.shape() != (6, 6) {
+            return Err(LoopError::setup("the check against vpServo drives six joints"));
+        }
+        self.servo.set_robot(&plant.c_v_e, &Matrix6::from_column_slice(plant.e_j_e.as_slice()))?;
         self.servo.set_pbvs(step.measured_cd_m_c)?;
         let theirs = self.servo.compute()?;
-        self.max_difference = self.max_difference.max((theirs - step.command.q_dot).abs().max());
+        let ours = Vector6::from_column_slice(step.command.q_dot.as_slice());
+        self.max_difference = self.max_difference.max((theirs - ours).abs().max());
         Ok(())
     }
 }
