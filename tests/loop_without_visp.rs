@@ -1,7 +1,8 @@
 //! The servo loop on nalgebra alone: this file builds and runs with `--no-default-features`
 //! (the README's test command runs it both ways). The campaign of §V-F with ideal perception on
 //! a free-flying camera, through the one loop: the paper's law with eye-in-hand visibility
-//! (case 1) converges on every pair of a small seeded pose set, with every node kept in the image.
+//! (case 1) converges on every pair of a small seeded pose set, with every node kept in the image;
+//! and the same loop on a 7-joint arm.
 
 use constrained_servo::campaign::laws::{plant_of, PlantKind};
 use constrained_servo::campaign::pairs::Pairs;
@@ -9,9 +10,14 @@ use constrained_servo::campaign::pose_set::PoseSet;
 use constrained_servo::campaign::poses::{random_poses, PoseSampling};
 use constrained_servo::campaign::run::{campaign_perception, Campaign};
 use constrained_servo::campaign::servoing::{ServoingSetup, StopReason};
+use constrained_servo::closed_loop::observers::Facts;
+use constrained_servo::closed_loop::{Law, Perception, ServoLoop, Stop, Targets, Tasks};
 use constrained_servo::closed_loop::{Method, PerceptionMode};
 use constrained_servo::experiment::config::Experiment;
+use constrained_servo::geometry::pose_from_vector;
 use constrained_servo::perception::trust::LandmarkQuality;
+use constrained_servo::perception::trust::TrackingHealth;
+use constrained_servo::robot::{Panda, PandaSettings, VelocityRobot};
 use constrained_servo::tasks::Case;
 use constrained_servo::world::scene::Scene;
 use nalgebra::Point3;
@@ -89,4 +95,51 @@ fn a_law_on_the_gantry_names_the_missing_feature() {
     };
     let row = campaign.run_one(0, 0, &|| false);
     assert!(row.error.as_deref().is_some_and(|e| e.contains("needs the `visp` feature")), "{:?}", row.error);
+}
+
+/// The same loop drives a 7-joint arm: the Panda carries the eye-in-hand camera of §V's world
+/// over the object, and the paper's law brings it to §V's desired view from 8 cm further and 90°
+/// about the optical axis. With eye-in-hand visibility (case 1) it converges with every node
+/// kept in the image; PBVS alone (case 0) loses a node on the way.
+#[test]
+fn the_loop_drives_a_seven_joint_arm() {
+    let (stop, iterations, margin, q) = panda_run(Case::EyeInHandVisibility);
+    assert_eq!(stop, Stop::Converged, "case 1: {stop:?}");
+    assert!(margin > 0.0, "every node kept inside the image: {margin} px");
+    assert!((100..400).contains(&iterations), "{iterations}");
+    assert_eq!(q.len(), 7);
+    assert!(Panda::physical_limits().contains(&q));
+    let (stop, _, margin, _) = panda_run(Case::Pbvs);
+    assert!(margin < 0.0 && matches!(stop, Stop::Lost(_)), "PBVS alone: {stop:?}, margin {margin} px");
+}
+
+/// One run of `case` on the Panda: how it stopped, its iterations, the smallest signed margin of
+/// the object's nodes to the image border (pixels), the last joints.
+fn panda_run(case: Case) -> (Stop, usize, f64, nalgebra::DVector<f64>) {
+    let experiment = Experiment::read(Path::new("data/scenarios/experiment_default.toml")).expect("experiment");
+    let (_, mut scene) = Scene::load(&experiment.world_path).expect("world");
+    let mut arm = Panda::new(&Panda::READY, PandaSettings::default()).expect("Panda");
+    assert_eq!(arm.joint_count(), 7);
+    let cd_m_o = experiment.desired_c_m_o;
+    let c_m_o = pose_from_vector(&[0.0, 0.0, 0.08, 0.0, 0.0, std::f64::consts::FRAC_PI_2]) * cd_m_o;
+    scene.f_m_o = arm.camera_pose().expect("fMc") * c_m_o;
+    let tasks = experiment.task_settings();
+    let targets = Targets::new(&scene, cd_m_o, None, &arm, case, &tasks).expect("targets");
+    let mut law = Law::new(Method::Weighted(case), experiment.controller, targets.nodes.len()).expect("law");
+    let mut perception = Perception::Ideal(TrackingHealth { max_outside_fraction: 0.0, ..TrackingHealth::default() });
+    let mut facts = Facts::new(scene.eye_in_hand, scene.eye_to_hand, None);
+    let servo = ServoLoop {
+        scene: &scene,
+        plant: &mut arm,
+        perception: &mut perception,
+        law: &mut law,
+        targets: &targets,
+        tasks: Tasks::new(case, &targets, &tasks),
+        settings: experiment.loop_settings(),
+    };
+    let outcome = servo.run(&mut [&mut facts], &|| false).expect("run");
+    if outcome.converged() {
+        assert!(outcome.true_error.0 < 1e-3 && outcome.true_error.1 < 0.1f64.to_radians(), "{:?}", outcome.true_error);
+    }
+    (outcome.stop, outcome.iterations, facts.eye_in_hand_min_margin_px, arm.joint_positions().expect("joints"))
 }
