@@ -191,7 +191,9 @@ impl IterationRecord {
         for (group, out) in groups.iter().zip(&step.groups) {
             let Some(constraint) = &group.constraint else { continue };
             record.weighting.insert(group.name.clone(), out.weighting.clone());
-            if constraint.weighting == Weighting::Minimal {
+            // Only the groups with rows where h^min was computed: `h_min` and `injection` are left
+            // out of the line when no row had one (docs/formats.md).
+            if constraint.weighting == Weighting::Minimal && !out.minimal.is_empty() {
                 record.h_min.insert(group.name.clone(), out.minimal.iter().map(|m| (m.row, m.weight.value)).collect());
                 record.injection.insert(group.name.clone(), out.minimal.iter().map(|m| (m.row, m.injection)).collect());
             }
