@@ -216,7 +216,7 @@ fn no_json_file_repeats_a_key_and_the_log_names_its_rows() {
     assert_eq!(rows.len(), 24, "12 nodes, x and y");
     assert_eq!(case3["groups"]["pbvs"]["units"], serde_json::json!(["m", "m", "m", "rad", "rad", "rad"]));
     let csv = read(&out.join("compare").join("compare.csv"));
-    assert!(csv.starts_with("method,status,converged,iterations,final_translation_error_m,final_rotation_error_rad,"));
+    assert!(csv.starts_with("law,status,converged,iterations,final_translation_error_m,final_rotation_error_rad,"));
     assert_eq!(csv.lines().count(), 1 + compare::METHODS.len());
     std::fs::remove_dir_all(&out).expect("clean");
 }

@@ -161,7 +161,7 @@ fn the_recorded_stream_is_tracked_from_a_video() {
     let s = summary(&out.join("summary.json"));
     assert_eq!(s["stream_kind"], "video");
     assert_eq!(s["frames"].as_u64(), Some(ITERATIONS as u64 + 1), "{s}");
-    assert_eq!(s["lost_frames"], 0, "{s}");
+    assert_eq!(s["frames_lost"], 0, "{s}");
     let worst = s["worst_translation_error_m"].as_f64().expect("worst");
     assert!(worst < 3e-3, "from the video: {worst:e} m worst from the truth");
     eprintln!(

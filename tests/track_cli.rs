@@ -129,7 +129,7 @@ fn every_lost_frame_has_a_reason_and_on_loss_decides_what_follows() {
         assert!(!row[10].is_empty() && row[1].is_empty(), "a lost frame: a reason, no pose: {row:?}");
         assert!(text(&go_on.stdout).contains(&format!("frame {} lost: ", row[0])));
     }
-    assert_eq!(summary(&out)["lost_frames"].as_u64(), Some(lost.len() as u64));
+    assert_eq!(summary(&out)["frames_lost"].as_u64(), Some(lost.len() as u64));
     assert_eq!(summary(&out)["on_loss"], "continue");
     // The rows before the first loss are the stop run's.
     assert_eq!(rows_continue[..rows_stop.len() - 1], rows_stop[..rows_stop.len() - 1]);

@@ -79,11 +79,12 @@ pub fn parse_gain(text: &str) -> Result<Gain, String> {
     }
 }
 
-/// The gain as written in tables: `1` or `(1, 0.1, 0.5)`.
-pub fn gain_text(gain: &Gain) -> String {
+/// The gain as `summary.json` states it, in the order `--gain` takes it (1/s): `[λ]`, or
+/// `[λ0, λ∞, λ'0]` for eq 50.
+pub fn gain_numbers(gain: &Gain) -> Vec<f64> {
     match gain {
-        Gain::Constant(lambda) => format!("{lambda}"),
-        Gain::Adaptive(a) => format!("({}, {}, {})", a.at_zero, a.at_infinity, a.slope_at_zero),
+        Gain::Constant(lambda) => vec![*lambda],
+        Gain::Adaptive(a) => vec![a.at_zero, a.at_infinity, a.slope_at_zero],
     }
 }
 

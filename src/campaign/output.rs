@@ -4,7 +4,7 @@
 
 use super::pairs::Shard;
 use super::run::read_rows;
-use super::summary::{parse_row, summarize, table, LawSummary};
+use super::summary::{has_constraint_weights, parse_row, summarize, table, LawSummary};
 use crate::closed_loop::PerceptionMode;
 use crate::perception::model_tracking::TrackerKind;
 use crate::plot::{line_chart, Chart, Series};
@@ -18,13 +18,14 @@ use std::path::Path;
 pub struct CampaignSpec {
     pub scenario: String,
     pub laws: Vec<String>,
-    pub gain: String,
+    /// λ (1/s), or eq 50's λ0, λ∞, λ'0, as `--gain` takes them.
+    pub gain: Vec<f64>,
     pub poses: usize,
     pub poses_from: String,
     pub seed: u64,
     pub perception: PerceptionMode,
     pub step_guard: Option<f64>,
-    /// The free-flying camera's speed bound (m/s, °/s); absent in summaries written before it.
+    /// The free-flying camera's speed bound (m/s, rad/s); absent in summaries written before it.
     #[serde(default)]
     pub max_velocity: Option<(f64, f64)>,
     /// With images, the tracker started from the pose the command predicts.
@@ -109,7 +110,9 @@ fn write_tables(out: &Path, summary: &CampaignSummary, seconds: &BTreeMap<String
             ("max_weight", "largest constraint weight of each run", of_law.iter().map(|r| r.max_weight).collect()),
         ];
         for (name, title, values) in plots {
-            if values.is_empty() || (name == "max_weight" && values.iter().all(|&w| w == 0.0)) {
+            // The weights' histogram for the laws that weigh constraints, all zeros included (no
+            // constraint ever active is a result); none for a law without weights.
+            if values.is_empty() || (name == "max_weight" && !has_constraint_weights(&law.law)) {
                 continue;
             }
             let path = out.join(format!("{name}_{}.png", law.law));

@@ -172,7 +172,7 @@ impl Campaign<'_> {
 }
 
 /// `runs.csv`: the header, then one row per run (see docs/formats.md).
-pub const RUNS_HEADER: &str = "law,plant,i,j,converged,stop_reason,iterations,final_translation_error_m,final_rotation_error_rad,max_weight,min_margin_eye_in_hand_px,violations_eye_in_hand,violations_eye_to_hand,violations_joints,detail";
+pub const RUNS_HEADER: &str = "law,plant,i,j,converged,stop_reason,iterations,final_translation_error_m,final_rotation_error_rad,max_weight,eye_in_hand_min_margin_px,violations_eye_in_hand,violations_eye_to_hand,violations_joints,detail";
 
 fn row_text(row: &RunRow, laws: &[ServoingSetup]) -> String {
     let o = &row.outcome;

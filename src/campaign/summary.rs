@@ -128,6 +128,12 @@ pub fn summarize(laws: &[String], rows: &[RowFacts]) -> Vec<LawSummary> {
         .collect()
 }
 
+/// Whether a law (its id) weighs constraints: the weighted law of cases 1 to 3. vpServo's tasks,
+/// the QP and PBVS alone (case 0) have no constraint weights: a 0 would read as a measured weight.
+pub fn has_constraint_weights(law: &str) -> bool {
+    matches!(parse_laws(law).as_deref(), Ok([Method::Weighted(case)]) if !matches!(case, Case::Pbvs))
+}
+
 fn percent(part: usize, whole: usize) -> String {
     if whole == 0 {
         "—".to_owned()
@@ -150,10 +156,7 @@ pub fn table(laws: &[LawSummary], names: &BTreeMap<String, String>, seconds: &BT
             format!("{} / — / —", l.violations_eye_in_hand)
         };
         let time = seconds.get(&l.law).map_or("—".to_owned(), |s| format!("{s:.1}"));
-        // vpServo's tasks, the QP and PBVS alone have no constraint weights: a 0 would read as
-        // a measured weight.
-        let weighted =
-            matches!(parse_laws(&l.law).as_deref(), Ok([Method::Weighted(case)]) if !matches!(case, Case::Pbvs));
+        let weighted = has_constraint_weights(&l.law);
         // Percentiles of no run (nothing converged, nothing run) are not a figure: "—", not NaN.
         let weights = if weighted && l.max_weight.max.is_finite() {
             format!("{:.2} / {:.2} / {:.2}", l.max_weight.p50, l.max_weight.p95, l.max_weight.max)

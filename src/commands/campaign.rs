@@ -14,7 +14,7 @@
 //! | `campaign merge`, its checks | [`crate::campaign::merge`] |
 
 use super::run_control::{self, RunEnd};
-use crate::campaign::laws::{gain_text, parse_gain, parse_laws, plant_of, PlantKind};
+use crate::campaign::laws::{gain_numbers, parse_gain, parse_laws, plant_of, PlantKind};
 use crate::campaign::merge::read_shards;
 use crate::campaign::output::{summarize_lines, write_json, write_summary, CampaignSpec, CampaignSummary};
 use crate::campaign::pairs::{Pairs, Shard};
@@ -22,13 +22,12 @@ use crate::campaign::pose_set::{read_pose_set, sample_on_gantry, write_poses_csv
 use crate::campaign::poses::{random_poses, PoseSampling, MAX_POSES};
 use crate::campaign::run::{campaign_perception, read_rows, Campaign, RunRow};
 use crate::campaign::servoing::ServoingSetup;
-use crate::closed_loop::observers::Records;
+use crate::closed_loop::observers::{progress_bar, Records};
 use crate::closed_loop::{HybridSettings, Method, PerceptionMode, PerceptionSettings};
 use crate::control::Gain;
 use crate::experiment::config::Experiment;
 use crate::perception::model_tracking::TrackerKind;
 use crate::world::scene::Scene;
-use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -109,7 +108,8 @@ pub struct RunArgs {
     /// This project's addition, not the paper's: bound the free-flying camera's speed to V m/s
     /// and W °/s, the twist scaled as a whole (direction kept), as a real robot is bounded;
     /// `none` for no bound. Default with images: 0.2,40.1 (0.2 m/s and 0.7 rad/s, vpRobot's
-    /// defaults and the world's gantry); with ideal: none, §V-F's camera.
+    /// defaults and the world's gantry); with ideal: none, §V-F's camera. summary.json states it in
+    /// m/s and rad/s.
     #[arg(long, value_name = "V,W|none", value_parser = parse_max_velocity)]
     pub max_velocity: Option<MaxVelocity>,
     /// This project's addition, not the paper's: with images, the edge tracker starts each frame
@@ -160,6 +160,9 @@ pub struct RunArgs {
     /// emptied).
     #[arg(long)]
     pub force: bool,
+    /// No progress bar on stderr (it is drawn only when stderr is a terminal anyway).
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -258,8 +261,9 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
     warn_unused(args);
     let images = args.perception == PerceptionMode::Images;
     let bound = args.max_velocity.unwrap_or(if images { IMAGES_MAX_VELOCITY } else { MaxVelocity::Unbounded });
+    // m/s and rad/s, as the plant takes it and summary.json states it.
     let max_velocity = match bound {
-        MaxVelocity::Bounded { translation, rotation_deg } => Some((translation, rotation_deg)),
+        MaxVelocity::Bounded { translation, rotation_deg } => Some((translation, rotation_deg.to_radians())),
         MaxVelocity::Unbounded => None,
     };
     let tracker_prediction = images && args.tracker_prediction.unwrap_or(Switch::On) == Switch::On;
@@ -302,7 +306,7 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
                 setup.controller.gain = gain;
             }
             setup.settings.step_guard = args.step_guard;
-            setup.max_velocity = max_velocity.map(|(v, w)| (v, w.to_radians()));
+            setup.max_velocity = max_velocity;
             setup.predict_from_command = tracker_prediction;
             setup.settings.max_iterations = args.max_iterations as usize;
             setup
@@ -318,7 +322,7 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         }
         None => Campaign::shard_pairs(poses.poses.len(), shard),
     };
-    let gain = setups.first().map(|s| gain_text(&s.controller.gain)).unwrap_or_default();
+    let gain = setups.first().map(|s| gain_numbers(&s.controller.gain)).unwrap_or_default();
     let spec = CampaignSpec {
         scenario: match &args.scenario {
             Some(path) => path.display().to_string(),
@@ -362,11 +366,7 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         threads: threads.min(pairs.len().max(1)),
     };
 
-    let bar = ProgressBar::new((pairs.len() * setups.len()) as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {per_sec}, ETA {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar = progress_bar(Some((pairs.len() * setups.len()) as u64), "campaign", "runs", !args.quiet);
     let start = Instant::now();
     let csv = args.out.join("runs.csv");
     let interrupted = || run_control::interrupted().is_some();
@@ -394,9 +394,9 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         missing_pairs: BTreeMap::new(),
     };
     let timing = serde_json::json!({
-        "wall_seconds": start.elapsed().as_secs_f64(),
+        "wall_s": start.elapsed().as_secs_f64(),
         "threads": campaign.threads,
-        "seconds_per_law": seconds,
+        "wall_s_per_law": seconds,
     });
     let written = write_summary(&args.out, &summary, &seconds)
         .and_then(|text| write_json(&args.out.join("timing.json"), &timing).map(|()| text));

@@ -146,7 +146,7 @@ pub fn run_loaded(
                 }
             }
             Err(error) => {
-                let row = FailedRow { label: method.name(), description: String::new(), cause: error.to_string() };
+                let row = FailedRow { label: method.slug(), description: method.name(), cause: error.to_string() };
                 failure = Some((row, error));
                 break;
             }
@@ -166,10 +166,10 @@ pub fn run_loaded(
 /// `compare.md` (for people: mm, degrees, µs) and `compare.csv` (SI: m, rad, s; pixels).
 fn tables(runs: &[CaseRun], failed: Option<&FailedRow>) -> (String, String) {
     let mut markdown = String::from(
-        "| method | status | converged | iterations | final error | min margin eye-in-hand (px) | min margin eye-to-hand (px) | min margin joints (m or rad) | every constraint held | law time per step (µs) |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "| law | method | status | converged | iterations | final error | min margin eye-in-hand (px) | min margin eye-to-hand (px) | min margin joints (m or rad) | every constraint held | law time per step (µs) |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let mut csv = String::from(
-        "method,status,converged,iterations,final_translation_error_m,final_rotation_error_rad,min_margin_eye_in_hand_px,min_margin_eye_to_hand_px,min_margin_joints,constraints_held,law_s_per_step,stop_reason\n",
+        "law,status,converged,iterations,final_translation_error_m,final_rotation_error_rad,eye_in_hand_min_margin_px,eye_to_hand_min_margin_px,joint_min_margin,constraints_held,mean_law_s,stop_reason\n",
     );
     let number = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6e}"));
     for run in runs {
@@ -181,7 +181,8 @@ fn tables(runs: &[CaseRun], failed: Option<&FailedRow>) -> (String, String) {
         };
         let _ = writeln!(
             markdown,
-            "| {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.4} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.4} | {} | {} |",
+            f.law,
             f.method,
             f.end.describe(),
             if f.converged { "yes" } else { "no" },
@@ -195,8 +196,8 @@ fn tables(runs: &[CaseRun], failed: Option<&FailedRow>) -> (String, String) {
         );
         let _ = writeln!(
             csv,
-            "{:?},{status},{},{},{},{},{:.3},{:.3},{:.6e},{},{},{:?}",
-            f.method,
+            "{},{status},{},{},{},{},{:.3},{:.3},{:.6e},{},{},{:?}",
+            f.law,
             f.converged,
             f.iterations,
             number(f.final_translation_error_m),
@@ -212,11 +213,12 @@ fn tables(runs: &[CaseRun], failed: Option<&FailedRow>) -> (String, String) {
     if let Some(row) = failed {
         let _ = writeln!(
             markdown,
-            "| {} | failed: {} | no | — | — | — | — | — | — | — |",
+            "| {} | {} | failed: {} | no | — | — | — | — | — | — | — |",
             row.label,
+            row.description,
             row.cause.replace('|', "\\|")
         );
-        let _ = writeln!(csv, "{:?},failed,false,,,,,,,,,{:?}", row.label, row.cause);
+        let _ = writeln!(csv, "{},failed,false,,,,,,,,,{:?}", row.label, row.cause);
     }
     (markdown, csv)
 }

@@ -66,6 +66,9 @@ pub struct Args {
     /// AprilTag/ground_truth_pose.txt).
     #[arg(long, value_enum, default_value_t = TagFrame::Ours)]
     pub tag_frame: TagFrame,
+    /// No progress bar on stderr (it is drawn only when stderr is a terminal anyway).
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// An RMS bound in (0, 100] pixels: NaN or ∞ would turn the check off.
@@ -99,7 +102,7 @@ pub fn main(args: Args) -> Result<(), String> {
         quality: LandmarkQuality { max_rms_px: args.max_rms_px, ..LandmarkQuality::default() },
         tag_frame: args.tag_frame,
     };
-    let report = run_watched(&request, &mut |index, frame| {
+    let report = run_watched(&request, !args.quiet, &mut |index, frame| {
         if let Some(reason) = frame.reason() {
             super::print_report(&format!("frame {index}: lost: {reason}\n"));
         }
@@ -208,13 +211,15 @@ pub fn load_target(source: &TargetSource) -> Result<LandmarkTarget, LandmarkComm
 }
 
 pub fn run(request: &LandmarkRequest) -> Result<LandmarkReport, LandmarkCommandError> {
-    run_watched(request, &mut |_, _| {})
+    run_watched(request, false, &mut |_, _| {})
 }
 
-/// [`run`], with `on_frame(index, frame)` after each frame is written; a caught signal ends the
-/// stream. Every input is read and checked before anything is written.
+/// [`run`], with `on_frame(index, frame)` after each frame is written and, when `progress`, a bar
+/// of the frames on stderr (its total when the stream's length is known, as `track`'s); a caught
+/// signal ends the stream. Every input is read and checked before anything is written.
 pub fn run_watched(
     request: &LandmarkRequest,
+    progress: bool,
     on_frame: &mut dyn FnMut(usize, &LandmarkFrame),
 ) -> Result<LandmarkReport, LandmarkCommandError> {
     let mut stream = open_stream(&request.images, request.frames)?;
@@ -243,6 +248,8 @@ pub fn run_watched(
     if request.overlay {
         std::fs::create_dir_all(&overlay_dir).map_err(|e| output(&overlay_dir, e.to_string()))?;
     }
+    let length = stream.remaining().map(|rest| rest as u64 + 1);
+    let bar = crate::closed_loop::observers::progress_bar(length, "landmark", "frames", progress);
     let mut frames = Vec::new();
     let mut failure = None;
     for frame in std::iter::once(Ok(first)).chain(&mut stream) {
@@ -257,7 +264,8 @@ pub fn run_watched(
         });
         match step {
             Ok((index, measured)) => {
-                on_frame(index, &measured);
+                bar.suspend(|| on_frame(index, &measured));
+                bar.inc(1);
                 frames.push((index, measured));
             }
             Err(e) => {
@@ -269,13 +277,14 @@ pub fn run_watched(
             break;
         }
     }
+    bar.finish_and_clear();
     let end = match (&failure, run_control::interrupted()) {
         (Some(e), _) => RunEnd::Failed(e.to_string()),
         (None, Some(signal)) => RunEnd::Interrupted(signal.name().to_owned()),
         (None, None) => RunEnd::Completed,
     };
     let summary_path = request.out.join("summary.json");
-    let summary = summary(&end, request, &target, &frames);
+    let summary = summary(&end, request, stream.kind(), &target, &frames);
     let text = serde_json::to_string_pretty(&summary).map_err(|e| output(&summary_path, e.to_string()))?;
     write_whole(&summary_path, &(text + "\n")).map_err(|e| output(&summary_path, e.to_string()))?;
     if let Some(e) = failure {
@@ -297,6 +306,7 @@ fn output(path: &Path, message: String) -> LandmarkCommandError {
 fn summary(
     end: &RunEnd,
     request: &LandmarkRequest,
+    stream_kind: &str,
     target: &LandmarkTarget,
     frames: &[(usize, LandmarkFrame)],
 ) -> serde_json::Value {
@@ -307,6 +317,7 @@ fn summary(
     let rms: Vec<f64> = frames.iter().filter_map(|(_, f)| f.rms_px).collect();
     let mut value = serde_json::json!({
         "images": request.images,
+        "stream_kind": stream_kind,
         "camera": request.camera.display().to_string(),
         "target_source": request.target.to_string(),
         "target": target,

@@ -175,7 +175,8 @@ pub fn main(args: Args) -> Result<(), String> {
         ("--init", &request.init),
     ];
     super::run_control::prepare_out(&request.out, args.force, &[&inputs[..], truth.as_slice()].concat())?;
-    let bar = crate::closed_loop::observers::progress_bar(None, "track", "frames", !args.quiet);
+    let length = session.length().map(|n| n as u64);
+    let bar = crate::closed_loop::observers::progress_bar(length, "track", "frames", !args.quiet);
     let done = std::cell::Cell::new(0u64);
     let lost = |row: &TrackRow| {
         if let FrameStatus::Lost(reason) = &row.tracked.status {

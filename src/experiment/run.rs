@@ -30,7 +30,11 @@ use std::time::Instant;
 pub struct CaseFacts {
     pub case: u8,
     pub description: &'static str,
-    /// The law that drove the robot.
+    /// The law that drove the robot: its id ([`Method::slug`]: `case3`, `visp_pbvs`, …), as
+    /// `runs.csv`, `compare.csv` and the folders name it.
+    pub law: String,
+    /// The same law in words, for the tables people read (not in `summary.json`).
+    #[serde(skip)]
     pub method: String,
     /// `None` for a caller's measurement function.
     pub perception: Option<PerceptionMode>,
@@ -205,7 +209,7 @@ pub fn run_method(
         }),
         streams: outputs.streams,
         visp: None,
-        progress: outputs.progress.then(|| Progress::new(&method.slug(), experiment.config.max_iterations, true)),
+        progress: outputs.progress.then(|| Progress::new(&method.slug(), true)),
     };
     let polled = || (outputs.interrupted)().is_some();
     let world = (experiment, scenario, scene);
@@ -336,6 +340,7 @@ fn case_facts(
     CaseFacts {
         case: case.number(),
         description: case.description(),
+        law: method.slug(),
         method: method.name(),
         perception,
         end: ending.end,
@@ -379,7 +384,7 @@ pub fn record_failure(
     let mut extra = Map::new();
     extra.insert("case".into(), Value::from(case.number()));
     extra.insert("description".into(), Value::from(case.description()));
-    extra.insert("method".into(), Value::from(method.name()));
+    extra.insert("law".into(), Value::from(method.slug()));
     extra.insert("perception".into(), serde_json::to_value(perception).unwrap_or(Value::Null));
     extra.insert(
         "conditions".into(),

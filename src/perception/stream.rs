@@ -317,6 +317,19 @@ impl ImageStream {
         self.kind
     }
 
+    /// How many frames are still to come, when that is known: the files of a folder or a pattern,
+    /// the frames of a video in the range; `None` for a camera.
+    pub fn remaining(&self) -> Option<usize> {
+        match &self.source {
+            Source::Files(files) => Some(files.len()),
+            Source::Capture { frames: Some(count), next, .. } => {
+                let last = self.range.last.map_or(*count, |last| (last + 1).min(*count));
+                Some((*next..last).filter(|&index| self.range.keeps(index, 0)).count())
+            }
+            Source::Capture { frames: None, .. } => None,
+        }
+    }
+
     /// Size of the frames, once the first is read.
     pub fn frame_size(&self) -> Option<(u32, u32)> {
         self.size

@@ -223,6 +223,11 @@ impl Session {
         Ok(Session { stream, first, tracker, init, init_format, truth, warnings })
     }
 
+    /// Frames the run will track, the first included, when the stream's length is known.
+    pub fn length(&self) -> Option<usize> {
+        self.stream.remaining().map(|rest| rest + 1)
+    }
+
     /// Tracks every frame, each row written and flushed as it comes; `summary.json` is written
     /// however the run ends (completed, lost with `--on-loss stop`, interrupted, failed).
     /// `on_row(row)` is called after each frame; `interrupted` is polled after each frame and
@@ -478,11 +483,12 @@ fn summary_json(request: &TrackRequest, report: &TrackReport, truth: Option<&Tru
     let fields = [
         ("stop_reason", json!(report.stop_reason)),
         ("frames", json!(report.rows.len())),
-        ("lost_frames", json!(report.lost_frames())),
+        ("frames_ok", json!(report.rows.len() - report.lost_frames())),
+        ("frames_lost", json!(report.lost_frames())),
         ("first_lost_frame", json!(first_lost)),
         ("on_loss", json!(request.on_loss)),
         ("tracker", json!(request.tracker)),
-        ("stream", json!(request.images)),
+        ("images", json!(request.images)),
         ("stream_kind", json!(report.stream_kind)),
         ("init", json!(request.init.display().to_string())),
         ("init_format", json!(report.init_format.to_string())),
