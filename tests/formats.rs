@@ -475,3 +475,43 @@ fn the_summaries_of_track_and_landmark_name_the_same_things_alike() {
         assert!(track.contains(shared) && landmark.contains(shared), "`{shared}` in both summaries");
     }
 }
+
+/// One flag set: every command with an output folder takes `--out` and `--force`, every command
+/// that shows progress takes `--quiet`, the parallel ones `--threads`, each with the same meaning
+/// (as the page's conventions say).
+#[test]
+fn the_commands_share_one_flag_set() {
+    use clap::Args as _;
+    use constrained_servo::commands::{bench, campaign, compare, experiment, landmark, toy, track};
+    let command = |name: &'static str, add: fn(clap::Command) -> clap::Command| (name, add(clap::Command::new(name)));
+    let commands = [
+        command("experiment", experiment::Args::augment_args),
+        command("compare", compare::Args::augment_args),
+        command("bench", bench::Args::augment_args),
+        command("track", track::Args::augment_args),
+        command("landmark", landmark::Args::augment_args),
+        command("campaign", campaign::RunArgs::augment_args),
+        command("toy", toy::Args::augment_args),
+    ];
+    let help = |command: &clap::Command, id: &str| {
+        command
+            .get_arguments()
+            .find(|a| a.get_id() == id)
+            .map(|a| a.get_help().map(|h| h.to_string()).unwrap_or_default())
+    };
+    let progress = ["experiment", "compare", "track", "landmark", "campaign"];
+    let parallel = ["campaign", "bench"];
+    let mut quiet = BTreeSet::new();
+    for (name, command) in &commands {
+        assert!(help(command, "out").is_some() && help(command, "force").is_some(), "{name}: --out and --force");
+        match help(command, "quiet") {
+            Some(text) => {
+                assert!(progress.contains(name), "{name} takes --quiet but shows no progress");
+                quiet.insert(text);
+            }
+            None => assert!(!progress.contains(name), "{name} shows progress: it takes --quiet"),
+        }
+        assert_eq!(help(command, "threads").is_some(), parallel.contains(name), "{name} --threads");
+    }
+    assert_eq!(quiet.len(), 1, "--quiet says the same everywhere: {quiet:?}");
+}

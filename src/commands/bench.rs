@@ -45,6 +45,9 @@ pub struct Args {
     /// cservo wrote it (it holds cservo's marker file); any other non-empty folder is refused.
     #[arg(long)]
     pub force: bool,
+    /// Worker threads of the measured campaigns, 1 to 256 (default: the machine's cores).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=super::campaign::MAX_THREADS as i64))]
+    pub threads: Option<u16>,
 }
 
 /// Runs `cservo bench` and prints its table; the files are checked before `--out` is touched.
@@ -63,14 +66,19 @@ pub fn main(args: Args) -> Result<(), String> {
         save_streams: false,
         conditions: crate::world::conditions::Conditions::default(),
     };
-    let table = run(&request).map_err(|e| e.to_string())?;
+    let threads = match args.threads {
+        Some(n) => usize::from(n),
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()).min(super::campaign::MAX_THREADS),
+    };
+    let table = run(&request, threads).map_err(|e| e.to_string())?;
     super::print_report(&table);
     Ok(())
 }
 
 /// Runs the measurements and returns them as a markdown table. A signal stops the measurement
 /// running; what was measured before it is in the table, which says it was interrupted.
-pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
+/// The campaigns run on `threads` worker threads.
+pub fn run(request: &ExperimentRequest, threads: usize) -> Result<String, ExperimentError> {
     let experiment = Experiment::read(&request.scenario)?;
     let (scenario, scene) = Scene::load(&experiment.world_path)?;
     let mut table = String::from("| what | measured |\n|---|---|\n");
@@ -161,7 +169,6 @@ pub fn run(request: &ExperimentRequest) -> Result<String, ExperimentError> {
     let poses = random_poses(100, 1, &nodes, &camera.intrinsics, size, &PoseSampling::default())
         .map_err(|e| ExperimentError::Output { path: "campaign".into(), message: e.to_string() })?;
     let poses = PoseSet { poses, joints: None };
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let campaign = Campaign {
         world: (&scenario, &scene),
         poses: &poses,
@@ -221,6 +228,8 @@ fn images_campaign_sample(
         &shard,
         "--threads",
         &threads.to_string(),
+        // The bench prints its table; the campaign's progress bar would only get in its way.
+        "--quiet",
         "--scenario",
         &request.scenario.display().to_string(),
         "--out",
