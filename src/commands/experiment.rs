@@ -131,7 +131,7 @@ pub fn main(args: Args) -> Result<(), String> {
         return perturbed(&loaded, &request.out, count as usize, args.seed, !args.quiet);
     }
     if args.ablation {
-        return ablated(&loaded, &request.out);
+        return ablated(&loaded, &request.out, !args.quiet);
     }
     let (_, table) = run_loaded(&request, &loaded, !args.quiet).map_err(|e| e.to_string())?;
     super::print_report(&table);
@@ -162,18 +162,22 @@ fn perturbed(loaded: &Loaded, out: &Path, count: usize, seed: u64, progress: boo
 
 /// `--ablation`: every mechanism switched off beside the default, printed and written to `out`
 /// (`ablation.jsonl` a row as each variant ends, `ablation.md` at the end).
-fn ablated(loaded: &Loaded, out: &Path) -> Result<(), String> {
+fn ablated(loaded: &Loaded, out: &Path, progress: bool) -> Result<(), String> {
     let fig7 = Experiment::read(&super::defaults::fig7_experiment()?).map_err(|e| e.to_string())?;
     let rows_path = out.join("ablation.jsonl");
     let mut file = RowFile::create(&rows_path, None).map_err(|e| format!("{}: {e}", rows_path.display()))?;
     let mut rows = Vec::new();
-    for variant in ablation::variants(&loaded.experiment, &loaded.scenario, &fig7) {
+    let variants = ablation::variants(&loaded.experiment, &loaded.scenario, &fig7);
+    let bar = progress_bar(Some(variants.len() as u64), "ablation", "variants", progress);
+    for variant in variants {
         let row = ablation::run_variant(&variant, &out.join("scratch"))
             .map_err(|e| format!("{} ({}): {e}", variant.mechanism, variant.variant))?;
         let line = serde_json::to_string(&row).map_err(|e| e.to_string())?;
         file.append_line(&line).map_err(|e| format!("{}: {e}", rows_path.display()))?;
         rows.push(row);
+        bar.inc(1);
     }
+    bar.finish_and_clear();
     let table = ablation::table(&rows);
     write_table(&out.join("ablation.md"), &table).map_err(|e| e.to_string())?;
     super::print_report(&table);
