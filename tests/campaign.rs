@@ -91,10 +91,10 @@ fn visibility_keeps_the_object_in_view() {
     let without = summary_of(&dir.join("without.csv"), "case0");
     eprintln!("with visibility: {with:?}\nPBVS alone: {without:?}");
     assert_eq!(with.runs, 132);
-    assert!(with.converged as f64 >= 0.9 * with.runs as f64, "converged {}", with.converged);
-    assert!(with.violations_eye_in_hand * 10 <= with.runs, "{} runs lost a node", with.violations_eye_in_hand);
-    assert!(without.violations_eye_in_hand > 2 * with.violations_eye_in_hand.max(1));
-    assert!(with.paper_metric <= with.converged);
+    assert!(with.runs_converged as f64 >= 0.9 * with.runs as f64, "converged {}", with.runs_converged);
+    assert!(with.runs_violating_eye_in_hand * 10 <= with.runs, "{} runs lost a node", with.runs_violating_eye_in_hand);
+    assert!(without.runs_violating_eye_in_hand > 2 * with.runs_violating_eye_in_hand.max(1));
+    assert!(with.paper_metric <= with.runs_converged);
     let text = std::fs::read_to_string(dir.join("with.csv")).expect("csv");
     let expected = text
         .lines()
@@ -117,7 +117,7 @@ fn visibility_keeps_the_object_in_view() {
             assert!(detail.contains("outside the image"), "{line}");
         }
     }
-    assert_eq!(stopped, without.runs - without.converged);
+    assert_eq!(stopped, without.runs - without.runs_converged);
     assert!(stopped > 0);
 }
 

@@ -76,12 +76,13 @@ pub struct LawSummary {
     pub plant: String,
     /// Servoings made (pairs out of the gantry's reach excluded).
     pub runs: usize,
-    pub converged: usize,
+    /// Runs that converged.
+    pub runs_converged: usize,
     /// Runs with at least one iteration violating the constraint (truth): a node out of the
     /// eye-in-hand image, a dot out of the eye-to-hand image, a joint past its limit.
-    pub violations_eye_in_hand: usize,
-    pub violations_eye_to_hand: usize,
-    pub violations_joints: usize,
+    pub runs_violating_eye_in_hand: usize,
+    pub runs_violating_eye_to_hand: usize,
+    pub runs_violating_joints: usize,
     /// Iterations of the converged runs.
     pub iterations_converged: Spread,
     /// Largest constraint weight of each run, over all runs.
@@ -113,10 +114,10 @@ pub fn summarize(laws: &[String], rows: &[RowFacts]) -> Vec<LawSummary> {
                 law: law.clone(),
                 plant: all.first().map_or_else(String::new, |r| r.plant.clone()),
                 runs: made.len(),
-                converged: converged.len(),
-                violations_eye_in_hand: violated(0),
-                violations_eye_to_hand: violated(1),
-                violations_joints: violated(2),
+                runs_converged: converged.len(),
+                runs_violating_eye_in_hand: violated(0),
+                runs_violating_eye_to_hand: violated(1),
+                runs_violating_joints: violated(2),
                 iterations_converged: Spread::of(converged.iter().map(|r| r.iterations as f64).collect()),
                 max_weight: Spread::of(made.iter().map(|r| r.max_weight).collect()),
                 paper_metric,
@@ -151,9 +152,9 @@ pub fn table(laws: &[LawSummary], names: &BTreeMap<String, String>, seconds: &BT
     for l in laws {
         let gantry = l.plant == "gantry";
         let violations = if gantry {
-            format!("{} / {} / {}", l.violations_eye_in_hand, l.violations_eye_to_hand, l.violations_joints)
+            format!("{} / {} / {}", l.runs_violating_eye_in_hand, l.runs_violating_eye_to_hand, l.runs_violating_joints)
         } else {
-            format!("{} / — / —", l.violations_eye_in_hand)
+            format!("{} / — / —", l.runs_violating_eye_in_hand)
         };
         let time = seconds.get(&l.law).map_or("—".to_owned(), |s| format!("{s:.1}"));
         let weighted = has_constraint_weights(&l.law);
@@ -173,8 +174,8 @@ pub fn table(laws: &[LawSummary], names: &BTreeMap<String, String>, seconds: &BT
             names.get(&l.law).unwrap_or(&l.law),
             l.plant.replace('_', "-"),
             l.runs,
-            l.converged,
-            percent(l.converged, l.runs),
+            l.runs_converged,
+            percent(l.runs_converged, l.runs),
             violations,
             iterations,
             weights,
