@@ -6,7 +6,7 @@ use super::run_control;
 use crate::closed_loop::{Method, Perception, PerceptionMode};
 use crate::experiment::config::Experiment;
 use crate::experiment::run::{record_failure, run_method, CaseRun, Outputs};
-use crate::record::RunEnd;
+use crate::record::{csv_text, RunEnd};
 use crate::tasks::Case;
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
@@ -196,7 +196,7 @@ fn tables(runs: &[CaseRun], failed: Option<&FailedRow>) -> (String, String) {
         );
         let _ = writeln!(
             csv,
-            "{},{status},{},{},{},{},{:.3},{:.3},{:.6e},{},{},{:?}",
+            "{},{status},{},{},{},{},{:.3},{:.3},{:.6e},{},{},{}",
             f.law,
             f.converged,
             f.iterations,
@@ -207,7 +207,7 @@ fn tables(runs: &[CaseRun], failed: Option<&FailedRow>) -> (String, String) {
             f.joint_min_margin,
             all_held(run),
             number(f.mean_law_s),
-            f.stop_reason
+            csv_text(&f.stop_reason)
         );
     }
     if let Some(row) = failed {
@@ -218,7 +218,7 @@ fn tables(runs: &[CaseRun], failed: Option<&FailedRow>) -> (String, String) {
             row.description,
             row.cause.replace('|', "\\|")
         );
-        let _ = writeln!(csv, "{},failed,false,,,,,,,,,{:?}", row.label, row.cause);
+        let _ = writeln!(csv, "{},failed,false,,,,,,,,,{}", row.label, csv_text(&row.cause));
     }
     (markdown, csv)
 }
