@@ -251,6 +251,28 @@ fn an_experiment_writes_what_the_page_documents() {
         assert!(groups.contains(&group), "log.jsonl: group {group} is not documented");
     }
     let fields = json(&case.join("log_fields.json"));
+    // Each group's rows and units as the page's table gives them (`…`: the first rows of many).
+    let group_table = table(&page, "`log.jsonl`", "group");
+    for (group, described) in fields["groups"].as_object().expect("log_fields.json's groups") {
+        let row = group_table.rows.iter().find(|r| names(&r[0]) == [group.clone()]).expect("a documented group");
+        let rows: Vec<&str> = row[1].split('`').nth(1).unwrap_or_default().split_whitespace().collect();
+        let written: Vec<&str> = described["rows"].as_array().expect("rows").iter().filter_map(Value::as_str).collect();
+        match rows.split_last() {
+            _ if rows.len() == 3 && rows[1] == "…" => {
+                assert_eq!(written, names(&format!("`{} … {}`", rows[0], rows[2])), "{group}: the rows")
+            }
+            Some((&"…", first)) => {
+                assert!(written.starts_with(first), "{group}: rows {written:?}, documented {rows:?}")
+            }
+            _ => assert_eq!(written, rows, "{group}: the rows"),
+        }
+        let units: Vec<&str> = row[2].split(", ").collect();
+        if units.len() == written.len() {
+            let written: Vec<&str> =
+                described["units"].as_array().expect("units").iter().filter_map(Value::as_str).collect();
+            assert_eq!(written, units, "{group}: the units");
+        }
+    }
     agree("log_fields.json", &documented(table(&page, "`log_fields.json`", "field")), &keys(&fields), &[]);
     let summary = json(&case.join("summary.json"));
     let documented_summary = documented(table(&page, "`summary.json` of `experiment`, `compare`, `bench`", "field"));
