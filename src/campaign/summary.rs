@@ -76,12 +76,13 @@ pub struct LawSummary {
     pub plant: String,
     /// Servoings made (pairs out of the gantry's reach excluded).
     pub runs: usize,
-    pub converged: usize,
+    /// Runs that converged.
+    pub runs_converged: usize,
     /// Runs with at least one iteration violating the constraint (truth): a node out of the
     /// eye-in-hand image, a dot out of the eye-to-hand image, a joint past its limit.
-    pub violations_eye_in_hand: usize,
-    pub violations_eye_to_hand: usize,
-    pub violations_joints: usize,
+    pub runs_violating_eye_in_hand: usize,
+    pub runs_violating_eye_to_hand: usize,
+    pub runs_violating_joints: usize,
     /// Iterations of the converged runs.
     pub iterations_converged: Spread,
     /// Largest constraint weight of each run, over all runs.
@@ -113,10 +114,10 @@ pub fn summarize(laws: &[String], rows: &[RowFacts]) -> Vec<LawSummary> {
                 law: law.clone(),
                 plant: all.first().map_or_else(String::new, |r| r.plant.clone()),
                 runs: made.len(),
-                converged: converged.len(),
-                violations_eye_in_hand: violated(0),
-                violations_eye_to_hand: violated(1),
-                violations_joints: violated(2),
+                runs_converged: converged.len(),
+                runs_violating_eye_in_hand: violated(0),
+                runs_violating_eye_to_hand: violated(1),
+                runs_violating_joints: violated(2),
                 iterations_converged: Spread::of(converged.iter().map(|r| r.iterations as f64).collect()),
                 max_weight: Spread::of(made.iter().map(|r| r.max_weight).collect()),
                 paper_metric,
@@ -126,6 +127,12 @@ pub fn summarize(laws: &[String], rows: &[RowFacts]) -> Vec<LawSummary> {
             }
         })
         .collect()
+}
+
+/// Whether a law (its id) weighs constraints: the weighted law of cases 1 to 3. vpServo's tasks,
+/// the QP and PBVS alone (case 0) have no constraint weights: a 0 would read as a measured weight.
+pub fn has_constraint_weights(law: &str) -> bool {
+    matches!(parse_laws(law).as_deref(), Ok([Method::Weighted(case)]) if !matches!(case, Case::Pbvs))
 }
 
 fn percent(part: usize, whole: usize) -> String {
@@ -145,15 +152,12 @@ pub fn table(laws: &[LawSummary], names: &BTreeMap<String, String>, seconds: &BT
     for l in laws {
         let gantry = l.plant == "gantry";
         let violations = if gantry {
-            format!("{} / {} / {}", l.violations_eye_in_hand, l.violations_eye_to_hand, l.violations_joints)
+            format!("{} / {} / {}", l.runs_violating_eye_in_hand, l.runs_violating_eye_to_hand, l.runs_violating_joints)
         } else {
-            format!("{} / — / —", l.violations_eye_in_hand)
+            format!("{} / — / —", l.runs_violating_eye_in_hand)
         };
         let time = seconds.get(&l.law).map_or("—".to_owned(), |s| format!("{s:.1}"));
-        // vpServo's tasks, the QP and PBVS alone have no constraint weights: a 0 would read as
-        // a measured weight.
-        let weighted =
-            matches!(parse_laws(&l.law).as_deref(), Ok([Method::Weighted(case)]) if !matches!(case, Case::Pbvs));
+        let weighted = has_constraint_weights(&l.law);
         // Percentiles of no run (nothing converged, nothing run) are not a figure: "—", not NaN.
         let weights = if weighted && l.max_weight.max.is_finite() {
             format!("{:.2} / {:.2} / {:.2}", l.max_weight.p50, l.max_weight.p95, l.max_weight.max)
@@ -170,8 +174,8 @@ pub fn table(laws: &[LawSummary], names: &BTreeMap<String, String>, seconds: &BT
             names.get(&l.law).unwrap_or(&l.law),
             l.plant.replace('_', "-"),
             l.runs,
-            l.converged,
-            percent(l.converged, l.runs),
+            l.runs_converged,
+            percent(l.runs_converged, l.runs),
             violations,
             iterations,
             weights,
