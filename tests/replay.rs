@@ -47,6 +47,20 @@ fn streams() -> &'static Path {
     })
 }
 
+/// Copies the files of `from` and of its sub-folders into `to`.
+fn copy_folder(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("copy target");
+    for entry in std::fs::read_dir(from).expect("read folder") {
+        let entry = entry.expect("entry");
+        let path = entry.path();
+        if path.is_dir() {
+            copy_folder(&path, &to.join(entry.file_name()));
+        } else {
+            std::fs::copy(&path, to.join(entry.file_name())).expect("copy");
+        }
+    }
+}
+
 /// `frame -> (tx, ty, tz, θux, θuy, θuz)` of the rows with a pose, and every row's frame.
 fn poses(csv: &Path) -> (BTreeMap<usize, [f64; 6]>, Vec<usize>) {
     let text = std::fs::read_to_string(csv).unwrap_or_else(|e| panic!("{}: {e}", csv.display()));
@@ -82,12 +96,21 @@ fn the_streams_replay_to_the_measurements_of_the_loop() {
         let count = std::fs::read_dir(streams.join(sub)).expect(sub).count();
         assert_eq!(count, ITERATIONS + 1, "{sub}: one image per iteration, the last one included");
     }
+    // The folder alone, moved away from the run's scenario and output, replayed from another
+    // working directory: replay.sh reads only its own files.
+    let moved = std::env::temp_dir().join(format!("cservo-replay-moved-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&moved);
+    copy_folder(streams, &moved);
+    let streams = moved.as_path();
     let replay = Command::new("sh")
         .arg(streams.join("replay.sh"))
         .env("CSERVO", env!("CARGO_BIN_EXE_cservo"))
+        .current_dir("/")
         .output()
         .expect("sh replay.sh");
     assert!(replay.status.success(), "{}", String::from_utf8_lossy(&replay.stderr));
+    let script = std::fs::read_to_string(streams.join("replay.sh")).expect("replay.sh");
+    assert!(!script.contains(".toml'") && script.contains("--target landmark.toml"), "{script}");
 
     let (in_loop, frames) = poses(&streams.join("eye_in_hand_measured.csv"));
     assert_eq!(frames, (0..=ITERATIONS).collect::<Vec<_>>());

@@ -355,7 +355,6 @@ fn run_one(
                         let replay = Replay {
                             health: experiment.health,
                             landmark_max_rms_px: experiment.perception_settings().landmark.max_rms_px,
-                            world: &experiment.world_path,
                         };
                         Streams::create(
                             &dir.join("streams"),

@@ -7,6 +7,7 @@ use super::super::run::{Ending, Observer, Step, Truth};
 use super::super::{LoopError, Perception};
 use crate::camera::Intrinsics;
 use crate::geometry::{pose_to_vector, Pose};
+use crate::perception::landmark_target::LandmarkTarget;
 use crate::perception::measurement::{Lost, Measurement};
 use crate::perception::model_tracking::TrackingHealth;
 use crate::record::{csv_text, write_whole, RecordError, RowFile};
@@ -28,19 +29,17 @@ struct Tables {
 }
 
 /// What the loop's trackers were set to, for the commands of `replay.sh`.
-pub struct Replay<'a> {
+pub struct Replay {
     pub health: TrackingHealth,
     /// The landmark's RMS bound in the loop (the command's default is stricter).
     pub landmark_max_rms_px: f64,
-    /// The world file, which holds the landmark's layout.
-    pub world: &'a Path,
 }
 
-impl Replay<'_> {
-    /// `replay.sh`: `cservo track` and `cservo landmark` on the streams, with the loop's settings.
+impl Replay {
+    /// `replay.sh`: `cservo track` and `cservo landmark` on the streams, with the loop's settings
+    /// and only the folder's own files.
     fn script(&self) -> String {
         let h = &self.health;
-        let world = self.world.display().to_string().replace('\'', "'\\''");
         format!(
             "#!/bin/sh\n# Replays this folder's streams (CSERVO: the binary, cservo by default; \
              the results go to replay/).\nset -e\ncd \"$(dirname \"$0\")\"\n\
@@ -48,7 +47,7 @@ impl Replay<'_> {
              --init eye_in_hand.pos --truth eye_in_hand_truth.csv --max-projection-error {} --min-edge-features {} \\\n  \
              --max-outside-fraction {} --refresh-every {} --quiet --force --out replay/track\n\
              \"${{CSERVO:-cservo}}\" landmark --images 'eye_to_hand/%05d.pgm' --camera eye_to_hand.xml \\\n  \
-             --scenario '{world}' --max-rms-px {} --force --out replay/landmark\n",
+             --target landmark.toml --max-rms-px {} --force --out replay/landmark\n",
             h.max_projection_error_deg,
             h.min_edge_features,
             h.max_outside_fraction,
@@ -79,7 +78,8 @@ fn whole_error(e: RecordError) -> LoopError {
 
 impl Streams {
     /// Creates `dir` with the camera files, a copy of `model` (and of its tracker XML beside
-    /// it, when there is one), `replay.sh` and the headers of the per-frame files.
+    /// it, when there is one), the landmark's target file, `replay.sh` and the headers of the
+    /// per-frame files: everything the replay reads.
     pub fn create(
         dir: &Path,
         scene: &Scene,
@@ -100,6 +100,9 @@ impl Streams {
         if settings.is_file() {
             copy(&settings, "model.xml")?;
         }
+        let target = toml::to_string(&LandmarkTarget::from_layout(&scene.landmark))
+            .map_err(|e| io(&dir.join("landmark.toml"), e))?;
+        write_whole(&dir.join("landmark.toml"), &target).map_err(whole_error)?;
         let script = dir.join("replay.sh");
         write_whole(&script, &replay.script()).map_err(whole_error)?;
         let table = |name: &str, header: &str| -> Result<RowFile, LoopError> {
