@@ -12,7 +12,7 @@
 
 use super::config::Experiment;
 use super::run::{run_case, CaseRun, Outputs};
-use crate::closed_loop::{LoopError, Perception, PerceptionMode};
+use crate::closed_loop::{LoopError, Method, Perception, PerceptionMode};
 use crate::control::weights::BandReading;
 use crate::control::{Gain, Weighting};
 use crate::tasks::Case;
@@ -46,6 +46,10 @@ pub struct AblationRow {
     pub mechanism: &'static str,
     pub variant: &'static str,
     pub default: bool,
+    /// The law that ran, by its id (`case3`, as `runs.csv` and the folders name it).
+    pub law: String,
+    /// Its case, for the table people read.
+    #[serde(skip)]
     pub case: u8,
     pub converged: bool,
     pub iterations: usize,
@@ -158,6 +162,7 @@ fn measure(variant: &Variant, run: &CaseRun, goal: &Vector3<f64>) -> AblationRow
         mechanism: variant.mechanism,
         variant: variant.variant,
         default: variant.default,
+        law: Method::Weighted(variant.case).slug(),
         case: variant.case.number(),
         converged: f.converged,
         iterations: f.iterations,

@@ -23,7 +23,7 @@ use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 
 /// The header of `perturb.csv` (one row per world and event).
-pub const ROWS_HEADER: &str = "world,case,event,holds,margin,measured";
+pub const ROWS_HEADER: &str = "world,law,event,holds,margin,measured";
 
 /// The tolerances of one perturbed world.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -213,7 +213,7 @@ fn write_rows(rows: &mut RowFile, events: &WorldEvents) -> Result<(), LoopError>
     for c in &events.checks {
         let measured = c.measured.replace('"', "'");
         let (world, holds, margin) = (events.world, u8::from(c.holds), c.margin);
-        text.push_str(&format!("{world},{},{},{holds},{margin:.4},\"{measured}\"\n", c.case, c.id));
+        text.push_str(&format!("{world},case{},{},{holds},{margin:.4},\"{measured}\"\n", c.case, c.id));
     }
     rows.append(text.as_bytes()).map_err(|e| LoopError::setup(format!("perturb.csv: {e}")))
 }
