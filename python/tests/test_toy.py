@@ -1,10 +1,15 @@
 """The toy robot of §III-C4 and §IV (Figs 5, 6, 8, 9) from Python, against what the crate's toy
 gives and what its tests (tests/control_toy.rs) assert."""
 
+import runpy
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import constrained_servo as cs
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "python"
 
 
 def closest(run: cs.ToyRun) -> float:
@@ -156,3 +161,10 @@ def test_scenario_errors_carry_the_crates_messages(scenarios, tmp_path):
         cs.WeightCurve((0.0, 10.0), 0.7, 0.1, 0.5, 0.0)
     with pytest.raises(ValueError, match=r"a robot scenario, not a weight curve"):
         cs.WeightCurve.read(scenarios / "toy_fig5.toml")
+
+
+def test_the_quickstart_example_prints_the_papers_numbers(capsys):
+    runpy.run_path(str(EXAMPLES / "quickstart.py"), run_name="__main__")
+    first, second = capsys.readouterr().out.splitlines()
+    assert first == "q_dot = [-1.2 -4. ], h = 0.5: c = -2, a = -2, h_min = 1, mu = 0.5"
+    assert second.startswith("Fig. 5: converged after ")
