@@ -8,9 +8,9 @@ use super::pairs::{Pairs, Shard};
 use super::pose_set::PoseSet;
 use super::servoing::{servo, ServoingOutcome, ServoingSetup, StopReason};
 use crate::closed_loop::{LoopError, Perception, PerceptionMode, PerceptionSettings};
-use crate::perception::landmark::LandmarkQuality;
-use crate::perception::model_tracking::TrackingHealth;
+use crate::perception::trust::{LandmarkQuality, TrackingHealth};
 use crate::record::{write_whole, RowFile};
+#[cfg(feature = "visp")]
 use crate::visp::{handoff_after, handoff_before};
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
@@ -38,6 +38,7 @@ pub fn campaign_perception(landmark: LandmarkQuality) -> PerceptionSettings {
     PerceptionSettings {
         health: TrackingHealth { max_outside_fraction: 0.0, refresh_every: 10, ..TrackingHealth::default() },
         landmark,
+        #[cfg(feature = "visp")]
         hybrid: None,
         object_fusion: false,
     }
@@ -126,6 +127,7 @@ impl Campaign<'_> {
                         }
                         let row = self.run_one(law, pair, interrupted);
                         // The row's strings were made here and are read by the main thread.
+                        #[cfg(feature = "visp")]
                         handoff_before(next);
                         if row.outcome.stop_reason == StopReason::Interrupted || send.send(row).is_err() {
                             break;
@@ -145,6 +147,7 @@ impl Campaign<'_> {
                 }
                 drop(send);
                 for row in receive.iter() {
+                    #[cfg(feature = "visp")]
                     handoff_after(&next);
                     writer.append(&row, self.laws)?;
                     on_row(&row);
@@ -172,7 +175,7 @@ impl Campaign<'_> {
 }
 
 /// `runs.csv`: the header, then one row per run (see docs/formats.md).
-pub const RUNS_HEADER: &str = "law,plant,i,j,converged,stop_reason,iterations,final_translation_error_m,final_rotation_error_rad,max_weight,min_margin_eye_in_hand_px,violations_eye_in_hand,violations_eye_to_hand,violations_joints,detail";
+pub const RUNS_HEADER: &str = "law,plant,i,j,converged,stop_reason,iterations,final_translation_error_m,final_rotation_error_rad,max_weight,eye_in_hand_min_margin_px,violations_eye_in_hand,violations_eye_to_hand,violations_joints,detail";
 
 fn row_text(row: &RunRow, laws: &[ServoingSetup]) -> String {
     let o = &row.outcome;

@@ -10,9 +10,7 @@
 use super::config::Experiment;
 use crate::closed_loop::observers::{Facts, Frames, History, JointPass, Progress, Records, Streams, VispPbvsCheck};
 use crate::closed_loop::PerceptionMode;
-use crate::closed_loop::{
-    Gantry, Law, LoopError, Method, Observer, Outcome, Perception, ServoLoop, Stop, Targets, Tasks,
-};
+use crate::closed_loop::{Law, LoopError, Method, Observer, Outcome, Perception, ServoLoop, Stop, Targets, Tasks};
 use crate::record::{RunEnd, Summary};
 use crate::render::frames::FrameWriter;
 use crate::tasks::Case;
@@ -30,7 +28,11 @@ use std::time::Instant;
 pub struct CaseFacts {
     pub case: u8,
     pub description: &'static str,
-    /// The law that drove the robot.
+    /// The law that drove the robot: its id ([`Method::slug`]: `case3`, `visp_pbvs`, …), as
+    /// `runs.csv`, `compare.csv` and the folders name it.
+    pub law: String,
+    /// The same law in words, for the tables people read (not in `summary.json`).
+    #[serde(skip)]
     pub method: String,
     /// `None` for a caller's measurement function.
     pub perception: Option<PerceptionMode>,
@@ -69,7 +71,7 @@ pub struct CaseFacts {
     /// negative: passed).
     pub joint_min_margin: f64,
     /// The same per joint, q1 first.
-    pub joint_min_margins: [f64; 6],
+    pub joint_min_margins: Vec<f64>,
     /// Smallest over the run of the ⌈n/3⌉-th smallest dot margin: a third of the landmark's
     /// dots are at least this far inside the eye-to-hand image (negative: outside), pixels.
     pub eye_to_hand_third_min_margin_px: f64,
@@ -205,7 +207,7 @@ pub fn run_method(
         }),
         streams: outputs.streams,
         visp: None,
-        progress: outputs.progress.then(|| Progress::new(&method.slug(), experiment.config.max_iterations, true)),
+        progress: outputs.progress.then(|| Progress::new(&method.slug(), true)),
     };
     let polled = || (outputs.interrupted)().is_some();
     let world = (experiment, scenario, scene);
@@ -274,7 +276,7 @@ fn drive(
     compare_with_visp: bool,
 ) -> Result<Outcome, LoopError> {
     let case = method.features();
-    let mut plant = Gantry::new(Robot::new(scenario.q_start(), scenario.robot_settings())?)?;
+    let mut plant = Robot::new(scenario.q_start(), scenario.robot_settings())?;
     let tasks = experiment.task_settings();
     let targets = Targets::new(scene, experiment.desired_c_m_o, None, &plant, case, &tasks)?;
     let mut controller = experiment.controller;
@@ -336,6 +338,7 @@ fn case_facts(
     CaseFacts {
         case: case.number(),
         description: case.description(),
+        law: method.slug(),
         method: method.name(),
         perception,
         end: ending.end,
@@ -355,7 +358,7 @@ fn case_facts(
         eye_in_hand_min_margin_px: facts.eye_in_hand_min_margin_px,
         eye_to_hand_min_margin_px: facts.eye_to_hand_min_margin_px,
         joint_min_margin: facts.joint_min_margin,
-        joint_min_margins: facts.joint_min_margins,
+        joint_min_margins: facts.joint_min_margins.clone(),
         eye_to_hand_third_min_margin_px: facts.eye_to_hand_third_min_margin_px,
         object_distance_start_m: facts.object_distance_start_m,
         object_distance_max_m: facts.object_distance_max_m,
@@ -379,7 +382,7 @@ pub fn record_failure(
     let mut extra = Map::new();
     extra.insert("case".into(), Value::from(case.number()));
     extra.insert("description".into(), Value::from(case.description()));
-    extra.insert("method".into(), Value::from(method.name()));
+    extra.insert("law".into(), Value::from(method.slug()));
     extra.insert("perception".into(), serde_json::to_value(perception).unwrap_or(Value::Null));
     extra.insert(
         "conditions".into(),
