@@ -433,3 +433,11 @@ class WeightCurve:
         """(h, eq 12 alone) at s."""
     def curve(self) -> dict[str, Array]:
         """s, weight, generic over [s⁻, s⁺], each threshold and both sides of each step."""
+
+def campaign(
+    experiment: str | PathLike[str], laws: str = "case1", poses: int = 4, seed: int = 1
+) -> dict[str, NDArray[np.generic]]:
+    """§V-F's campaign with ideal perception: each law of `laws` ("case0,case1", "all") on every
+    ordered pair of `poses` random poses drawn with `seed`, in the world of the `experiment`
+    file. Returns the columns of runs.csv as 1-D numpy arrays, ready for pandas.DataFrame.
+    A law on the gantry needs ViSP: its rows have stop_reason "failed" and say so in `detail`."""

@@ -4,6 +4,7 @@
 //! crate's messages unchanged.
 
 mod arrays;
+mod campaign;
 mod control;
 mod toy;
 mod weights;
@@ -16,5 +17,6 @@ fn constrained_servo(module: &Bound<'_, PyModule>) -> PyResult<()> {
     control::register(module)?;
     weights::register(module)?;
     toy::register(module)?;
+    campaign::register(module)?;
     Ok(())
 }
