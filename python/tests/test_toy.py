@@ -163,8 +163,10 @@ def test_scenario_errors_carry_the_crates_messages(scenarios, tmp_path):
         cs.WeightCurve.read(scenarios / "toy_fig5.toml")
 
 
-def test_the_quickstart_example_prints_the_papers_numbers(capsys):
+def test_the_quickstart_example_prints_the_papers_numbers(capsys, monkeypatch):
+    monkeypatch.chdir(EXAMPLES.parents[1])  # it reads data/ from the repository's root
     runpy.run_path(str(EXAMPLES / "quickstart.py"), run_name="__main__")
-    first, second = capsys.readouterr().out.splitlines()
+    first, second, third = capsys.readouterr().out.splitlines()
     assert first == "q_dot = [-1.2 -4. ], h = 0.5: c = -2, a = -2, h_min = 1, mu = 0.5"
     assert second.startswith("Fig. 5: converged after ")
+    assert third == "campaign: 6 of 6 runs converged"
