@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: set-up, formatting, lints, then every test of the workspace, the
-# crate built and tested alone (without ViSP), and the documentation, both ways, without a warning.
+# crate built and tested alone (without ViSP), the documentation, both ways, without a warning,
+# and the Python package (scripts/python-tests.sh: its build, pytest suite and examples).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -12,3 +13,4 @@ cargo clippy --no-default-features --lib --examples --test loop_without_visp --t
 cargo test --no-default-features --lib --examples --test loop_without_visp --test panda_case3
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --no-default-features
+scripts/python-tests.sh
