@@ -6,6 +6,7 @@
 //! the joints barely move for a while, then the robot leaves the minimum and converges; without
 //! the algorithm the robot stays where it stopped.
 
+use constrained_servo::closed_loop::StallSettings;
 use constrained_servo::commands::experiment::{run, ExperimentRequest};
 use constrained_servo::tasks::Case;
 use constrained_servo::world::conditions::Conditions;
@@ -127,20 +128,25 @@ fn algorithm_1_escapes_the_local_minimum_of_fig_7() {
         assert!(on.dir.join("case3").join(figure).is_file(), "{figure} is drawn");
     }
 
-    // Without Algorithm 1 the same minimum is detected, α stays 1 and the robot stays stuck.
+    // Without Algorithm 1 the same minimum is detected, α stays 1 and the robot stays stuck
+    // until this project's stall stop ends the run (its window of no progress).
     let off = run_scenario("fig7_joint_limits_no_escape");
     let log = &off.log;
     assert_eq!(off.summary["converged"], Value::Bool(false));
     assert!(
-        off.summary["stop_reason"].as_str().expect("stop_reason").starts_with("iteration limit"),
+        off.summary["stop_reason"].as_str().expect("stop_reason").starts_with("stalled"),
         "{}",
         off.summary["stop_reason"]
     );
     let found = first_local_minimum(log).expect("a local minimum is detected without the escape too");
     assert!(found <= 15, "local minimum first detected at iteration {found}");
     assert!(log.iter().all(|r| alpha(r) == 1.0), "α moved without Algorithm 1");
-    let stuck = largest_motion(log, log.len() - 1001, log.len() - 1001, 1000);
-    assert!(stuck < 1e-3, "a joint moves by {stuck} over the last 1000 iterations");
+    let window = StallSettings::default().window;
+    assert!(log.len() >= window, "{} iterations", log.len());
+    let stuck = largest_motion(log, log.len() - 1 - window / 2, log.len() - 1 - window / 2, window / 2);
+    // It still creeps there (4.8 mm over those 300 iterations when this was written; under
+    // 1 mm over the last 1000 of 3000 without the stall stop), its error no lower.
+    assert!(stuck < 1e-2, "a joint moves by {stuck} over the last {} iterations", window / 2);
     let rotation = off.summary["final_rotation_error_rad"].as_f64().expect("final rotation error");
     assert!(rotation.to_degrees() > 150.0, "stuck {:.1}° from the goal", rotation.to_degrees());
 

@@ -7,9 +7,9 @@ use constrained_servo::campaign::laws::{plant_of, PlantKind};
 use constrained_servo::campaign::pairs::Pairs;
 use constrained_servo::campaign::pose_set::PoseSet;
 use constrained_servo::campaign::poses::{random_poses, PoseSampling};
-use constrained_servo::campaign::run::{campaign_perception, Campaign};
+use constrained_servo::campaign::run::{campaign_perception, Campaign, RunRow};
 use constrained_servo::campaign::servoing::{ServoingSetup, StopReason};
-use constrained_servo::closed_loop::{Method, PerceptionMode};
+use constrained_servo::closed_loop::{Method, PerceptionMode, StallSettings};
 use constrained_servo::experiment::config::Experiment;
 use constrained_servo::perception::trust::LandmarkQuality;
 use constrained_servo::tasks::Case;
@@ -18,6 +18,17 @@ use nalgebra::Point3;
 use std::path::Path;
 
 fn campaign_of(method: Method, poses: usize, seed: u64) -> (Vec<StopReason>, Vec<f64>, Vec<usize>, Vec<usize>) {
+    let rows = campaign_rows(method, poses, seed, |_| {});
+    (
+        rows.iter().map(|r| r.outcome.stop_reason).collect(),
+        rows.iter().map(|r| r.outcome.min_margin_px).collect(),
+        rows.iter().map(|r| r.outcome.violations).collect(),
+        rows.iter().map(|r| r.outcome.iterations).collect(),
+    )
+}
+
+/// Every pair of `poses` seeded poses with `method`, its paper settings changed by `change`.
+fn campaign_rows(method: Method, poses: usize, seed: u64, change: impl Fn(&mut ServoingSetup)) -> Vec<RunRow> {
     let experiment = Experiment::read(Path::new("data/scenarios/experiment_default.toml")).expect("experiment");
     let (scenario, scene) = Scene::load(&experiment.world_path).expect("world");
     let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
@@ -34,7 +45,9 @@ fn campaign_of(method: Method, poses: usize, seed: u64) -> (Vec<StopReason>, Vec
         .expect("poses"),
         joints: None,
     };
-    let laws = [ServoingSetup::paper(method, &experiment, &scenario)];
+    let mut setup = ServoingSetup::paper(method, &experiment, &scenario);
+    change(&mut setup);
+    let laws = [setup];
     let campaign = Campaign {
         world: (&scenario, &scene),
         poses: &set,
@@ -48,12 +61,7 @@ fn campaign_of(method: Method, poses: usize, seed: u64) -> (Vec<StopReason>, Vec
     for row in &rows {
         assert_eq!(row.error, None, "pair {} → {}", row.from, row.to);
     }
-    (
-        rows.iter().map(|r| r.outcome.stop_reason).collect(),
-        rows.iter().map(|r| r.outcome.min_margin_px).collect(),
-        rows.iter().map(|r| r.outcome.violations).collect(),
-        rows.iter().map(|r| r.outcome.iterations).collect(),
-    )
+    rows
 }
 
 #[test]
@@ -67,6 +75,39 @@ fn the_visibility_law_servoes_a_free_flying_camera_without_visp() {
     assert!(margins.iter().all(|&m| m > 0.0), "every node inside the image: {margins:?}");
     // About 6 s at 30 Hz for these moves (174–201 iterations when this test was written).
     assert!(iterations.iter().all(|k| (100..400).contains(k)), "{iterations:?}");
+}
+
+/// This project's stall stop (a window of 300 iterations, 5 %): a camera that cannot move (its
+/// speed bounded to 1 nm/s) stops as stalled after the window, with the error it stayed at; a
+/// camera bounded to 1 cm/s and 2°/s converges after several windows, exactly as it does with
+/// the criterion off.
+#[test]
+fn a_run_without_progress_stops_as_stalled_and_a_slow_one_is_not_cut() {
+    let method = Method::Weighted(Case::EyeInHandVisibility);
+    let stall = StallSettings { window: 300, decrease: 0.05 };
+    let window = stall.window;
+    let blocked = campaign_rows(method, 2, 1, |s| {
+        s.max_velocity = Some((1e-9, 1e-9));
+        s.settings.stall = Some(stall);
+    });
+    for row in &blocked {
+        assert_eq!(row.outcome.stop_reason, StopReason::Stalled, "{:?}", row.outcome.stop_detail);
+        assert_eq!(row.outcome.iterations, window);
+        let detail = row.outcome.stop_detail.as_deref().expect("a stalled run says why");
+        assert!(detail.starts_with(&format!("stalled at iteration {window}: no progress in {window} iterations")));
+    }
+    let slow = |stall: Option<StallSettings>| {
+        campaign_rows(method, 2, 1, |s| {
+            s.max_velocity = Some((0.01, 2f64.to_radians()));
+            s.settings.stall = stall;
+        })
+    };
+    let (with, without) = (slow(Some(stall)), slow(None));
+    for (a, b) in with.iter().zip(&without) {
+        assert_eq!(a.outcome, b.outcome, "pair {} → {}", a.from, a.to);
+        assert_eq!(a.outcome.stop_reason, StopReason::Converged, "{:?}", a.outcome.stop_detail);
+        assert!(a.outcome.iterations > 3 * window, "{} iterations", a.outcome.iterations);
+    }
 }
 
 /// The gantry is `vpAfma6`: without ViSP a law on it is refused with a message naming the

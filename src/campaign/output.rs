@@ -37,6 +37,9 @@ pub struct CampaignSpec {
     #[serde(default = "edge_tracker")]
     pub tracker: TrackerKind,
     pub max_iterations: usize,
+    /// The stall criterion's window (`closed_loop::stall`); absent (off) in summaries before it.
+    #[serde(default)]
+    pub stall_window: Option<usize>,
     /// Every pair of the campaign.
     pub pairs: usize,
 }

@@ -47,7 +47,8 @@ impl ServoingSetup {
     /// `method` on its plant in the experiment's world, with the paper's settings: the
     /// constraints of §V-B to §V-D as the experiment file sets them (ρ = 5 % visibility, joints
     /// ρ = 10 %, ρᵃ = 5 %, eq 49 from its `[controller.progress]`), λ adaptive (1, 0.1, 0.5), no
-    /// escape, 30 Hz, at most 3000 iterations, 1 mm and 0.1°, the law as is (no step guard).
+    /// escape, 30 Hz, at most 3000 iterations, 1 mm and 0.1°, the law as is (no step guard);
+    /// this project's stall stop with its defaults (`closed_loop::stall`).
     pub fn paper(method: Method, experiment: &Experiment, scenario: &Scenario) -> Self {
         let mut settings = LoopSettings {
             translation_tolerance: experiment.config.convergence.translation,
@@ -82,6 +83,9 @@ pub enum StopReason {
     /// A node left the image: a real tracker would have lost the object.
     ObjectLeftImage,
     IterationLimit,
+    /// No progress toward the goal for the stall criterion's window (`closed_loop::stall`,
+    /// this project's stop).
+    Stalled,
     /// The law gave a non-finite command (never sent).
     NonFiniteCommand,
     /// The run was interrupted before it ended (Ctrl-C).
@@ -109,6 +113,7 @@ impl StopReason {
             StopReason::Converged => "converged",
             StopReason::ObjectLeftImage => "object_left_image",
             StopReason::IterationLimit => "iteration_limit",
+            StopReason::Stalled => "stalled",
             StopReason::NonFiniteCommand => "non_finite_command",
             StopReason::Interrupted => "interrupted",
             StopReason::TrackingLost => "tracking_lost",
@@ -273,6 +278,7 @@ pub fn servo(
         Stop::LawStopped(_) => StopReason::LawStopped,
         Stop::NonFiniteCommand => StopReason::NonFiniteCommand,
         Stop::IterationLimit(_) => StopReason::IterationLimit,
+        Stop::Stalled { .. } => StopReason::Stalled,
         Stop::Interrupted => StopReason::Interrupted,
     };
     let stop_detail = (outcome.stop != Stop::Converged).then(|| outcome.stop.describe(outcome.iterations));

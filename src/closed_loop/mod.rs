@@ -30,6 +30,7 @@ pub mod observers;
 pub mod perception;
 pub mod plant;
 pub mod run;
+pub mod stall;
 pub mod tasks;
 
 pub use error::LoopError;
@@ -39,4 +40,5 @@ pub use perception::HybridSettings;
 pub use perception::{Measure, Perception, PerceptionMode, PerceptionSettings, PerceptionTimings};
 pub use plant::PlantState;
 pub use run::{Command, Ending, LoopSettings, Observer, Outcome, ServoLoop, Step, Stop, Truth};
+pub use stall::StallSettings;
 pub use tasks::{Targets, TaskSettings, Tasks};

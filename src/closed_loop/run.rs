@@ -9,13 +9,15 @@
 //! 7. [`VelocityRobot::apply_joint_velocity`]: the command for one period; the perception is told
 //!    the camera motion applied.
 //!
-//! A run ends with a [`Stop`]: converged, a sensor lost, the law unable to command, the
-//! iteration limit, or an interruption; observers see that last iteration too.
+//! A run ends with a [`Stop`]: converged, a sensor lost, the law unable to command, no progress
+//! for a stretch (this project's [`super::stall`]), the iteration limit, or an interruption;
+//! observers see that last iteration too.
 
 use super::error::LoopError;
 use super::law::{Law, LawCommand, LawInputs};
 use super::perception::Perception;
 use super::plant::PlantState;
+use super::stall::{StallSettings, StallWatch, ESCAPE_ACTING};
 use super::tasks::{Targets, Tasks};
 use crate::control::step_guard::step_scale;
 use crate::control::{FeatureGroup, StepOutput};
@@ -40,12 +42,15 @@ pub struct LoopSettings {
     /// This project's discrete-time guard (`control::step_guard`): the fraction of a margin band
     /// a constrained feature may cross in one period. `None`, the default, applies eq 17 as is.
     pub step_guard: Option<f64>,
+    /// This project's stop for a run that makes no progress ([`super::stall`], [`Stop::Stalled`]);
+    /// `None`: the run goes on to `max_iterations`.
+    pub stall: Option<StallSettings>,
     /// Project the landmark's dots in the eye-to-hand camera every iteration, for observers.
     pub watch_eye_to_hand: bool,
 }
 
 impl Default for LoopSettings {
-    /// 1 mm and 0.1°, at most 3000 commands, no step guard.
+    /// 1 mm and 0.1°, at most 3000 commands, no step guard, the stall criterion's defaults.
     fn default() -> Self {
         LoopSettings {
             max_iterations: 3000,
@@ -53,6 +58,7 @@ impl Default for LoopSettings {
             rotation_tolerance: 0.1f64.to_radians(),
             tracker_off_factor: 10.0,
             step_guard: None,
+            stall: Some(StallSettings::default()),
             watch_eye_to_hand: false,
         }
     }
@@ -118,6 +124,12 @@ pub enum Stop {
     LawStopped(String),
     /// The law gave a non-finite command (never sent).
     NonFiniteCommand,
+    /// The measured error made no progress for `window` iterations ([`super::stall`]):
+    /// `reference` is the normalised error it stayed above (1 − decrease) times.
+    Stalled {
+        window: usize,
+        reference: f64,
+    },
     /// `max_iterations` commands were sent.
     IterationLimit(usize),
     Interrupted,
@@ -136,6 +148,9 @@ impl Stop {
             Stop::Lost(lost) => format!("{} lost at iteration {iteration}: {}", lost.sensor.name(), lost.reason),
             Stop::LawStopped(reason) => format!("{reason} at iteration {iteration}"),
             Stop::NonFiniteCommand => format!("non-finite command at iteration {iteration} (not sent)"),
+            Stop::Stalled { window, reference } => format!(
+                "stalled at iteration {iteration}: no progress in {window} iterations (the error stayed near {reference:.1} tolerances)"
+            ),
             Stop::IterationLimit(limit) => format!("iteration limit ({limit})"),
             Stop::Interrupted => format!("interrupted at iteration {iteration}"),
         }
@@ -223,6 +238,8 @@ impl ServoLoop<'_> {
         };
         let mut measured_error = None;
         let mut law_seconds = 0.0;
+        let mut stall = self.settings.stall.map(StallWatch::new);
+        let mut escaping = false;
         let mut k = 0;
         let (stop, measurement) = loop {
             self.observe_truth(k, &mut truth)?;
@@ -238,6 +255,14 @@ impl ServoLoop<'_> {
             measured_error = Some((measured_cd_m_c.translation.vector.norm(), measured_cd_m_c.rotation.angle()));
             if let Some(stop) = self.converged(&measured_cd_m_c, &truth) {
                 break (stop, Some(measurement));
+            }
+            if let Some(watch) = stall.as_mut() {
+                let tolerances = (self.settings.translation_tolerance, self.settings.rotation_tolerance);
+                let r = measured_error.map_or(f64::INFINITY, |e| StallWatch::normalised(e, tolerances));
+                if let Some(reference) = watch.update(k, r, escaping) {
+                    let window = self.settings.stall.map_or(0, |s| s.window);
+                    break (Stop::Stalled { window, reference }, Some(measurement));
+                }
             }
             if k == self.settings.max_iterations {
                 break (Stop::IterationLimit(k), Some(measurement));
@@ -263,6 +288,7 @@ impl ServoLoop<'_> {
             for o in observers.iter_mut() {
                 o.step(&step)?;
             }
+            escaping = command.step.as_ref().is_some_and(|s| s.alpha > 1.0 + ESCAPE_ACTING);
             let applied = self.plant.apply_joint_velocity(&command.q_dot)?;
             let camera_twist = Vector6::from_iterator((&truth.plant.c_w_j * applied).iter().copied());
             self.perception.moved(&camera_twist, self.plant.period());

@@ -136,6 +136,8 @@ pub struct RunArgs {
     /// Iteration limit of each servoing.
     #[arg(long, default_value_t = 3000, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub max_iterations: u64,
+    #[command(flatten)]
+    pub stall: super::stall::StallArgs,
     /// Run only shard K of N (0 ≤ K < N) of the pairs; read from SLURM_ARRAY_TASK_ID and
     /// SLURM_ARRAY_TASK_COUNT (minus SLURM_ARRAY_TASK_MIN) when not given in an array job.
     #[arg(long, value_name = "K/N", value_parser = Shard::parse)]
@@ -305,6 +307,7 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
             setup.max_velocity = max_velocity.map(|(v, w)| (v, w.to_radians()));
             setup.predict_from_command = tracker_prediction;
             setup.settings.max_iterations = args.max_iterations as usize;
+            setup.settings.stall = args.stall.settings();
             setup
         })
         .collect();
@@ -340,6 +343,7 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         object_fusion,
         tracker: args.tracker,
         max_iterations: args.max_iterations as usize,
+        stall_window: args.stall.settings().map(|s| s.window),
         pairs: all_pairs.count(),
     };
     // Every input is read and checked: only now is anything written.

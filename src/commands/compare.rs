@@ -36,6 +36,8 @@ pub struct Args {
     /// No progress bar on stderr (it is drawn only when stderr is a terminal anyway).
     #[arg(long)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub stall: super::stall::StallArgs,
 }
 
 /// Runs `cservo compare` and prints its table; the files are checked before `--out` is touched.
@@ -43,7 +45,8 @@ pub fn main(args: Args) -> Result<(), String> {
     run_control::catch_signals();
     let scenario = args.scenario.map_or_else(super::experiment::default_scenario, Ok)?;
     let request = CompareRequest { scenario, perception: args.perception, out: args.out };
-    let loaded = load(&request).map_err(|e| e.to_string())?;
+    let mut loaded = load(&request).map_err(|e| e.to_string())?;
+    loaded.experiment.stall = args.stall.settings();
     let inputs = [
         ("--scenario", request.scenario.as_path()),
         ("its world", &loaded.experiment.world_path),

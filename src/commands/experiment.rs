@@ -81,6 +81,8 @@ pub struct Args {
     /// No progress bar on stderr (it is drawn only when stderr is a terminal anyway).
     #[arg(long)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub stall: super::stall::StallArgs,
 }
 
 /// Annotated PNGs every this many iterations, unless told.
@@ -117,7 +119,8 @@ pub fn main(args: Args) -> Result<(), String> {
         save_streams: args.save_streams,
         conditions,
     };
-    let loaded = load(&request).map_err(|e| e.to_string())?;
+    let mut loaded = load(&request).map_err(|e| e.to_string())?;
+    loaded.experiment.stall = args.stall.settings();
     for warning in ignored_options(&args, &loaded) {
         run_control::warn(&warning);
     }

@@ -7,6 +7,7 @@ pub mod defaults;
 pub mod experiment;
 pub mod landmark;
 pub mod run_control;
+pub mod stall;
 pub mod toy;
 pub mod track;
 

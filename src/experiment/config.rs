@@ -2,7 +2,7 @@
 //! settings of §V, the perception and the stopping rules. Every error names the field at fault.
 
 use crate::closed_loop::PerceptionMode;
-use crate::closed_loop::{LoopSettings, PerceptionSettings, TaskSettings};
+use crate::closed_loop::{LoopSettings, PerceptionSettings, StallSettings, TaskSettings};
 use crate::control::config::{ConfigError, ControllerConfig, RatioConstraintConfig};
 use crate::control::{ControllerSettings, Weighting};
 use crate::geometry::{pose_from_vector, Pose};
@@ -165,6 +165,9 @@ pub struct Experiment {
     pub world_path: PathBuf,
     pub desired_c_m_o: Pose,
     pub health: TrackingHealth,
+    /// This project's stop for a run without progress (`closed_loop::stall`): the defaults
+    /// unless the command line says otherwise (`--stall-window`).
+    pub stall: Option<StallSettings>,
 }
 
 impl Experiment {
@@ -188,6 +191,7 @@ impl Experiment {
             translation_tolerance: self.config.convergence.translation,
             rotation_tolerance: self.config.convergence.rotation_deg.to_radians(),
             step_guard: self.config.step_guard,
+            stall: self.stall,
             watch_eye_to_hand: true,
             ..LoopSettings::default()
         }
@@ -311,6 +315,7 @@ impl Experiment {
             controller,
             world_path,
             config,
+            stall: LoopSettings::default().stall,
         })
     }
 }
