@@ -27,8 +27,9 @@ pub struct StallSettings {
 }
 
 impl Default for StallSettings {
-    /// 600 iterations (20 s at 30 Hz) to lose 5 % of the error: twice the longest stretch
-    /// without progress that §V-F's converged runs need (`docs/campaign.md`).
+    /// 600 iterations (20 s at 30 Hz) to lose 5 % of the error: on §V-F's 100 poses (every
+    /// law) it cuts no run that converges without it, where 300 cut 52 of case 3's (each
+    /// converging after 794 to 993 iterations).
     fn default() -> Self {
         StallSettings { window: 600, decrease: 0.05 }
     }
