@@ -6,7 +6,7 @@ use super::run_control;
 use crate::closed_loop::{Method, Perception, PerceptionMode};
 use crate::experiment::config::Experiment;
 use crate::experiment::run::{record_failure, run_method, CaseRun, Outputs};
-use crate::record::RunEnd;
+use crate::record::{csv_text, RunEnd};
 use crate::tasks::Case;
 use crate::world::scenario::Scenario;
 use crate::world::scene::Scene;
@@ -149,7 +149,7 @@ pub fn run_loaded(
                 }
             }
             Err(error) => {
-                let row = FailedRow { label: method.name(), description: String::new(), cause: error.to_string() };
+                let row = FailedRow { label: method.slug(), description: method.name(), cause: error.to_string() };
                 failure = Some((row, error));
                 break;
             }
@@ -169,10 +169,10 @@ pub fn run_loaded(
 /// `compare.md` (for people: mm, degrees, µs) and `compare.csv` (SI: m, rad, s; pixels).
 fn tables(runs: &[CaseRun], failed: Option<&FailedRow>) -> (String, String) {
     let mut markdown = String::from(
-        "| method | status | converged | iterations | final error | min margin eye-in-hand (px) | min margin eye-to-hand (px) | min margin joints (m or rad) | every constraint held | law time per step (µs) |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "| law | method | status | converged | iterations | final error | min margin eye-in-hand (px) | min margin eye-to-hand (px) | min margin joints (m or rad) | every constraint held | law time per step (µs) |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let mut csv = String::from(
-        "method,status,converged,iterations,final_translation_error_m,final_rotation_error_rad,min_margin_eye_in_hand_px,min_margin_eye_to_hand_px,min_margin_joints,constraints_held,law_s_per_step,stop_reason\n",
+        "law,status,converged,iterations,final_translation_error_m,final_rotation_error_rad,eye_in_hand_min_margin_px,eye_to_hand_min_margin_px,joint_min_margin,constraints_held,mean_law_s,stop_reason\n",
     );
     let number = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6e}"));
     for run in runs {
@@ -184,7 +184,8 @@ fn tables(runs: &[CaseRun], failed: Option<&FailedRow>) -> (String, String) {
         };
         let _ = writeln!(
             markdown,
-            "| {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.4} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.4} | {} | {} |",
+            f.law,
             f.method,
             f.end.describe(),
             if f.converged { "yes" } else { "no" },
@@ -198,8 +199,8 @@ fn tables(runs: &[CaseRun], failed: Option<&FailedRow>) -> (String, String) {
         );
         let _ = writeln!(
             csv,
-            "{:?},{status},{},{},{},{},{:.3},{:.3},{:.6e},{},{},{:?}",
-            f.method,
+            "{},{status},{},{},{},{},{:.3},{:.3},{:.6e},{},{},{}",
+            f.law,
             f.converged,
             f.iterations,
             number(f.final_translation_error_m),
@@ -209,17 +210,18 @@ fn tables(runs: &[CaseRun], failed: Option<&FailedRow>) -> (String, String) {
             f.joint_min_margin,
             all_held(run),
             number(f.mean_law_s),
-            f.stop_reason
+            csv_text(&f.stop_reason)
         );
     }
     if let Some(row) = failed {
         let _ = writeln!(
             markdown,
-            "| {} | failed: {} | no | — | — | — | — | — | — | — |",
+            "| {} | {} | failed: {} | no | — | — | — | — | — | — | — |",
             row.label,
+            row.description,
             row.cause.replace('|', "\\|")
         );
-        let _ = writeln!(csv, "{:?},failed,false,,,,,,,,,{:?}", row.label, row.cause);
+        let _ = writeln!(csv, "{},failed,false,,,,,,,,,{}", row.label, csv_text(&row.cause));
     }
     (markdown, csv)
 }
