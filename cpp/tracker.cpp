@@ -4,6 +4,7 @@
 #include <dlfcn.h>
 #include <gsl/gsl_cblas.h>
 
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -11,6 +12,7 @@
 #include <sstream>
 
 #include <visp3/core/vpCameraParameters.h>
+#include <visp3/core/vpXmlParserCamera.h>
 #include <visp3/io/vpImageIo.h>
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/utility.hpp>
@@ -155,6 +157,21 @@ int vs_tracker_set_camera(vs_tracker *t, double px, double py, double u0, double
   VS_REQUIRE(px > 0 && py > 0, err, "focal lengths px and py must be positive");
   VS_TRY {
     t->tracker.setCameraParameters(vpCameraParameters(px, py, u0, v0));
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_set_camera_with_distortion(vs_tracker *t, double px, double py, double u0, double v0, double kud,
+                                          double kdu, vs_error *err) {
+  VS_REQUIRE(t != nullptr, err, "null tracker");
+  VS_REQUIRE(px > 0 && py > 0, err, "focal lengths px and py must be positive");
+  VS_REQUIRE(std::isfinite(u0) && std::isfinite(v0), err, "principal point u0, v0 must be finite");
+  VS_REQUIRE(std::isfinite(kud) && std::isfinite(kdu), err, "distortion kud, kdu must be finite");
+  VS_TRY {
+    vpCameraParameters cam;
+    cam.initPersProjWithDistortion(px, py, u0, v0, kud, kdu);
+    t->tracker.setCameraParameters(cam);
     return vs::ok(err);
   }
   VS_CATCH(err)
@@ -428,9 +445,9 @@ int vs_tracker_track_from(vs_tracker *t, const unsigned char *image, unsigned in
   VS_CATCH(err)
 }
 
-int vs_reference_track(const char *config, const char *model, const char *init, int init_is_matrix,
-                       const char *const *images, unsigned int count, double *poses, unsigned int *tracked,
-                       vs_error *err) {
+int vs_reference_track(const char *config, const char *camera, const char *camera_name, const char *model,
+                       const char *init, int init_is_matrix, const char *const *images, unsigned int count,
+                       double *poses, unsigned int *tracked, vs_error *err) {
   VS_REQUIRE(tracked != nullptr, err, "null count output");
   *tracked = 0;
   VS_REQUIRE(config != nullptr && model != nullptr && init != nullptr, err, "null file name");
@@ -446,6 +463,20 @@ int vs_reference_track(const char *config, const char *model, const char *init, 
     if (int status = load_quietly([&] { tracker->loadModel(model); }, err)) return status;
     vpImage<unsigned char> I;
     vpImageIo::read(I, images[0]);
+    if (camera != nullptr) {
+      vpCameraParameters cam;
+      vpXmlParserCamera parser;
+      int parsed = vpXmlParserCamera::SEQUENCE_ERROR;
+      {
+        std::lock_guard<std::mutex> lock(vs::capture_mutex());
+        vs::CapturedStreams captured;
+        parsed = parser.parse(cam, camera, camera_name != nullptr ? camera_name : "",
+                              vpCameraParameters::perspectiveProjWithDistortion, I.getWidth(), I.getHeight());
+      }
+      VS_REQUIRE(parsed == vpXmlParserCamera::SEQUENCE_OK, err,
+                 "vpXmlParserCamera finds no perspectiveProjWithDistortion camera of that name and image size");
+      tracker->setCameraParameters(cam);
+    }
     if (init_is_matrix) {
       std::ifstream file(init);
       VS_REQUIRE(file.good(), err, "cannot open the initial pose file");

@@ -65,6 +65,10 @@ int vs_tracker_new(vs_tracker **out, vs_error *err);
 void vs_tracker_free(vs_tracker *t);
 int vs_tracker_load_model(vs_tracker *t, const char *path, vs_error *err);
 int vs_tracker_set_camera(vs_tracker *t, double px, double py, double u0, double v0, vs_error *err);
+/* The camera with ViSP's radial distortion (vpCameraParameters::initPersProjWithDistortion):
+ * kud from normalized coordinates to pixels, kdu back. */
+int vs_tracker_set_camera_with_distortion(vs_tracker *t, double px, double py, double u0, double v0, double kud,
+                                          double kdu, vs_error *err);
 /* out: px, py, u0, v0 */
 int vs_tracker_camera(const vs_tracker *t, double out[4], vs_error *err);
 int vs_tracker_set_moving_edge(vs_tracker *t, const vs_moving_edge *me, vs_error *err);
@@ -124,11 +128,14 @@ int vs_tracker_track_from(vs_tracker *t, const unsigned char *image, unsigned in
  * tracker started on it from `init` (a .pos file through initFromPose when init_is_matrix is 0,
  * else a 4x4 vpHomogeneousMatrix text file through vpHomogeneousMatrix::load); then every image,
  * the first included, tracked in turn, its cMo written to poses[16 k .. 16 k + 15] and *tracked
- * set to k + 1; a failure stops there (*tracked then counts the images tracked before it). The
- * reference the project's tracking is tested against. */
-int vs_reference_track(const char *config, const char *model, const char *init, int init_is_matrix,
-                       const char *const *images, unsigned int count, double *poses, unsigned int *tracked,
-                       vs_error *err);
+ * set to k + 1; a failure stops there (*tracked then counts the images tracked before it). When
+ * `camera` is not null, the camera named `camera_name` ("" or null: a camera without a name) is
+ * read from that vpXmlParserCamera file, model perspectiveProjWithDistortion at the first image's
+ * size, and set after the configuration's. The reference the project's tracking is tested
+ * against. */
+int vs_reference_track(const char *config, const char *camera, const char *camera_name, const char *model,
+                       const char *init, int init_is_matrix, const char *const *images, unsigned int count,
+                       double *poses, unsigned int *tracked, vs_error *err);
 
 int vs_tracker_set_covariance(vs_tracker *t, int on, vs_error *err);
 /* The last pose's covariance (ViSP's, row-major 6x6 over the parameters of cMo: translation,

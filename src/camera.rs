@@ -1,5 +1,5 @@
-//! Pinhole camera intrinsics (ViSP's `vpCameraParameters` without distortion) and the ViSP
-//! XML files that hold them.
+//! Pinhole camera intrinsics (ViSP's `vpCameraParameters`), with or without ViSP's radial
+//! distortion, and the ViSP XML files that hold them.
 
 use crate::input::{in_range, parse_xml, read_text, readable};
 use nalgebra::{Vector2, Vector3};
@@ -14,6 +14,9 @@ pub const PRINCIPAL_POINT_RANGE_PX: RangeInclusive<f64> = -1e5..=1e5;
 
 /// Image width and height accepted, pixels.
 pub const IMAGE_SIDE_RANGE: RangeInclusive<u32> = 16..=8192;
+
+/// Distortion coefficients accepted (ViSP's `kud`, `kdu`): real lenses lie well inside.
+pub const DISTORTION_RANGE: RangeInclusive<f64> = -10.0..=10.0;
 
 /// Perspective projection without distortion: u = u0 + px·x, v = v0 + py·y, with
 /// (x, y) = (X/Z, Y/Z) the normalized coordinates.
@@ -65,14 +68,98 @@ impl Intrinsics {
     }
 }
 
+/// ViSP's radial distortion (`perspectiveProjWithDistortion`, `vpCameraParameters::
+/// initPersProjWithDistortion`): `kud` distorts normalized coordinates into pixels, `kdu`
+/// undistorts pixels into normalized coordinates. ViSP keeps the two apart (one is not derived
+/// from the other): a calibration estimates both.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Distortion {
+    pub kud: f64,
+    pub kdu: f64,
+}
+
+impl Distortion {
+    /// Checks both against [`DISTORTION_RANGE`]; the message names the field.
+    pub fn check(&self) -> Result<(), String> {
+        in_range("kud", self.kud, DISTORTION_RANGE)?;
+        in_range("kdu", self.kdu, DISTORTION_RANGE)?;
+        Ok(())
+    }
+}
+
+/// A camera as ViSP's tracker takes it: intrinsics and, for a calibrated lens, distortion.
+/// Pixels and normalized coordinates convert as ViSP's `vpMeterPixelConversion` and
+/// `vpPixelMeterConversion` do for the camera's model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CalibratedCamera {
+    pub intrinsics: Intrinsics,
+    pub distortion: Option<Distortion>,
+}
+
+impl From<Intrinsics> for CalibratedCamera {
+    fn from(intrinsics: Intrinsics) -> Self {
+        CalibratedCamera { intrinsics, distortion: None }
+    }
+}
+
+impl CalibratedCamera {
+    /// [`Intrinsics::check`] and [`Distortion::check`].
+    pub fn check(&self) -> Result<(), String> {
+        self.intrinsics.check()?;
+        self.distortion.as_ref().map_or(Ok(()), Distortion::check)
+    }
+
+    /// Pixel of normalized coordinates (x, y): with distortion u = u0 + px·x·(1 + kud·(x² + y²)),
+    /// v likewise.
+    pub fn to_pixel(&self, normalized: &Vector2<f64>) -> Vector2<f64> {
+        let scale = self.distortion.map_or(1.0, |d| 1.0 + d.kud * normalized.norm_squared());
+        self.intrinsics.to_pixel(&(normalized * scale))
+    }
+
+    /// Normalized coordinates of pixel (u, v): with distortion x = (u − u0)/px·(1 + kdu·r²),
+    /// r² = ((u − u0)/px)² + ((v − v0)/py)², y likewise.
+    pub fn to_normalized(&self, pixel: &Vector2<f64>) -> Vector2<f64> {
+        let distorted = self.intrinsics.to_normalized(pixel);
+        let scale = self.distortion.map_or(1.0, |d| 1.0 + d.kdu * distorted.norm_squared());
+        distorted * scale
+    }
+
+    /// Pixel of a point in the camera frame; `None` when it is not in front of the camera.
+    pub fn project(&self, point: &Vector3<f64>) -> Option<Vector2<f64>> {
+        (point.z > 0.0).then(|| self.to_pixel(&Vector2::new(point.x / point.z, point.y / point.z)))
+    }
+}
+
 /// What a ViSP XML file says about a camera.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CameraFile {
     pub intrinsics: Intrinsics,
+    /// `kud`, `kdu` of a `perspectiveProjWithDistortion` model (a tracker XML has none).
+    pub distortion: Option<Distortion>,
     /// (width, height) when the file gives it (camera XML does, tracker XML does not).
     pub image_size: Option<(u32, u32)>,
     /// True when the file is a tracker configuration (`<conf>` root, moving-edge settings).
     pub is_tracker_config: bool,
+}
+
+impl CameraFile {
+    pub fn camera(&self) -> CalibratedCamera {
+        CalibratedCamera { intrinsics: self.intrinsics, distortion: self.distortion }
+    }
+
+    /// The intrinsics of a camera without distortion; `what` (the use that cannot undistort)
+    /// is named when the file has distortion.
+    pub fn undistorted(&self, what: &str) -> Result<Intrinsics, String> {
+        match self.distortion {
+            None => Ok(self.intrinsics),
+            Some(d) => Err(format!(
+                "{what} takes a camera without distortion; this one has kud = {}, kdu = {} \
+                 (perspectiveProjWithDistortion): give its perspectiveProjWithoutDistortion model",
+                readable(d.kud),
+                readable(d.kdu)
+            )),
+        }
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -87,7 +174,11 @@ pub enum CameraFileError {
 
 /// Reads intrinsics from a ViSP XML file: either a tracker configuration (`<conf><camera>` with
 /// `px py u0 v0`, as `mbt/cube.xml`) or a `vpXmlParserCamera` file (`<root><camera>` with
-/// `image_width`, `image_height` and a `<model>` of type `perspectiveProjWithoutDistortion`).
+/// `image_width`, `image_height` and a `<model>` of type `perspectiveProjWithDistortion`, with
+/// `px py u0 v0 kud kdu`, or `perspectiveProjWithoutDistortion`, with `px py u0 v0`).
+/// `vpXmlParserCamera::parse` reads the model its caller asks for; this reads the one with
+/// distortion when the camera has both (a calibrated lens), else the one without. The
+/// tracker XML's `<camera>` has no distortion (ViSP's tracker parser reads px py u0 v0 alone).
 /// The first `<camera>` is used. A missing or non-numeric field is an error naming it.
 pub fn read_camera_xml(path: &Path) -> Result<CameraFile, CameraFileError> {
     let shown = path.display().to_string();
@@ -137,16 +228,28 @@ pub fn camera_of_document(doc: &roxmltree::Document) -> Result<CameraFile, Parse
             v0: number(camera, "v0", at)?,
         };
         check_focal(&intrinsics)?;
-        return Ok(CameraFile { intrinsics, image_size: None, is_tracker_config });
+        return Ok(CameraFile { intrinsics, distortion: None, image_size: None, is_tracker_config });
     }
-    let model = camera
-        .children()
-        .filter(|n| n.has_tag_name("model"))
-        .find(|m| child(*m, "type").and_then(|t| t.text()).map(str::trim) == Some("perspectiveProjWithoutDistortion"))
-        .ok_or_else(|| {
-            ParseError::Field("missing <model> of type perspectiveProjWithoutDistortion in <camera>".into())
-        })?;
-    let at = "<camera><model>";
+    let model_of = |kind: &str| {
+        camera
+            .children()
+            .filter(|n| n.has_tag_name("model"))
+            .find(|m| child(*m, "type").and_then(|t| t.text()).map(str::trim) == Some(kind))
+    };
+    let (model, at, distorted) = match model_of("perspectiveProjWithDistortion") {
+        Some(model) => (model, "<camera><model> (perspectiveProjWithDistortion)", true),
+        None => (
+            model_of("perspectiveProjWithoutDistortion").ok_or_else(|| {
+                ParseError::Field(
+                    "missing <model> of type perspectiveProjWithDistortion or perspectiveProjWithoutDistortion \
+                     in <camera>"
+                        .into(),
+                )
+            })?,
+            "<camera><model>",
+            false,
+        ),
+    };
     let intrinsics = Intrinsics {
         px: number(model, "px", at)?,
         py: number(model, "py", at)?,
@@ -154,6 +257,13 @@ pub fn camera_of_document(doc: &roxmltree::Document) -> Result<CameraFile, Parse
         v0: number(model, "v0", at)?,
     };
     check_focal(&intrinsics)?;
+    let distortion = if distorted {
+        let distortion = Distortion { kud: number(model, "kud", at)?, kdu: number(model, "kdu", at)? };
+        distortion.check().map_err(|m| ParseError::Field(format!("{at}: {m}")))?;
+        Some(distortion)
+    } else {
+        None
+    };
     let side = |name: &str| -> Result<u32, ParseError> {
         let value = number(camera, name, "<camera>")?;
         let (lo, hi) = (*IMAGE_SIDE_RANGE.start(), *IMAGE_SIDE_RANGE.end());
@@ -166,7 +276,7 @@ pub fn camera_of_document(doc: &roxmltree::Document) -> Result<CameraFile, Parse
         Ok(value as u32)
     };
     let size = (side("image_width")?, side("image_height")?);
-    Ok(CameraFile { intrinsics, image_size: Some(size), is_tracker_config: false })
+    Ok(CameraFile { intrinsics, distortion, image_size: Some(size), is_tracker_config: false })
 }
 
 fn child<'a, 'input>(parent: roxmltree::Node<'a, 'input>, name: &str) -> Option<roxmltree::Node<'a, 'input>> {
@@ -198,6 +308,48 @@ mod tests {
         let file = parse_camera_xml(xml).expect("valid");
         assert_eq!(file.image_size, Some((640, 480)));
         assert_eq!(file.intrinsics.py, 601.0);
+    }
+
+    #[test]
+    fn distortion_model_is_read_and_preferred() {
+        let model = |kind: &str, extra: &str| {
+            format!("<model><type>{kind}</type><px>600</px><py>601</py><u0>320</u0><v0>240</v0>{extra}</model>")
+        };
+        let xml = format!(
+            "<root><camera><image_width>640</image_width><image_height>480</image_height>{}{}</camera></root>",
+            model("perspectiveProjWithoutDistortion", ""),
+            model("perspectiveProjWithDistortion", "<kud>-0.05</kud><kdu>0.0529</kdu>")
+        );
+        let file = parse_camera_xml(&xml).expect("valid");
+        assert_eq!(file.distortion, Some(Distortion { kud: -0.05, kdu: 0.0529 }));
+        assert!(file.undistorted("the renderer").is_err_and(|m| m.contains("kud = -0.05")));
+        let xml = xml.replace("<kdu>0.0529</kdu>", "<kdu>nan</kdu>");
+        match parse_camera_xml(&xml) {
+            Err(ParseError::Field(m)) => assert!(m.contains("<kdu>") && m.contains("nan"), "{m}"),
+            other => panic!("expected a field error, got {other:?}"),
+        }
+        let xml = xml.replace("<kdu>nan</kdu>", "");
+        match parse_camera_xml(&xml) {
+            Err(ParseError::Field(m)) => assert!(m.contains("missing field <kdu>"), "{m}"),
+            other => panic!("expected a field error, got {other:?}"),
+        }
+    }
+
+    /// ViSP's formulas (vpMeterPixelConversion, vpPixelMeterConversion) on a hand-computed point.
+    #[test]
+    fn distorted_conversions() {
+        let camera = CalibratedCamera {
+            intrinsics: Intrinsics { px: 600.0, py: 500.0, u0: 320.0, v0: 240.0 },
+            distortion: Some(Distortion { kud: -0.05, kdu: 0.06 }),
+        };
+        let pixel = camera.to_pixel(&Vector2::new(0.3, -0.4));
+        // r² = 0.25: u = 320 + 600·0.3·(1 − 0.0125), v = 240 − 500·0.4·(1 − 0.0125).
+        assert!((pixel - Vector2::new(497.75, 42.5)).norm() < 1e-12, "{pixel}");
+        let back = camera.to_normalized(&Vector2::new(500.0, 40.0));
+        // x_d = 0.3, y_d = −0.4, r² = 0.25: scale 1.015.
+        assert!((back - Vector2::new(0.3045, -0.406)).norm() < 1e-12, "{back}");
+        let plain = CalibratedCamera::from(camera.intrinsics);
+        assert_eq!(plain.to_pixel(&Vector2::new(0.3, -0.4)), camera.intrinsics.to_pixel(&Vector2::new(0.3, -0.4)));
     }
 
     #[test]

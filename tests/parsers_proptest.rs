@@ -54,7 +54,7 @@ const EXTREMES: [&str; 12] = [
 
 /// Every parser on one text; none may panic, whatever it returns.
 fn parse_everything(text: &str) {
-    let camera = Intrinsics { px: 600.0, py: 600.0, u0: 320.0, v0: 240.0 };
+    let camera = Intrinsics { px: 600.0, py: 600.0, u0: 320.0, v0: 240.0 }.into();
     let nodes = [Point3::new(0.0, 0.0, 0.0), Point3::new(0.05, 0.0, 0.0)];
     let _ = parse_camera_xml(text);
     let _ = parse_tracker_config(text);

@@ -104,7 +104,7 @@ fn object_leaving_the_view_is_flagged_in_time() {
     let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
     let field_of_view = FieldOfView {
         nodes: nodes.clone(),
-        camera: scene.eye_in_hand.intrinsics,
+        camera: scene.eye_in_hand.intrinsics.into(),
         size: (scene.eye_in_hand.width, scene.eye_in_hand.height),
     };
     let first = renderer.render_eye_in_hand(&f_m_c0).expect("render");

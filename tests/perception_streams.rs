@@ -212,7 +212,7 @@ fn links_that_do_not_resolve_and_non_files_are_named() {
 #[test]
 fn init_pose_from_a_yaml_matrix_and_from_init_points() {
     let dir = scratch("init");
-    let camera = read_camera_xml(&mbt("cube.xml")).expect("camera").intrinsics;
+    let camera = read_camera_xml(&mbt("cube.xml")).expect("camera").camera();
     let truth = read_pose_file(&mbt("cube.0.pos")).expect("cube.0.pos");
 
     // What vpHomogeneousMatrix::saveYAML writes: 6 significant digits, a header line.

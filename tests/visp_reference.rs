@@ -61,6 +61,7 @@ fn compare(sequence: &Sequence) {
     let images: Vec<PathBuf> = sequence.numbers.clone().map(|k| files.path(k)).collect();
     let visp = reference_track(
         &data(sequence.config),
+        None,
         &data(sequence.model),
         &data(sequence.init),
         sequence.init_kind,

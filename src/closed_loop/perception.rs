@@ -299,7 +299,7 @@ impl ImagePerception {
             let start = scene.c_m_o(f_m_c);
             let field_of_view = FieldOfView {
                 nodes: scene.object.nodes.iter().map(|n| Point3::from(*n)).collect(),
-                camera: scene.eye_in_hand.intrinsics,
+                camera: scene.eye_in_hand.intrinsics.into(),
                 size: (scene.eye_in_hand.width, scene.eye_in_hand.height),
             };
             p.object =

@@ -223,10 +223,13 @@ pub fn run_watched(
     on_frame: &mut dyn FnMut(usize, &LandmarkFrame),
 ) -> Result<LandmarkReport, LandmarkCommandError> {
     let mut stream = open_stream(&request.images, request.frames)?;
-    let camera = read_camera_xml(&request.camera)?;
+    // libapriltag's tag pose is a pinhole one: a distorted camera is refused, not ignored.
+    let camera = read_camera_xml(&request.camera)?
+        .undistorted("cservo landmark (libapriltag's tag pose)")
+        .map_err(|message| CameraFileError::Field { path: request.camera.display().to_string(), message })?;
     let target = load_target(&request.target)?;
     let first = stream.next().ok_or_else(|| LandmarkCommandError::NoFrame { stream: request.images.clone() })??;
-    let model = CameraModel { intrinsics: camera.intrinsics, width: first.image.width(), height: first.image.height() };
+    let model = CameraModel { intrinsics: camera, width: first.image.width(), height: first.image.height() };
     let frame_error = |frame: usize, name: &str, source: LandmarkError| LandmarkCommandError::Frame {
         frame,
         path: name.to_owned(),

@@ -19,7 +19,7 @@
 //! The extension decides (`pos`, `yml`/`yaml`, `init`); a file with another extension (`.txt`)
 //! is recognized by its content: 6 numbers a pose vector, 16 a matrix.
 
-use crate::camera::Intrinsics;
+use crate::camera::CalibratedCamera;
 use crate::geometry::{check_pose_vector, from_row_major, parse_pose_text, pose_from_vector, Pose, PoseFileError};
 use crate::input::{read_text, readable, shorten};
 use crate::visp::MAX_POSE_POINT_M;
@@ -67,7 +67,7 @@ impl std::fmt::Display for InitFormat {
 
 /// Reads an initial pose in any of the three formats (see the module doc); `camera` turns the
 /// pixels of an `.init` file into normalized coordinates.
-pub fn read_init_pose(path: &Path, camera: &Intrinsics) -> Result<(Pose, InitFormat), PoseFileError> {
+pub fn read_init_pose(path: &Path, camera: &CalibratedCamera) -> Result<(Pose, InitFormat), PoseFileError> {
     let shown = path.display().to_string();
     let text = read_text(path).map_err(|source| PoseFileError::Read { path: shown.clone(), source })?;
     let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
@@ -77,7 +77,11 @@ pub fn read_init_pose(path: &Path, camera: &Intrinsics) -> Result<(Pose, InitFor
 
 /// Parses an init file's text; `extension` (lower case, without the dot) decides the format
 /// when it is `pos`, `yml`, `yaml` or `init`, the content otherwise.
-pub fn parse_init_pose(text: &str, extension: Option<&str>, camera: &Intrinsics) -> Result<(Pose, InitFormat), String> {
+pub fn parse_init_pose(
+    text: &str,
+    extension: Option<&str>,
+    camera: &CalibratedCamera,
+) -> Result<(Pose, InitFormat), String> {
     let format = match extension {
         Some("pos") => "pos",
         Some("yml" | "yaml") => "yaml",
@@ -105,7 +109,7 @@ pub fn parse_init_pose(text: &str, extension: Option<&str>, camera: &Intrinsics)
 pub fn read_init_pose_with_pixels(
     init: &Path,
     pixels: &Path,
-    camera: &Intrinsics,
+    camera: &CalibratedCamera,
 ) -> Result<(Pose, InitFormat), PoseFileError> {
     let read = |path: &Path| {
         read_text(path).map_err(|source| PoseFileError::Read { path: path.display().to_string(), source })
@@ -384,17 +388,18 @@ pub fn parse_init_points_text(text: &str) -> Result<InitPoints, String> {
 }
 
 /// cMo from an `initFromPoints` file through the camera's intrinsics (ViSP's `vpPose`).
-pub fn parse_init_points(text: &str, camera: &Intrinsics) -> Result<(Pose, InitFormat), String> {
+pub fn parse_init_points(text: &str, camera: &CalibratedCamera) -> Result<(Pose, InitFormat), String> {
     let (points, pixels) = parse_init_points_text(text)?;
     pose_of_pairs(&points, &pixels, camera)
 }
 
-/// cMo from 3D points and their pixels (u, v) through the camera's intrinsics (ViSP's `vpPose`),
-/// with the RMS reprojection error.
+/// cMo from 3D points and their pixels (u, v) through the camera's intrinsics and distortion
+/// (ViSP's `vpPose`, the pixels undistorted as `initFromPoints` does), with the RMS
+/// reprojection error.
 fn pose_of_pairs(
     points: &[Vector3<f64>],
     pixels: &[Vector2<f64>],
-    camera: &Intrinsics,
+    camera: &CalibratedCamera,
 ) -> Result<(Pose, InitFormat), String> {
     camera.check().map_err(|m| format!("camera: {m}"))?;
     let normalized: Vec<Vector2<f64>> = pixels.iter().map(|p| camera.to_normalized(p)).collect();

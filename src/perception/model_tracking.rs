@@ -1,7 +1,7 @@
 //! The eye-in-hand object: ViSP's edge tracker on a CAD model, with a health check that marks
 //! a frame lost instead of reporting a wrong pose.
 
-use crate::camera::{read_camera_xml, CameraFileError, Intrinsics};
+use crate::camera::{read_camera_xml, CalibratedCamera, CameraFileError};
 use crate::geometry::Pose;
 use crate::image::GrayImage;
 use crate::perception::tracker_config::{TrackerConfig, TrackerConfigError};
@@ -25,6 +25,7 @@ pub enum TrackerSetupError {
 /// faces, clipping, level of detail); a camera file sets the intrinsics, and the tracker
 /// configuration beside the model (`model.xml` for `model.cao`, as the experiment reads it),
 /// when there is one, the rest. `moving_edge`, when given, sets the edges over either. The
+/// camera file's distortion (`perspectiveProjWithDistortion`) goes to ViSP's tracker with it. The
 /// [`TrackerKind::Hybrid`] is ViSP's edge + KLT, with that file's `<klt>` values over
 /// [`KltSettings::default`].
 pub fn tracker_from_files(
@@ -32,7 +33,7 @@ pub fn tracker_from_files(
     camera: &Path,
     moving_edge: Option<&MovingEdgeSettings>,
     kind: TrackerKind,
-) -> Result<(EdgeTracker, Intrinsics), TrackerSetupError> {
+) -> Result<(EdgeTracker, CalibratedCamera), TrackerSetupError> {
     let file = read_camera_xml(camera)?;
     let mut tracker = EdgeTracker::new()?;
     let beside_model = model.with_extension("xml");
@@ -54,11 +55,18 @@ pub fn tracker_from_files(
         let klt = config.map_or_else(KltSettings::default, |c| c.klt.over(&KltSettings::default()));
         tracker.use_klt(&klt)?;
     }
-    tracker.set_camera(&file.intrinsics)?;
+    let camera = file.camera();
+    tracker.set_calibrated_camera(&camera)?;
     // ViSP's loadCAOModel checks nothing (a face of no point crashes it): the file is read first.
     crate::world::cad::check_for_visp(model)?;
     tracker.load_model(model)?;
-    Ok((tracker, file.intrinsics))
+    if camera.distortion.is_some() {
+        // ViSP 3.5's edge tracker gives each model line its camera through downScale, which
+        // rebuilds the camera from its matrix K alone: lines loaded after the camera was set
+        // lose kud and kdu. Set again once the lines exist, they keep them.
+        tracker.set_calibrated_camera(&camera)?;
+    }
+    Ok((tracker, camera))
 }
 
 pub use super::trust::{TrackerKind, TrackingHealth};
@@ -67,7 +75,7 @@ pub use super::trust::{TrackerKind, TrackingHealth};
 #[derive(Debug, Clone)]
 pub struct FieldOfView {
     pub nodes: Vec<nalgebra::Point3<f64>>,
-    pub camera: Intrinsics,
+    pub camera: CalibratedCamera,
     pub size: (u32, u32),
 }
 

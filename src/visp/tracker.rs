@@ -2,7 +2,7 @@
 //! grayscale images.
 
 use super::error::{call, Result, VispError};
-use crate::camera::Intrinsics;
+use crate::camera::{CalibratedCamera, Intrinsics};
 use crate::geometry::{from_row_major, is_finite_pose, matrix6_from_row_major, to_row_major, Pose};
 use crate::image::GrayImage;
 use nalgebra::Matrix6;
@@ -210,6 +210,19 @@ impl EdgeTracker {
         camera.check().map_err(|m| VispError::invalid("vpMbGenericTracker::setCameraParameters", m))?;
         call("vpMbGenericTracker::setCameraParameters", |e| unsafe {
             sys::vs_tracker_set_camera(self.raw.as_ptr(), camera.px, camera.py, camera.u0, camera.v0, e)
+        })
+    }
+
+    /// Sets the camera, distortion included, after checking it ([`CalibratedCamera::check`]).
+    pub fn set_calibrated_camera(&mut self, camera: &CalibratedCamera) -> Result<()> {
+        let Some(d) = camera.distortion else {
+            return self.set_camera(&camera.intrinsics);
+        };
+        const CALL: &str = "vpMbGenericTracker::setCameraParameters (perspectiveProjWithDistortion)";
+        camera.check().map_err(|m| VispError::invalid(CALL, m))?;
+        let c = &camera.intrinsics;
+        call(CALL, |e| unsafe {
+            sys::vs_tracker_set_camera_with_distortion(self.raw.as_ptr(), c.px, c.py, c.u0, c.v0, d.kud, d.kdu, e)
         })
     }
 
@@ -501,6 +514,15 @@ pub enum ReferenceInit {
     Matrix,
 }
 
+/// A camera for [`reference_track`] read by ViSP's `vpXmlParserCamera` (its
+/// `perspectiveProjWithDistortion` model, at the first image's size), over the configuration's.
+#[derive(Debug, Clone, Copy)]
+pub struct ReferenceCamera<'a> {
+    pub file: &'a Path,
+    /// The camera's `<name>` ("" for a camera without one), as ViSP selects it.
+    pub name: &'a str,
+}
+
 /// What ViSP's own tracker did on a sequence ([`reference_track`]).
 #[derive(Debug, Clone)]
 pub struct ReferenceRun {
@@ -515,6 +537,7 @@ pub struct ReferenceRun {
 /// first included, until the last or ViSP's first failure. What `cservo track` is tested against.
 pub fn reference_track(
     config: &Path,
+    camera: Option<ReferenceCamera>,
     model: &Path,
     init: &Path,
     init_kind: ReferenceInit,
@@ -522,6 +545,10 @@ pub fn reference_track(
 ) -> Result<ReferenceRun> {
     const CALL: &str = "vpMbGenericTracker (ViSP's loaders)";
     let config = path_string(CALL, config)?;
+    let camera_file = camera.map(|c| path_string(CALL, c.file)).transpose()?;
+    let camera_name = camera
+        .map(|c| std::ffi::CString::new(c.name).map_err(|_| VispError::invalid(CALL, "camera name holds a NUL")))
+        .transpose()?;
     let model = path_string(CALL, model)?;
     let init = path_string(CALL, init)?;
     let names = images.iter().map(|p| path_string(CALL, p)).collect::<Result<Vec<_>>>()?;
@@ -532,6 +559,8 @@ pub fn reference_track(
     let outcome = call(CALL, |e| unsafe {
         sys::vs_reference_track(
             config.as_ptr(),
+            camera_file.as_ref().map_or(std::ptr::null(), |c| c.as_ptr()),
+            camera_name.as_ref().map_or(std::ptr::null(), |c| c.as_ptr()),
             model.as_ptr(),
             init.as_ptr(),
             i32::from(init_kind == ReferenceInit::Matrix),
