@@ -136,6 +136,8 @@ pub struct CameraFile {
     pub intrinsics: Intrinsics,
     /// `kud`, `kdu` of a `perspectiveProjWithDistortion` model (a tracker XML has none).
     pub distortion: Option<Distortion>,
+    /// The `perspectiveProjWithoutDistortion` model of a camera that has both.
+    pub without_distortion: Option<Intrinsics>,
     /// (width, height) when the file gives it (camera XML does, tracker XML does not).
     pub image_size: Option<(u32, u32)>,
     /// True when the file is a tracker configuration (`<conf>` root, moving-edge settings).
@@ -147,14 +149,16 @@ impl CameraFile {
         CalibratedCamera { intrinsics: self.intrinsics, distortion: self.distortion }
     }
 
-    /// The intrinsics of a camera without distortion; `what` (the use that cannot undistort)
-    /// is named when the file has distortion.
+    /// The intrinsics of the camera's model without distortion (the file's only model, or its
+    /// `perspectiveProjWithoutDistortion` one beside a distorted one); `what` (the use that
+    /// cannot undistort) is named when the file has only a distorted model.
     pub fn undistorted(&self, what: &str) -> Result<Intrinsics, String> {
-        match self.distortion {
-            None => Ok(self.intrinsics),
-            Some(d) => Err(format!(
+        match (self.distortion, self.without_distortion) {
+            (None, _) => Ok(self.intrinsics),
+            (Some(_), Some(intrinsics)) => Ok(intrinsics),
+            (Some(d), None) => Err(format!(
                 "{what} takes a camera without distortion; this one has kud = {}, kdu = {} \
-                 (perspectiveProjWithDistortion): give its perspectiveProjWithoutDistortion model",
+                 (perspectiveProjWithDistortion) and no perspectiveProjWithoutDistortion model",
                 readable(d.kud),
                 readable(d.kdu)
             )),
@@ -228,7 +232,13 @@ pub fn camera_of_document(doc: &roxmltree::Document) -> Result<CameraFile, Parse
             v0: number(camera, "v0", at)?,
         };
         check_focal(&intrinsics)?;
-        return Ok(CameraFile { intrinsics, distortion: None, image_size: None, is_tracker_config });
+        return Ok(CameraFile {
+            intrinsics,
+            distortion: None,
+            without_distortion: None,
+            image_size: None,
+            is_tracker_config,
+        });
     }
     let model_of = |kind: &str| {
         camera
@@ -250,13 +260,21 @@ pub fn camera_of_document(doc: &roxmltree::Document) -> Result<CameraFile, Parse
             false,
         ),
     };
-    let intrinsics = Intrinsics {
-        px: number(model, "px", at)?,
-        py: number(model, "py", at)?,
-        u0: number(model, "u0", at)?,
-        v0: number(model, "v0", at)?,
+    let intrinsics_of = |model: roxmltree::Node, at: &str| -> Result<Intrinsics, ParseError> {
+        let intrinsics = Intrinsics {
+            px: number(model, "px", at)?,
+            py: number(model, "py", at)?,
+            u0: number(model, "u0", at)?,
+            v0: number(model, "v0", at)?,
+        };
+        check_focal(&intrinsics)?;
+        Ok(intrinsics)
     };
-    check_focal(&intrinsics)?;
+    let intrinsics = intrinsics_of(model, at)?;
+    let without_distortion = match model_of("perspectiveProjWithoutDistortion") {
+        Some(plain) if distorted => Some(intrinsics_of(plain, "<camera><model>")?),
+        _ => None,
+    };
     let distortion = if distorted {
         let distortion = Distortion { kud: number(model, "kud", at)?, kdu: number(model, "kdu", at)? };
         distortion.check().map_err(|m| ParseError::Field(format!("{at}: {m}")))?;
@@ -276,7 +294,7 @@ pub fn camera_of_document(doc: &roxmltree::Document) -> Result<CameraFile, Parse
         Ok(value as u32)
     };
     let size = (side("image_width")?, side("image_height")?);
-    Ok(CameraFile { intrinsics, distortion, image_size: Some(size), is_tracker_config: false })
+    Ok(CameraFile { intrinsics, distortion, without_distortion, image_size: Some(size), is_tracker_config: false })
 }
 
 fn child<'a, 'input>(parent: roxmltree::Node<'a, 'input>, name: &str) -> Option<roxmltree::Node<'a, 'input>> {
@@ -322,7 +340,10 @@ mod tests {
         );
         let file = parse_camera_xml(&xml).expect("valid");
         assert_eq!(file.distortion, Some(Distortion { kud: -0.05, kdu: 0.0529 }));
-        assert!(file.undistorted("the renderer").is_err_and(|m| m.contains("kud = -0.05")));
+        assert_eq!(file.undistorted("landmark").map(|i| i.py), Ok(601.0), "the model without distortion beside");
+        let only = xml.replace("perspectiveProjWithoutDistortion", "unknown");
+        let file = parse_camera_xml(&only).expect("valid");
+        assert!(file.undistorted("landmark").is_err_and(|m| m.contains("kud = -0.05")));
         let xml = xml.replace("<kdu>0.0529</kdu>", "<kdu>nan</kdu>");
         match parse_camera_xml(&xml) {
             Err(ParseError::Field(m)) => assert!(m.contains("<kdu>") && m.contains("nan"), "{m}"),

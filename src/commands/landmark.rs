@@ -30,7 +30,8 @@ pub struct Args {
     pub images: String,
     #[command(flatten)]
     pub frames: FrameArgs,
-    /// ViSP camera XML with the eye-to-hand intrinsics (the image size is taken from the images).
+    /// ViSP camera XML with the eye-to-hand intrinsics (the image size is taken from the images);
+    /// without distortion (a perspectiveProjWithDistortion model is refused).
     #[arg(long)]
     pub camera: PathBuf,
     /// Target file (TOML): the tag's family, id, size and centre, and optionally a dot grid; a

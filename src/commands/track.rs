@@ -46,8 +46,9 @@ pub struct Args {
     /// CAD model (.cao).
     #[arg(long)]
     pub model: PathBuf,
-    /// ViSP camera XML or tracker XML (its camera element: px, py, u0, v0). A tracker XML
-    /// (`<conf>`) also sets the moving edges, faces, clipping and level of detail; with a camera
+    /// ViSP camera XML or tracker XML (its camera element: px, py, u0, v0). A camera XML's
+    /// perspectiveProjWithDistortion model (kud, kdu) is used when it has one, else its
+    /// perspectiveProjWithoutDistortion model. A tracker XML (`<conf>`) also sets the moving edges, faces, clipping and level of detail; with a camera
     /// XML the tracker XML beside the model (model.xml for model.cao), when there is one, does.
     #[arg(long)]
     pub camera: PathBuf,
