@@ -19,6 +19,7 @@ use constrained_servo::perception::trust::LandmarkQuality;
 use constrained_servo::perception::trust::TrackingHealth;
 use constrained_servo::robot::{Panda, PandaSettings, VelocityRobot};
 use constrained_servo::tasks::Case;
+use constrained_servo::world::scenario::Scenario;
 use constrained_servo::world::scene::Scene;
 use nalgebra::Point3;
 use std::path::Path;
@@ -31,6 +32,24 @@ fn campaign_of(method: Method, poses: usize, seed: u64) -> (Vec<StopReason>, Vec
         rows.iter().map(|r| r.outcome.violations).collect(),
         rows.iter().map(|r| r.outcome.iterations).collect(),
     )
+}
+
+/// A one-thread campaign of `pairs` with ideal perception.
+fn ideal_campaign<'a>(
+    world: (&'a Scenario, &'a Scene),
+    poses: &'a PoseSet,
+    laws: &'a [ServoingSetup],
+    pairs: std::ops::Range<usize>,
+) -> Campaign<'a> {
+    Campaign {
+        world,
+        poses,
+        laws,
+        mode: PerceptionMode::Ideal,
+        perception: campaign_perception(LandmarkQuality::default()),
+        pairs,
+        threads: 1,
+    }
 }
 
 /// Every pair of `poses` seeded poses with `method`, its paper settings changed by `change`.
@@ -54,15 +73,7 @@ fn campaign_rows(method: Method, poses: usize, seed: u64, change: impl Fn(&mut S
     let mut setup = ServoingSetup::paper(method, &experiment, &scenario);
     change(&mut setup);
     let laws = [setup];
-    let campaign = Campaign {
-        world: (&scenario, &scene),
-        poses: &set,
-        laws: &laws,
-        mode: PerceptionMode::Ideal,
-        perception: campaign_perception(LandmarkQuality::default()),
-        pairs: 0..Pairs { poses }.count(),
-        threads: 1,
-    };
+    let campaign = ideal_campaign((&scenario, &scene), &set, &laws, 0..Pairs { poses }.count());
     let rows: Vec<_> = campaign.pairs.clone().map(|pair| campaign.run_one(0, pair, &|| false)).collect();
     for row in &rows {
         assert_eq!(row.error, None, "pair {} → {}", row.from, row.to);
@@ -125,15 +136,7 @@ fn a_law_on_the_gantry_names_the_missing_feature() {
     let (scenario, scene) = Scene::load(&experiment.world_path).expect("world");
     let set = PoseSet { poses: vec![scene.c_m_o(&scene.f_m_o); 2], joints: None };
     let laws = [ServoingSetup::paper(Method::Weighted(Case::JointLimits), &experiment, &scenario)];
-    let campaign = Campaign {
-        world: (&scenario, &scene),
-        poses: &set,
-        laws: &laws,
-        mode: PerceptionMode::Ideal,
-        perception: campaign_perception(LandmarkQuality::default()),
-        pairs: 0..1,
-        threads: 1,
-    };
+    let campaign = ideal_campaign((&scenario, &scene), &set, &laws, 0..1);
     let row = campaign.run_one(0, 0, &|| false);
     assert!(row.error.as_deref().is_some_and(|e| e.contains("needs the `visp` feature")), "{:?}", row.error);
 }
