@@ -1,9 +1,9 @@
-//! A replay of the experiment: `experiment --save-streams` on a short case 2 (30 iterations,
-//! images), then its `replay.sh` runs `cservo track` on the eye-in-hand stream and
+//! A replay of the experiment: `experiment --save-streams` on a whole case 2 (images, to
+//! convergence), then its `replay.sh` runs `cservo track` on the eye-in-hand stream and
 //! `cservo landmark` on the eye-to-hand stream. Both give the poses the loop measured, frame by
 //! frame, to 1e-9 (the CSVs of the commands have 9 decimals); `track --truth` measures the
-//! tracker against the true poses the run wrote. And the eye-in-hand stream, encoded to a
-//! Motion-JPEG video by OpenCV, is tracked from the video.
+//! tracker against the true poses the run wrote. And the first frames of the eye-in-hand stream,
+//! encoded to a Motion-JPEG video by OpenCV, are tracked from the video.
 
 use opencv::core::Size;
 use opencv::prelude::*;
@@ -14,31 +14,20 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-const ITERATIONS: usize = 30;
+/// The frames encoded to a video.
+const VIDEO_FRAMES: usize = 31;
 
-fn repo(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
-}
-
-/// The streams folder of one short case-2 run with images, made once for the file's tests.
+/// The streams folder of one whole case-2 run with images (the default scenario), made once for
+/// the file's tests.
 fn streams() -> &'static Path {
     static STREAMS: OnceLock<PathBuf> = OnceLock::new();
     STREAMS.get_or_init(|| {
         let dir = std::env::temp_dir().join(format!("cservo-replay-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).expect("temp dir");
-        let default = std::fs::read_to_string(repo("data/scenarios/experiment_default.toml")).expect("scenario");
-        let world = repo("data/scenarios/paper_world.toml");
-        let short = default
-            .replace("world = \"paper_world.toml\"", &format!("world = \"{}\"", world.display()))
-            .replace("max_iterations = 2500", &format!("max_iterations = {ITERATIONS}"));
-        assert_ne!(short, default, "the default scenario's world and limit lines changed");
-        std::fs::write(dir.join("short.toml"), short).expect("short scenario");
         let out = dir.join("out");
         let run = Command::new(env!("CARGO_BIN_EXE_cservo"))
-            .args(["experiment", "--case", "2", "--perception", "images", "--save-streams", "--quiet", "--scenario"])
-            .arg(dir.join("short.toml"))
-            .arg("--out")
+            .args(["experiment", "--case", "2", "--perception", "images", "--save-streams", "--quiet", "--out"])
             .arg(&out)
             .output()
             .expect("cservo experiment");
@@ -92,10 +81,11 @@ fn summary(path: &Path) -> Value {
 #[test]
 fn the_streams_replay_to_the_measurements_of_the_loop() {
     let streams = streams();
-    for sub in ["eye_in_hand", "eye_to_hand"] {
-        let count = std::fs::read_dir(streams.join(sub)).expect(sub).count();
-        assert_eq!(count, ITERATIONS + 1, "{sub}: one image per iteration, the last one included");
-    }
+    let frames_in = |sub: &str| std::fs::read_dir(streams.join(sub)).expect(sub).count();
+    let count = frames_in("eye_in_hand");
+    assert_eq!(frames_in("eye_to_hand"), count, "one image of each view per iteration");
+    // The whole run: converged, past the frames where a replay once drifted (106 on).
+    assert!(count > 200, "case 2 ran {count} iterations");
     // The folder alone, moved away from the run's scenario and output, replayed from another
     // working directory: replay.sh reads only its own files.
     let moved = std::env::temp_dir().join(format!("cservo-replay-moved-{}", std::process::id()));
@@ -113,14 +103,14 @@ fn the_streams_replay_to_the_measurements_of_the_loop() {
     assert!(!script.contains(".toml'") && script.contains("--target landmark.toml"), "{script}");
 
     let (in_loop, frames) = poses(&streams.join("eye_in_hand_measured.csv"));
-    assert_eq!(frames, (0..=ITERATIONS).collect::<Vec<_>>());
-    assert_eq!(in_loop.len(), ITERATIONS + 1, "the object was tracked in every iteration");
+    assert_eq!(frames, (0..count).collect::<Vec<_>>(), "one row per image, the last one included");
+    assert_eq!(in_loop.len(), count, "the object was tracked in every iteration");
     let (tracked, _) = poses(&streams.join("replay/track/poses.csv"));
     let object_gap = widest_gap(&in_loop, &tracked);
     assert!(object_gap <= 1e-9, "cservo track is {object_gap:e} from the loop's cMo");
 
     let (in_loop, _) = poses(&streams.join("eye_to_hand_measured.csv"));
-    assert_eq!(in_loop.len(), ITERATIONS + 1, "case 2 localized the landmark in every iteration");
+    assert_eq!(in_loop.len(), count, "case 2 localized the landmark in every iteration");
     let (localized, _) = poses(&streams.join("replay/landmark/landmark.csv"));
     let landmark_gap = widest_gap(&in_loop, &localized);
     assert!(landmark_gap <= 1e-9, "cservo landmark is {landmark_gap:e} from the loop's c2Mo2");
@@ -128,7 +118,7 @@ fn the_streams_replay_to_the_measurements_of_the_loop() {
     // Against the truth the run wrote: every frame measured, the worst and mean in the summary.
     let s = summary(&streams.join("replay/track/summary.json"));
     assert_eq!(s["status"], "completed", "{s}");
-    assert_eq!(s["frames_against_truth"].as_u64(), Some(ITERATIONS as u64 + 1), "{s}");
+    assert_eq!(s["frames_against_truth"].as_u64(), Some(count as u64), "{s}");
     let worst = s["worst_translation_error_m"].as_f64().expect("worst translation");
     let mean = s["mean_translation_error_m"].as_f64().expect("mean translation");
     let worst_rotation = s["worst_rotation_error_rad"].as_f64().expect("worst rotation");
@@ -152,7 +142,7 @@ fn the_recorded_stream_is_tracked_from_a_video() {
     let fourcc = VideoWriter::fourcc('M', 'J', 'P', 'G').expect("fourcc");
     let opened = writer.open(&video, fourcc, 30.0, Size::new(640, 480), false).expect("open");
     assert!(opened, "OpenCV cannot write {}", video.display());
-    for k in 0..=ITERATIONS {
+    for k in 0..VIDEO_FRAMES {
         let frame = opencv::imgcodecs::imread(
             streams.join(format!("eye_in_hand/{k:05}.pgm")),
             opencv::imgcodecs::IMREAD_GRAYSCALE,
@@ -183,7 +173,7 @@ fn the_recorded_stream_is_tracked_from_a_video() {
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let s = summary(&out.join("summary.json"));
     assert_eq!(s["stream_kind"], "video");
-    assert_eq!(s["frames"].as_u64(), Some(ITERATIONS as u64 + 1), "{s}");
+    assert_eq!(s["frames"].as_u64(), Some(VIDEO_FRAMES as u64), "{s}");
     assert_eq!(s["frames_lost"], 0, "{s}");
     let worst = s["worst_translation_error_m"].as_f64().expect("worst");
     assert!(worst < 3e-3, "from the video: {worst:e} m worst from the truth");

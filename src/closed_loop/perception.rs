@@ -11,7 +11,7 @@ use crate::world::scene::Scene;
 use nalgebra::Vector6;
 #[cfg(feature = "visp")]
 use {
-    crate::geometry::exponential_map,
+    crate::geometry::{exponential_map, pose_from_vector, pose_to_vector},
     crate::image::GrayImage,
     crate::perception::landmark::{LandmarkModel, LandmarkTracker},
     crate::perception::measurement::{LandmarkMeasurement, Lost, Sensor},
@@ -296,7 +296,9 @@ impl ImagePerception {
         p.timings.frames += 1;
         let clock = std::time::Instant::now();
         if let Some(tracker) = p.setup.take() {
-            let start = scene.c_m_o(f_m_c);
+            // The true cMo as ViSP's `.pos` carries it (t, θu): the streams' `eye_in_hand.pos`
+            // holds these very bits, so that a replay starts, and then tracks, exactly as here.
+            let start = pose_from_vector(&pose_to_vector(&scene.c_m_o(f_m_c)));
             let field_of_view = FieldOfView {
                 nodes: scene.object.nodes.iter().map(|n| Point3::from(*n)).collect(),
                 camera: scene.eye_in_hand.intrinsics.into(),
