@@ -176,6 +176,19 @@ pub enum CameraFileError {
     Field { path: String, message: String },
 }
 
+/// Which `<camera>` of a `vpXmlParserCamera` file to read, as `vpXmlParserCamera::parse` is told:
+/// by its `<name>` and by the size of the images it calibrated (within
+/// [`IMAGE_SIZE_TOLERANCE_PX`]). What is not given does not filter.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct CameraChoice {
+    pub name: Option<String>,
+    pub image_size: Option<(u32, u32)>,
+}
+
+/// How far (pixels, exclusive) a camera's image size may be from the images' and still be
+/// chosen: ViSP's `allowedPixelDiffOnImageSize` (some grabbers give 648×488 for 640×480).
+pub const IMAGE_SIZE_TOLERANCE_PX: u32 = 15;
+
 /// Reads intrinsics from a ViSP XML file: either a tracker configuration (`<conf><camera>` with
 /// `px py u0 v0`, as `mbt/cube.xml`) or a `vpXmlParserCamera` file (`<root><camera>` with
 /// `image_width`, `image_height` and a `<model>` of type `perspectiveProjWithDistortion`, with
@@ -183,11 +196,13 @@ pub enum CameraFileError {
 /// `vpXmlParserCamera::parse` reads the model its caller asks for; this reads the one with
 /// distortion when the camera has both (a calibrated lens), else the one without. The
 /// tracker XML's `<camera>` has no distortion (ViSP's tracker parser reads px py u0 v0 alone).
-/// The first `<camera>` is used. A missing or non-numeric field is an error naming it.
-pub fn read_camera_xml(path: &Path) -> Result<CameraFile, CameraFileError> {
+/// A file of several cameras is read as ViSP reads it: the one `<camera>` that `choice` selects
+/// (none, or more than one, is an error listing them). A missing or non-numeric field is an
+/// error naming it.
+pub fn read_camera_xml(path: &Path, choice: &CameraChoice) -> Result<CameraFile, CameraFileError> {
     let shown = path.display().to_string();
     let text = read_text(path).map_err(|source| CameraFileError::Read { path: shown.clone(), source })?;
-    parse_camera_xml(&text).map_err(|e| match e {
+    parse_camera_xml(&text, choice).map_err(|e| match e {
         ParseError::Xml(message) => CameraFileError::Xml { path: shown, message },
         ParseError::Field(message) => CameraFileError::Field { path: shown, message },
     })
@@ -203,19 +218,87 @@ pub enum ParseError {
 }
 
 /// Parses the text of a camera XML (see [`read_camera_xml`]).
-pub fn parse_camera_xml(text: &str) -> Result<CameraFile, ParseError> {
+pub fn parse_camera_xml(text: &str, choice: &CameraChoice) -> Result<CameraFile, ParseError> {
     let doc = parse_xml(text).map_err(ParseError::Xml)?;
-    camera_of_document(&doc)
+    camera_of_document(&doc, choice)
 }
 
-/// The camera of a parsed ViSP XML (tracker configuration or `vpXmlParserCamera` file).
-pub fn camera_of_document(doc: &roxmltree::Document) -> Result<CameraFile, ParseError> {
+/// The trimmed text of `parent`'s child `name`.
+fn text_of<'a>(parent: roxmltree::Node<'a, '_>, name: &str) -> Option<&'a str> {
+    child(parent, name).and_then(|n| n.text()).map(str::trim)
+}
+
+/// The `<camera>` of `root` that `choice` selects, as `vpXmlParserCamera::parse` does: its
+/// `<name>` equal to the name asked for, its `image_width` and `image_height` each less than
+/// [`IMAGE_SIZE_TOLERANCE_PX`] from the size asked for.
+fn chosen_camera<'a, 'input>(
+    root: roxmltree::Node<'a, 'input>,
+    choice: &CameraChoice,
+) -> Result<roxmltree::Node<'a, 'input>, ParseError> {
+    let cameras: Vec<_> = root.children().filter(|n| n.has_tag_name("camera")).collect();
+    let size_of = |camera: roxmltree::Node| -> Option<(u32, u32)> {
+        Some((text_of(camera, "image_width")?.parse().ok()?, text_of(camera, "image_height")?.parse().ok()?))
+    };
+    let near = |a: u32, b: u32| a.abs_diff(b) < IMAGE_SIZE_TOLERANCE_PX;
+    let matches = |camera: &roxmltree::Node| {
+        choice.name.as_deref().is_none_or(|name| text_of(*camera, "name") == Some(name))
+            && choice
+                .image_size
+                .is_none_or(|(w, h)| matches!(size_of(*camera), Some((cw, ch)) if near(cw, w) && near(ch, h)))
+    };
+    let chosen: Vec<_> = cameras.iter().filter(|c| matches(c)).collect();
+    match chosen.as_slice() {
+        [one] => Ok(**one),
+        _ if cameras.is_empty() => {
+            Err(ParseError::Field(format!("no <camera> element under <{}>", root.tag_name().name())))
+        }
+        found => {
+            let listed: Vec<String> = cameras
+                .iter()
+                .map(|c| {
+                    let name = text_of(*c, "name").unwrap_or("(no name)");
+                    match size_of(*c) {
+                        Some((w, h)) => format!("`{name}` {w}×{h}"),
+                        None => format!("`{name}` (no image size)"),
+                    }
+                })
+                .collect();
+            let mut asked = Vec::new();
+            if let Some(name) = &choice.name {
+                asked.push(format!("name `{name}`"));
+            }
+            if let Some((w, h)) = choice.image_size {
+                asked.push(format!("images of {w}×{h} (± {} px, as ViSP)", IMAGE_SIZE_TOLERANCE_PX - 1));
+            }
+            let asked = if asked.is_empty() { "no name or image size".to_owned() } else { asked.join(" and ") };
+            let verdict = if found.is_empty() {
+                "no <camera> matches"
+            } else {
+                "more than one <camera> matches (give the camera's name)"
+            };
+            Err(ParseError::Field(format!("{verdict} {asked}; the file has {}", listed.join(", "))))
+        }
+    }
+}
+
+/// The camera of a parsed ViSP XML (tracker configuration or `vpXmlParserCamera` file), the one
+/// `choice` selects (a tracker configuration's single `<camera>` has no name: a name is refused).
+pub fn camera_of_document(doc: &roxmltree::Document, choice: &CameraChoice) -> Result<CameraFile, ParseError> {
     let root = doc.root_element();
-    let camera = root
-        .children()
-        .find(|n| n.has_tag_name("camera"))
-        .ok_or_else(|| ParseError::Field(format!("no <camera> element under <{}>", root.tag_name().name())))?;
     let is_tracker_config = root.has_tag_name("conf");
+    let camera = if is_tracker_config {
+        if let Some(name) = &choice.name {
+            return Err(ParseError::Field(format!(
+                "a camera named `{name}` was asked for; a tracker XML's <camera> has no name"
+            )));
+        }
+        // ViSP's tracker parser reads every <camera> in turn: the last one holds.
+        root.children()
+            .rfind(|n| n.has_tag_name("camera"))
+            .ok_or_else(|| ParseError::Field("no <camera> element under <conf>".into()))?
+    } else {
+        chosen_camera(root, choice)?
+    };
     let number = |parent: roxmltree::Node, name: &str, at: &str| -> Result<f64, ParseError> {
         let node = child(parent, name).ok_or_else(|| ParseError::Field(format!("missing field <{name}> in {at}")))?;
         let text = node.text().unwrap_or("").trim();
@@ -312,10 +395,55 @@ mod tests {
     #[test]
     fn tracker_config_camera() {
         let xml = "<?xml version=\"1.0\"?><conf><camera><u0>338.7</u0><v0>234.5</v0><px>547.7</px><py>542.0</py></camera></conf>";
-        let file = parse_camera_xml(xml).expect("valid");
+        let file = parse_camera_xml(xml, &CameraChoice::default()).expect("valid");
         assert_eq!(file.intrinsics.px, 547.7);
         assert!(file.is_tracker_config);
         assert_eq!(file.image_size, None);
+    }
+
+    /// Three cameras: `a` 640×480 (px 600), `b` 320×240 (px 300), `a` 1280×960 (px 1200).
+    fn three_cameras() -> String {
+        let camera = |name: &str, w: u32, h: u32, px: u32| {
+            format!(
+                "<camera><name>{name}</name><image_width>{w}</image_width><image_height>{h}</image_height>\
+                 <model><type>perspectiveProjWithoutDistortion</type><px>{px}</px><py>{px}</py>\
+                 <u0>{}</u0><v0>{}</v0></model></camera>",
+                w / 2,
+                h / 2
+            )
+        };
+        format!(
+            "<root>{}{}{}</root>",
+            camera("a", 640, 480, 600),
+            camera("b", 320, 240, 300),
+            camera("a", 1280, 960, 1200)
+        )
+    }
+
+    #[test]
+    fn the_camera_is_chosen_by_name_and_image_size_as_visp_does() {
+        let xml = three_cameras();
+        let px = |name: Option<&str>, image_size: Option<(u32, u32)>| {
+            let choice = CameraChoice { name: name.map(str::to_owned), image_size };
+            parse_camera_xml(&xml, &choice).map(|f| f.intrinsics.px).map_err(|e| match e {
+                ParseError::Xml(m) | ParseError::Field(m) => m,
+            })
+        };
+        assert_eq!(px(Some("b"), None).ok(), Some(300.0));
+        assert_eq!(px(None, Some((640, 480))).ok(), Some(600.0));
+        // A grabber's 648×488 is ViSP's 640×480 (less than 15 px off); 655 is not.
+        assert_eq!(px(None, Some((648, 488))).ok(), Some(600.0));
+        assert_eq!(px(Some("a"), Some((1280, 960))).ok(), Some(1200.0));
+        let ambiguous = px(Some("a"), None).expect_err("two cameras named a");
+        assert!(ambiguous.contains("more than one") && ambiguous.contains("`a` 1280×960"), "{ambiguous}");
+        let none = px(None, Some((655, 480))).expect_err("no camera of that size");
+        assert!(none.contains("no <camera> matches images of 655×480"), "{none}");
+        let unnamed = px(Some("c"), Some((640, 480))).expect_err("no camera c");
+        assert!(unnamed.contains("name `c`") && unnamed.contains("`b` 320×240"), "{unnamed}");
+        assert!(px(None, None).expect_err("three cameras").contains("more than one"));
+        let config = "<conf><camera><u0>1</u0><v0>1</v0><px>500</px><py>500</py></camera></conf>";
+        let choice = CameraChoice { name: Some("a".into()), image_size: None };
+        assert!(parse_camera_xml(config, &choice).is_err(), "a tracker XML's camera has no name");
     }
 
     #[test]
@@ -323,7 +451,7 @@ mod tests {
         let xml = "<root><camera><name>c</name><image_width>640</image_width><image_height>480</image_height>\
             <model><type>perspectiveProjWithoutDistortion</type><px>600</px><py>601</py><u0>320</u0><v0>240</v0></model>\
             </camera></root>";
-        let file = parse_camera_xml(xml).expect("valid");
+        let file = parse_camera_xml(xml, &CameraChoice::default()).expect("valid");
         assert_eq!(file.image_size, Some((640, 480)));
         assert_eq!(file.intrinsics.py, 601.0);
     }
@@ -338,19 +466,19 @@ mod tests {
             model("perspectiveProjWithoutDistortion", ""),
             model("perspectiveProjWithDistortion", "<kud>-0.05</kud><kdu>0.0529</kdu>")
         );
-        let file = parse_camera_xml(&xml).expect("valid");
+        let file = parse_camera_xml(&xml, &CameraChoice::default()).expect("valid");
         assert_eq!(file.distortion, Some(Distortion { kud: -0.05, kdu: 0.0529 }));
         assert_eq!(file.undistorted("landmark").map(|i| i.py), Ok(601.0), "the model without distortion beside");
         let only = xml.replace("perspectiveProjWithoutDistortion", "unknown");
-        let file = parse_camera_xml(&only).expect("valid");
+        let file = parse_camera_xml(&only, &CameraChoice::default()).expect("valid");
         assert!(file.undistorted("landmark").is_err_and(|m| m.contains("kud = -0.05")));
         let xml = xml.replace("<kdu>0.0529</kdu>", "<kdu>nan</kdu>");
-        match parse_camera_xml(&xml) {
+        match parse_camera_xml(&xml, &CameraChoice::default()) {
             Err(ParseError::Field(m)) => assert!(m.contains("<kdu>") && m.contains("nan"), "{m}"),
             other => panic!("expected a field error, got {other:?}"),
         }
         let xml = xml.replace("<kdu>nan</kdu>", "");
-        match parse_camera_xml(&xml) {
+        match parse_camera_xml(&xml, &CameraChoice::default()) {
             Err(ParseError::Field(m)) => assert!(m.contains("missing field <kdu>"), "{m}"),
             other => panic!("expected a field error, got {other:?}"),
         }
@@ -376,12 +504,12 @@ mod tests {
     #[test]
     fn missing_field_is_named() {
         let xml = "<conf><camera><u0>1</u0><v0>2</v0><px>3</px></camera></conf>";
-        match parse_camera_xml(xml) {
+        match parse_camera_xml(xml, &CameraChoice::default()) {
             Err(ParseError::Field(m)) => assert!(m.contains("<py>"), "{m}"),
             _ => panic!("expected a field error"),
         }
         let xml = "<conf><camera><u0>1</u0><v0>2</v0><px>3</px><py>abc</py></camera></conf>";
-        match parse_camera_xml(xml) {
+        match parse_camera_xml(xml, &CameraChoice::default()) {
             Err(ParseError::Field(m)) => assert!(m.contains("abc"), "{m}"),
             _ => panic!("expected a field error"),
         }

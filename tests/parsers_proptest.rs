@@ -1,7 +1,7 @@
 //! No text given to the input parsers panics: arbitrary strings and mutations of valid files
 //! (a byte changed, a span deleted or repeated, a number replaced by an extreme one).
 
-use constrained_servo::camera::{parse_camera_xml, Intrinsics};
+use constrained_servo::camera::{parse_camera_xml, CameraChoice, Intrinsics};
 use constrained_servo::campaign::poses::parse_poses;
 use constrained_servo::geometry::parse_pose_text;
 use constrained_servo::perception::init_pose::{parse_init_points_text, parse_init_pose, parse_yaml_pose};
@@ -56,7 +56,7 @@ const EXTREMES: [&str; 12] = [
 fn parse_everything(text: &str) {
     let camera = Intrinsics { px: 600.0, py: 600.0, u0: 320.0, v0: 240.0 }.into();
     let nodes = [Point3::new(0.0, 0.0, 0.0), Point3::new(0.05, 0.0, 0.0)];
-    let _ = parse_camera_xml(text);
+    let _ = parse_camera_xml(text, &CameraChoice::default());
     let _ = parse_tracker_config(text);
     let _ = parse_cao(text);
     let _ = parse_pose_text(text);

@@ -2,7 +2,7 @@
 //! frame by frame and tracked, `--first/--last/--step`, and the initial pose from a YAML matrix
 //! and from ViSP's `initFromPoints` file.
 
-use constrained_servo::camera::read_camera_xml;
+use constrained_servo::camera::{read_camera_xml, CameraChoice};
 use constrained_servo::geometry::{pose_to_vector, read_pose_file, Pose};
 use constrained_servo::image::GrayImage;
 use constrained_servo::perception::init_pose::{read_init_pose, read_init_pose_with_pixels, InitFormat};
@@ -64,6 +64,7 @@ fn request(images: String, frames: FrameRange, init: PathBuf, out: PathBuf) -> T
         frames,
         model: mbt("cube.cao"),
         camera: mbt("cube.xml"),
+        camera_name: None,
         init,
         init_pixels: None,
         out,
@@ -212,7 +213,7 @@ fn links_that_do_not_resolve_and_non_files_are_named() {
 #[test]
 fn init_pose_from_a_yaml_matrix_and_from_init_points() {
     let dir = scratch("init");
-    let camera = read_camera_xml(&mbt("cube.xml")).expect("camera").camera();
+    let camera = read_camera_xml(&mbt("cube.xml"), &CameraChoice::default()).expect("camera").camera();
     let truth = read_pose_file(&mbt("cube.0.pos")).expect("cube.0.pos");
 
     // What vpHomogeneousMatrix::saveYAML writes: 6 significant digits, a header line.

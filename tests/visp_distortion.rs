@@ -4,7 +4,7 @@
 //! `loadConfigFile(cube.xml)`, `loadModel` and the camera read by `vpXmlParserCamera`: equal
 //! poses frame by frame, the first included; and the distortion changes them measurably.
 
-use constrained_servo::camera::read_camera_xml;
+use constrained_servo::camera::{read_camera_xml, CameraChoice};
 use constrained_servo::geometry::Pose;
 use constrained_servo::perception::model_tracking::{TrackerKind, TrackingHealth};
 use constrained_servo::perception::stream::{FrameRange, ImagePattern};
@@ -31,6 +31,7 @@ fn ours(camera: &Path, name: &str) -> Vec<Pose> {
         frames: FrameRange { first: Some(0), last: Some(LAST), step: 1 },
         model: mbt("cube.cao"),
         camera: camera.to_path_buf(),
+        camera_name: None,
         init: mbt("cube.0.pos"),
         init_pixels: None,
         out: out.clone(),
@@ -67,7 +68,7 @@ fn worst(a: &[Pose], b: &[Pose]) -> (f64, f64) {
 
 #[test]
 fn distorted_cube_as_visp_tracks_it() {
-    let file = read_camera_xml(&distorted_camera()).expect("camera");
+    let file = read_camera_xml(&distorted_camera(), &CameraChoice::default()).expect("camera");
     let distortion = file.distortion.expect("the distortion model is read");
     assert_eq!((distortion.kud, distortion.kdu), (-0.05, 0.05292));
     let pattern = ImagePattern::parse(&mbt("cube/image%04d.pgm").to_string_lossy()).expect("pattern");

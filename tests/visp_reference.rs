@@ -47,6 +47,7 @@ fn compare(sequence: &Sequence) {
         frames: FrameRange { first: Some(*sequence.numbers.start()), last: Some(*sequence.numbers.end()), step: 1 },
         model: data(sequence.model),
         camera: data(sequence.config),
+        camera_name: None,
         init: data(sequence.init),
         init_pixels: None,
         out: out.clone(),

@@ -1,5 +1,6 @@
 //! The edge tracker on ViSP's own `mbt/cube` sequence, and its error paths.
 
+use constrained_servo::camera::CameraChoice;
 use constrained_servo::geometry::{pose_from_vector, read_pose_file};
 use constrained_servo::image::GrayImage;
 use constrained_servo::perception::model_tracking::{tracker_from_files, FrameStatus, TrackerKind, TrackingHealth};
@@ -26,6 +27,7 @@ fn cube_request(out: PathBuf) -> TrackRequest {
         frames: FrameRange::default(),
         model: mbt("cube.cao"),
         camera: mbt("cube.xml"),
+        camera_name: None,
         init: mbt("cube.0.pos"),
         init_pixels: None,
         out,
@@ -127,7 +129,8 @@ fn cblas_is_gsls_which_keeps_no_state() {
 
 fn loaded_tracker() -> EdgeTracker {
     let (tracker, _) =
-        tracker_from_files(&mbt("cube.cao"), &mbt("cube.xml"), None, TrackerKind::Edge).expect("cube tracker");
+        tracker_from_files(&mbt("cube.cao"), &mbt("cube.xml"), &CameraChoice::default(), None, TrackerKind::Edge)
+            .expect("cube tracker");
     tracker
 }
 
@@ -255,7 +258,7 @@ fn shipped_camera_files_match_the_scenarios() {
         ("data/cameras/eye_in_hand.xml", scenario.eye_in_hand_camera()),
         ("data/cameras/eye_to_hand.xml", scenario.eye_to_hand_camera()),
     ] {
-        let read = read_camera_xml(Path::new(file)).expect(file);
+        let read = read_camera_xml(Path::new(file), &CameraChoice::default()).expect(file);
         assert_eq!(read.intrinsics, camera.intrinsics, "{file}");
         assert_eq!(read.image_size, Some((camera.width, camera.height)), "{file}");
     }
@@ -342,4 +345,43 @@ fn tracking_from_a_prediction_gives_the_restart_then_track_result() {
     let err = one_call.track_from(&GrayImage::read(&mbt("cube/image0031.pgm")).expect("image"), &nan).expect_err("NaN");
     assert_eq!(err.kind, ErrorKind::InvalidArgument);
     assert!(err.message.contains("non-finite"), "{err}");
+}
+
+/// A camera file of several cameras, read as `vpXmlParserCamera::parse` reads it: the one of the
+/// images' size (and of `--camera-name`, when given), or an error listing the file's cameras.
+#[test]
+fn the_camera_is_chosen_from_a_file_of_several_as_visp_does() {
+    let dir = scratch("cameras");
+    let camera = |name: &str, (w, h): (u32, u32), (px, py, u0, v0): (f64, f64, f64, f64)| {
+        format!(
+            "  <camera>\n    <name>{name}</name>\n    <image_width>{w}</image_width>\n    <image_height>{h}</image_height>\n    \
+             <model><type>perspectiveProjWithoutDistortion</type><px>{px}</px><py>{py}</py><u0>{u0}</u0><v0>{v0}</v0></model>\n  </camera>\n"
+        )
+    };
+    // The cube's intrinsics (mbt/cube.xml) at 640×480, beside two decoys.
+    let cube = (547.7367575, 542.0744058, 338.7036994, 234.5083345);
+    let file = dir.join("cameras.xml");
+    let text = format!(
+        "<?xml version=\"1.0\"?>\n<root>\n{}{}{}</root>\n",
+        camera("wide", (320, 240), (270.0, 270.0, 160.0, 120.0)),
+        camera("cube", (640, 480), cube),
+        camera("cube", (320, 240), (273.9, 271.0, 169.4, 117.3))
+    );
+    std::fs::write(&file, text).expect("camera file");
+    let frames = FrameRange { first: None, last: Some(10), step: 1 };
+    let with = |name: Option<&str>, out: &str| TrackRequest {
+        frames,
+        camera: file.clone(),
+        camera_name: name.map(str::to_owned),
+        ..cube_request(dir.join(out))
+    };
+    let reference = run(&TrackRequest { frames, ..cube_request(dir.join("reference")) }).expect("cube.xml");
+    let csv = std::fs::read(&reference.csv).expect("csv");
+    for (name, out) in [(None, "by-size"), (Some("cube"), "by-name")] {
+        let chosen = run(&with(name, out)).expect("the cube's camera");
+        assert_eq!(std::fs::read(&chosen.csv).expect("csv"), csv, "{name:?}: the poses of cube.xml's camera");
+    }
+    let refused = run(&with(Some("wide"), "wide")).map(|_| ()).expect_err("no wide camera at 640×480");
+    let message = refused.to_string();
+    assert!(message.contains("name `wide` and images of 640×480") && message.contains("`cube` 320×240"), "{message}");
 }

@@ -9,7 +9,7 @@
 //! `--overlay`, one PNG per frame.
 
 use super::run_control::{self, RunEnd};
-use crate::camera::{read_camera_xml, CameraFileError};
+use crate::camera::{read_camera_xml, CameraChoice, CameraFileError};
 use crate::commands::track::{FrameArgs, IMAGES_HELP};
 use crate::geometry::{pose_to_vector, Pose};
 use crate::image::GrayImage;
@@ -34,6 +34,10 @@ pub struct Args {
     /// without distortion (a perspectiveProjWithDistortion model is refused).
     #[arg(long)]
     pub camera: PathBuf,
+    /// The camera to read from a camera XML of several, by its <name> (ViSP's cam_name); of
+    /// those, the one calibrated for the images' size (less than 15 px off, as ViSP) is read.
+    #[arg(long, value_name = "NAME")]
+    pub camera_name: Option<String>,
     /// Target file (TOML): the tag's family, id, size and centre, and optionally a dot grid; a
     /// tag alone is localized from its corners. See docs/formats.md. (Default: the experiment's
     /// landmark, data/targets/paper_landmark.toml, which the binary carries.)
@@ -96,6 +100,7 @@ pub fn main(args: Args) -> Result<(), String> {
         images: args.images,
         frames: args.frames.range(),
         camera: args.camera,
+        camera_name: args.camera_name,
         target,
         out: args.out,
         force: args.force,
@@ -153,6 +158,8 @@ pub struct LandmarkRequest {
     pub frames: FrameRange,
     /// ViSP camera XML (intrinsics; the image size is taken from the images).
     pub camera: PathBuf,
+    /// The `<name>` of the camera to read from a file of several.
+    pub camera_name: Option<String>,
     pub target: TargetSource,
     pub out: PathBuf,
     /// Replace an earlier output of cservo in `out`.
@@ -224,12 +231,16 @@ pub fn run_watched(
     on_frame: &mut dyn FnMut(usize, &LandmarkFrame),
 ) -> Result<LandmarkReport, LandmarkCommandError> {
     let mut stream = open_stream(&request.images, request.frames)?;
+    let first = stream.next().ok_or_else(|| LandmarkCommandError::NoFrame { stream: request.images.clone() })??;
+    let choice = CameraChoice {
+        name: request.camera_name.clone(),
+        image_size: Some((first.image.width(), first.image.height())),
+    };
     // libapriltag's tag pose is a pinhole one: a distorted camera is refused, not ignored.
-    let camera = read_camera_xml(&request.camera)?
+    let camera = read_camera_xml(&request.camera, &choice)?
         .undistorted("cservo landmark (libapriltag's tag pose)")
         .map_err(|message| CameraFileError::Field { path: request.camera.display().to_string(), message })?;
     let target = load_target(&request.target)?;
-    let first = stream.next().ok_or_else(|| LandmarkCommandError::NoFrame { stream: request.images.clone() })??;
     let model = CameraModel { intrinsics: camera, width: first.image.width(), height: first.image.height() };
     let frame_error = |frame: usize, name: &str, source: LandmarkError| LandmarkCommandError::Frame {
         frame,

@@ -52,6 +52,10 @@ pub struct Args {
     /// XML the tracker XML beside the model (model.xml for model.cao), when there is one, does.
     #[arg(long)]
     pub camera: PathBuf,
+    /// The camera to read from a camera XML of several, by its <name> (ViSP's cam_name); of
+    /// those, the one calibrated for the images' size (less than 15 px off, as ViSP) is read.
+    #[arg(long, value_name = "NAME")]
+    pub camera_name: Option<String>,
     /// Initial pose cMo on the first frame used: a ViSP .pos (tx ty tz θux θuy θuz, as
     /// mbt/cube.0.pos), a 4x4 matrix in text (16 numbers, vpHomogeneousMatrix::save, the --truth
     /// format, as mbt-depth/Castle-simu/CameraPose/Camera_001.txt), a vpHomogeneousMatrix or
@@ -155,6 +159,7 @@ pub fn main(args: Args) -> Result<(), String> {
         frames: args.frames.range(),
         model: args.model,
         camera: args.camera,
+        camera_name: args.camera_name,
         init: args.init,
         init_pixels: args.init_pixels,
         out: args.out,

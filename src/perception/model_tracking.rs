@@ -1,7 +1,7 @@
 //! The eye-in-hand object: ViSP's edge tracker on a CAD model, with a health check that marks
 //! a frame lost instead of reporting a wrong pose.
 
-use crate::camera::{read_camera_xml, CalibratedCamera, CameraFileError};
+use crate::camera::{read_camera_xml, CalibratedCamera, CameraChoice, CameraFileError};
 use crate::geometry::Pose;
 use crate::image::GrayImage;
 use crate::perception::tracker_config::{TrackerConfig, TrackerConfigError};
@@ -20,7 +20,8 @@ pub enum TrackerSetupError {
     Model(#[from] crate::world::cad::CadError),
 }
 
-/// Builds an edge tracker from a model file and a ViSP XML. A tracker configuration
+/// Builds an edge tracker from a model file and a ViSP XML (its camera the one `choice` selects,
+/// as `vpXmlParserCamera::parse`). A tracker configuration
 /// (`<conf>`, as `mbt/cube.xml`) is checked in Rust and applied whole (moving edges, camera,
 /// faces, clipping, level of detail); a camera file sets the intrinsics, and the tracker
 /// configuration beside the model (`model.xml` for `model.cao`, as the experiment reads it),
@@ -31,10 +32,11 @@ pub enum TrackerSetupError {
 pub fn tracker_from_files(
     model: &Path,
     camera: &Path,
+    choice: &CameraChoice,
     moving_edge: Option<&MovingEdgeSettings>,
     kind: TrackerKind,
 ) -> Result<(EdgeTracker, CalibratedCamera), TrackerSetupError> {
-    let file = read_camera_xml(camera)?;
+    let file = read_camera_xml(camera, choice)?;
     let mut tracker = EdgeTracker::new()?;
     let beside_model = model.with_extension("xml");
     let config = if file.is_tracker_config {

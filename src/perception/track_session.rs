@@ -8,6 +8,7 @@
 //! counts, the worst and mean errors), and with overlays one PNG per frame with the model
 //! projected at the tracked pose.
 
+use crate::camera::CameraChoice;
 use crate::geometry::{pose_to_vector, Pose, PoseFileError};
 use crate::image::GrayImage;
 use crate::input::read_text;
@@ -50,6 +51,9 @@ pub struct TrackRequest {
     pub frames: FrameRange,
     pub model: PathBuf,
     pub camera: PathBuf,
+    /// The `<name>` of the camera to read from a file of several (`vpXmlParserCamera`'s
+    /// `cam_name`); the one calibrated for the images' size is chosen either way.
+    pub camera_name: Option<String>,
     pub init: PathBuf,
     /// The pixels (`u v` per point) of an `initClick` `init`, when given apart.
     pub init_pixels: Option<PathBuf>,
@@ -200,13 +204,17 @@ pub struct Session {
 impl Session {
     pub fn open(request: &TrackRequest) -> Result<Self, TrackError> {
         let mut stream = open_stream(&request.images, request.frames)?;
-        let (tracker, camera) = tracker_from_files(&request.model, &request.camera, None, request.tracker)?;
+        let first = stream.next().ok_or_else(|| TrackError::NoFrame { stream: request.images.clone() })??;
+        let choice = CameraChoice {
+            name: request.camera_name.clone(),
+            image_size: Some((first.image.width(), first.image.height())),
+        };
+        let (tracker, camera) = tracker_from_files(&request.model, &request.camera, &choice, None, request.tracker)?;
         let (init, init_format) = match &request.init_pixels {
             Some(pixels) => read_init_pose_with_pixels(&request.init, pixels, &camera)?,
             None => read_init_pose(&request.init, &camera)?,
         };
         let truth = request.truth.as_deref().map(TruthPoses::read).transpose()?;
-        let first = stream.next().ok_or_else(|| TrackError::NoFrame { stream: request.images.clone() })??;
         let mut tracker =
             ObjectTracker::start(tracker, &first.image, &init, request.health).map_err(|e| frame_error(&first, e))?;
         let mut warnings = Vec::new();

@@ -13,7 +13,7 @@
 //! `<projection_error>`) are known and, as by ViSP's edge tracker, not used. An element ViSP
 //! does not know, or one given twice in the same block, is an error naming it and its line.
 
-use crate::camera::{camera_of_document, Intrinsics, ParseError};
+use crate::camera::{camera_of_document, CameraChoice, Intrinsics, ParseError};
 use crate::input::{in_range, parse_xml, read_text, shorten, whole_in_range};
 use crate::visp::{EdgeTracker, KltSettings, LevelOfDetail, MovingEdgeSettings, VispError};
 use std::ops::RangeInclusive;
@@ -196,7 +196,7 @@ pub fn parse_tracker_config(text: &str) -> Result<TrackerConfig, String> {
         k.over(&KltSettings::default()).check().map_err(|m| format!("<klt>: {m}"))?;
     }
     if last_child(root, "camera").is_some() {
-        let camera = camera_of_document(&doc).map_err(|e| match e {
+        let camera = camera_of_document(&doc, &CameraChoice::default()).map_err(|e| match e {
             ParseError::Xml(m) | ParseError::Field(m) => m,
         })?;
         config.camera = Some(camera.intrinsics);
