@@ -9,6 +9,10 @@
 //! Shapes are queued, then [`Raster::resolve`] draws them row by row, each row through every
 //! shape in the order queued: the accumulators are one row long and stay in the processor's
 //! cache, and a pixel sees the same shapes in the same order as when drawing shape by shape.
+//! A polygon's fully covered pixels that no earlier shape of the row touched take their final
+//! gray level at once (coverage 1 leaves nothing to the background, and nothing to the shapes
+//! after it): the row keeps these spans and the ones touched, and the accumulators see only the
+//! rest.
 
 use crate::camera::{Intrinsics, IMAGE_SIDE_RANGE};
 use nalgebra::{Matrix3, Vector2, Vector3};
@@ -141,6 +145,60 @@ pub struct Raster {
     /// Scratch of [`Raster::polygon`], kept to draw without allocating.
     clipped: Vec<Vector3<f64>>,
     pixels: Vec<Vector2<f64>>,
+    /// The row being drawn: the columns some shape touched, and those already final in the image.
+    touched: Spans,
+    solid: Spans,
+    /// Scratch: a polygon row's columns found fresh.
+    fresh: Vec<(usize, usize)>,
+}
+
+/// Sorted, disjoint, non-adjacent inclusive column ranges of one row.
+#[derive(Debug, Default)]
+struct Spans(Vec<(usize, usize)>);
+
+impl Spans {
+    fn clear(&mut self) {
+        self.0.clear();
+    }
+
+    /// Adds `lo..=hi`, merging it with the ranges it overlaps or touches.
+    fn insert(&mut self, lo: usize, hi: usize) {
+        let ranges = &mut self.0;
+        // First range that ends at or after lo - 1 (could merge), and the first after hi + 1.
+        let start = ranges.partition_point(|&(_, b)| b + 1 < lo);
+        let end = ranges.partition_point(|&(a, _)| a <= hi + 1);
+        if start == end {
+            ranges.insert(start, (lo, hi));
+        } else {
+            let merged = (lo.min(ranges[start].0), hi.max(ranges[end - 1].1));
+            ranges[start] = merged;
+            ranges.drain(start + 1..end);
+        }
+    }
+
+    /// Calls `f` on each maximal range of `lo..=hi` that no range holds.
+    #[inline]
+    fn for_each_gap(&self, lo: usize, hi: usize, mut f: impl FnMut(usize, usize)) {
+        let mut next = lo;
+        for &(a, b) in &self.0 {
+            if b < next {
+                continue;
+            }
+            if a > hi {
+                break;
+            }
+            if a > next {
+                f(next, a - 1);
+            }
+            next = b + 1;
+            if next > hi {
+                return;
+            }
+        }
+        if next <= hi {
+            f(next, hi);
+        }
+    }
 }
 
 /// A straight edge `a u + b v + c`, positive inside, (a, b) of unit norm: the signed distance.
@@ -191,6 +249,9 @@ impl Raster {
             hits: Vec::new(),
             clipped: Vec::new(),
             pixels: Vec::new(),
+            touched: Spans::default(),
+            solid: Spans::default(),
+            fresh: Vec::new(),
         })
     }
 
@@ -294,45 +355,59 @@ impl Raster {
         });
         let Some((first, last)) = rows else { return };
         for v in first..=last {
-            let Some((lo, hi)) = self.draw_row(v) else { continue };
             let row = &mut image[v * self.width..(v + 1) * self.width];
-            let (colour, coverage) = (&mut self.colour[lo..=hi], &mut self.coverage[lo..=hi]);
-            for ((out, colour), coverage) in row[lo..=hi].iter_mut().zip(colour.iter_mut()).zip(coverage.iter_mut()) {
-                // Uncovered pixels keep the background: 0 + 1 · background.
-                *out = round_to_u8(*colour + (1.0 - *coverage) * *out as f32);
-                *colour = 0.0;
-                *coverage = 0.0;
+            self.draw_row(v, row);
+            let Raster { colour, coverage, touched, solid, .. } = self;
+            for &(lo, hi) in &touched.0 {
+                solid.for_each_gap(lo, hi, |a, b| {
+                    let (colour, coverage) = (&mut colour[a..=b], &mut coverage[a..=b]);
+                    for ((out, colour), coverage) in
+                        row[a..=b].iter_mut().zip(colour.iter_mut()).zip(coverage.iter_mut())
+                    {
+                        // Uncovered pixels keep the background: 0 + 1 · background.
+                        *out = round_to_u8(*colour + (1.0 - *coverage) * *out as f32);
+                        *colour = 0.0;
+                        *coverage = 0.0;
+                    }
+                });
             }
         }
     }
 
-    /// Accumulates row `v` of every shape; the columns touched.
-    fn draw_row(&mut self, v: usize) -> Option<(usize, usize)> {
-        let mut touched: Option<(usize, usize)> = None;
-        for shape in &self.shapes {
+    /// Draws row `v` of every shape: the pixels a polygon covers first and fully into `row`
+    /// (the image's row), the others into the accumulators. Leaves the row's touched and final
+    /// columns in `self.touched` and `self.solid`.
+    fn draw_row(&mut self, v: usize, row: &mut [u8]) {
+        let Raster { width, colour, coverage, edges, shapes, hits, touched, solid, fresh, .. } = self;
+        touched.clear();
+        solid.clear();
+        for shape in shapes.iter() {
             let (first, last) = shape.rows();
             if v < first || v > last {
                 continue;
             }
+            let mut target = RowTarget { colour, coverage, image: row, touched, solid, fresh };
             let drawn = match shape {
-                Shape::Polygon { edges, intensity, .. } => polygon_row(
-                    &self.edges[edges.clone()],
-                    v,
-                    *intensity,
-                    self.width,
-                    &mut self.colour,
-                    &mut self.coverage,
-                ),
-                Shape::Decal(decal) => {
-                    decal.row(v, &self.hits[decal.hits.clone()], &mut self.colour, &mut self.coverage)
+                Shape::Polygon { edges: range, intensity, .. } => {
+                    polygon_row(&edges[range.clone()], v, *intensity, *width, &mut target)
                 }
+                Shape::Decal(decal) => decal.row(v, &hits[decal.hits.clone()], &mut target),
             };
             if let Some((lo, hi)) = drawn {
-                touched = Some(touched.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
+                touched.insert(lo, hi);
             }
         }
-        touched
     }
+}
+
+/// Where a shape's row is drawn: the accumulators, the image's row, and the row's spans.
+struct RowTarget<'a> {
+    colour: &'a mut [f32],
+    coverage: &'a mut [f32],
+    image: &'a mut [u8],
+    touched: &'a Spans,
+    solid: &'a mut Spans,
+    fresh: &'a mut Vec<(usize, usize)>,
 }
 
 impl Shape {
@@ -361,8 +436,7 @@ fn polygon_row(
     v: usize,
     intensity: f32,
     width: usize,
-    colour: &mut [f32],
-    coverage: &mut [f32],
+    target: &mut RowTarget,
 ) -> Option<(usize, usize)> {
     let vf = v as f64;
     let [outer, inner] = spans(edges, vf, width);
@@ -373,42 +447,66 @@ fn polygon_row(
         Some((a, b)) if a.max(lo) <= b.min(hi) => (a.max(lo), b.min(hi)),
         _ => (hi + 1, hi),
     };
+    let RowTarget { colour, coverage, image, touched, solid, fresh } = target;
+    if full_lo <= full_hi {
+        // Fully covered and untouched: coverage 0 + 1, colour 0 + 1 · intensity, so the pixel
+        // resolves to round(intensity + 0 · background), and no later shape adds to it.
+        fresh.clear();
+        touched.for_each_gap(full_lo, full_hi, |a, b| fresh.push((a, b)));
+        if !fresh.is_empty() {
+            let level = round_to_u8(intensity);
+            for &(a, b) in fresh.iter() {
+                image[a..=b].fill(level);
+                solid.insert(a, b);
+            }
+        }
+    }
     let partial = |u: usize| {
         let uf = u as f64;
         (nearest_edge(edges, uf, vf) + 0.5).clamp(0.0, 1.0) as f32
     };
-    for u in lo..full_lo {
-        add(&mut colour[u], &mut coverage[u], partial(u), intensity);
-    }
-    if full_lo <= full_hi {
-        for (colour, coverage) in colour[full_lo..=full_hi].iter_mut().zip(&mut coverage[full_lo..=full_hi]) {
-            // `add` with cover 1, without the branch: adding 0 changes nothing.
-            let taken = 1.0 - *coverage;
-            let taken = if taken > 0.0 { taken } else { 0.0 };
-            *coverage += taken;
-            *colour += taken * intensity;
+    // A final pixel has coverage 1: this shape would add nothing to it.
+    solid.for_each_gap(lo, hi, |a, b| {
+        for u in a..(b + 1).min(full_lo) {
+            add(&mut colour[u], &mut coverage[u], partial(u), intensity);
         }
-    }
-    for u in full_hi + 1..=hi {
-        add(&mut colour[u], &mut coverage[u], partial(u), intensity);
-    }
+        let (f_lo, f_hi) = (a.max(full_lo), b.min(full_hi));
+        if f_lo <= f_hi {
+            for (colour, coverage) in colour[f_lo..=f_hi].iter_mut().zip(&mut coverage[f_lo..=f_hi]) {
+                // `add` with cover 1, without the branch: adding 0 changes nothing.
+                let taken = 1.0 - *coverage;
+                let taken = if taken > 0.0 { taken } else { 0.0 };
+                *coverage += taken;
+                *colour += taken * intensity;
+            }
+        }
+        for u in a.max(full_hi + 1)..=b {
+            add(&mut colour[u], &mut coverage[u], partial(u), intensity);
+        }
+    });
     Some((lo, hi))
 }
 
 impl Decal {
-    /// Row `v` of the decal; the columns it spans.
-    fn row(&self, v: usize, hits: &[u32], colour: &mut [f32], coverage: &mut [f32]) -> Option<(usize, usize)> {
+    /// Row `v` of the decal, but for the row's final pixels (coverage 1: it would add nothing
+    /// there); the columns it spans.
+    fn row(&self, v: usize, hits: &[u32], target: &mut RowTarget) -> Option<(usize, usize)> {
         let (u0, u1) = self.columns;
         let row = &hits[(v - self.rows.0) * (u1 - u0 + 1)..][..u1 - u0 + 1];
-        for ((&hits, colour), coverage) in row.iter().zip(&mut colour[u0..=u1]).zip(&mut coverage[u0..=u1]) {
-            // `add` without its branch, so that the row vectorizes: a pixel without hits, or
-            // with no coverage left, adds 0 and changes nothing.
-            // Through i32 (hits ≤ n² fit): SSE2 converts i32 lanes to f32, not u32 ones.
-            let taken = (hits as i32 as f32 * self.weight).min(1.0 - *coverage);
-            let taken = if taken > 0.0 { taken } else { 0.0 };
-            *coverage += taken;
-            *colour += taken * self.intensity;
-        }
+        let RowTarget { colour, coverage, solid, .. } = target;
+        solid.for_each_gap(u0, u1, |a, b| {
+            for ((&hits, colour), coverage) in
+                row[a - u0..=b - u0].iter().zip(&mut colour[a..=b]).zip(&mut coverage[a..=b])
+            {
+                // `add` without its branch, so that the row vectorizes: a pixel without hits, or
+                // with no coverage left, adds 0 and changes nothing.
+                // Through i32 (hits ≤ n² fit): SSE2 converts i32 lanes to f32, not u32 ones.
+                let taken = (hits as i32 as f32 * self.weight).min(1.0 - *coverage);
+                let taken = if taken > 0.0 { taken } else { 0.0 };
+                *coverage += taken;
+                *colour += taken * self.intensity;
+            }
+        });
         Some((u0, u1))
     }
 }
@@ -637,17 +735,41 @@ fn for_each_clipped(vertices: &[Vector3<f64>], mut emit: impl FnMut(Vector3<f64>
 mod tests {
     use super::*;
 
-    /// Coverage of every pixel after drawing the queued shapes.
+    /// Coverage of every pixel after drawing the queued shapes (1 where a pixel was final at once).
     fn coverage(raster: &mut Raster) -> Vec<f32> {
         let mut all = vec![0.0; raster.width * raster.height];
+        let mut row = vec![0u8; raster.width];
         for v in 0..raster.height {
-            if let Some((lo, hi)) = raster.draw_row(v) {
-                all[v * raster.width + lo..=v * raster.width + hi].copy_from_slice(&raster.coverage[lo..=hi]);
-                raster.coverage.fill(0.0);
-                raster.colour.fill(0.0);
+            raster.draw_row(v, &mut row);
+            let line = &mut all[v * raster.width..(v + 1) * raster.width];
+            line.copy_from_slice(&raster.coverage);
+            for &(a, b) in &raster.solid.0 {
+                line[a..=b].fill(1.0);
             }
+            raster.coverage.fill(0.0);
+            raster.colour.fill(0.0);
         }
         all
+    }
+
+    #[test]
+    fn spans_merge_and_give_their_gaps() {
+        let mut spans = Spans::default();
+        for (a, b) in [(10, 12), (20, 25), (13, 14), (30, 30), (26, 28), (0, 1)] {
+            spans.insert(a, b);
+        }
+        assert_eq!(spans.0, vec![(0, 1), (10, 14), (20, 28), (30, 30)]);
+        let mut gaps = Vec::new();
+        spans.for_each_gap(0, 40, |a, b| gaps.push((a, b)));
+        assert_eq!(gaps, vec![(2, 9), (15, 19), (29, 29), (31, 40)]);
+        gaps.clear();
+        spans.for_each_gap(11, 21, |a, b| gaps.push((a, b)));
+        assert_eq!(gaps, vec![(15, 19)]);
+        gaps.clear();
+        spans.for_each_gap(21, 27, |a, b| gaps.push((a, b)));
+        assert!(gaps.is_empty());
+        spans.insert(2, 29);
+        assert_eq!(spans.0, vec![(0, 30)]);
     }
 
     #[test]
