@@ -4,6 +4,7 @@
 #include <dlfcn.h>
 #include <gsl/gsl_cblas.h>
 
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -60,6 +61,13 @@ struct vs_tracker {
   bool covariance = false;
   unsigned int width = 0;
   unsigned int height = 0;
+  // What a native tracker with the same settings needs that ViSP does not return.
+  std::string model_path;
+  bool lod_set = false;
+  bool lod = false;
+  double lod_min_line_length = 0;
+  double lod_min_polygon_area = 0;
+  bool distortion = false;
 };
 
 namespace {
@@ -145,6 +153,7 @@ int vs_tracker_load_model(vs_tracker *t, const char *path, vs_error *err) {
     t->model_loaded = false;
     t->initialized = false;
     if (int status = load_quietly([&] { t->tracker.loadModel(path, false); }, err)) return status;
+    t->model_path = path;
     t->model_loaded = true;
     t->initialized = false;
     return vs::ok(err);
@@ -157,6 +166,7 @@ int vs_tracker_set_camera(vs_tracker *t, double px, double py, double u0, double
   VS_REQUIRE(px > 0 && py > 0, err, "focal lengths px and py must be positive");
   VS_TRY {
     t->tracker.setCameraParameters(vpCameraParameters(px, py, u0, v0));
+    t->distortion = false;
     return vs::ok(err);
   }
   VS_CATCH(err)
@@ -172,6 +182,7 @@ int vs_tracker_set_camera_with_distortion(vs_tracker *t, double px, double py, d
     vpCameraParameters cam;
     cam.initPersProjWithDistortion(px, py, u0, v0, kud, kdu);
     t->tracker.setCameraParameters(cam);
+    t->distortion = true;
     return vs::ok(err);
   }
   VS_CATCH(err)
@@ -364,6 +375,10 @@ int vs_tracker_set_lod(vs_tracker *t, int use_lod, double min_line_length, doubl
     t->tracker.setLod(use_lod != 0);
     t->tracker.setMinLineLengthThresh(min_line_length);
     t->tracker.setMinPolygonAreaThresh(min_polygon_area);
+    t->lod_set = true;
+    t->lod = use_lod != 0;
+    t->lod_min_line_length = min_line_length;
+    t->lod_min_polygon_area = min_polygon_area;
     return vs::ok(err);
   }
   VS_CATCH(err)
@@ -495,6 +510,78 @@ int vs_reference_track(const char *config, const char *camera, const char *camer
       tracker->getPose(c_m_o);
       vs::from_homogeneous(c_m_o, poses + 16 * k);
       *tracked = k + 1;
+    }
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_native_replay(const vs_tracker *t, unsigned int width, unsigned int height,
+                             const unsigned char *const *images, const unsigned int *calls, const double *poses,
+                             unsigned int count, double *seconds, double *tracked, unsigned int *replayed,
+                             vs_error *err) {
+  VS_REQUIRE(replayed != nullptr, err, "null count output");
+  *replayed = 0;
+  VS_REQUIRE(t != nullptr && images != nullptr && calls != nullptr && poses != nullptr && seconds != nullptr &&
+                 tracked != nullptr,
+             err, "null tracker, images, calls, poses or output");
+  VS_REQUIRE(t->model_loaded, err, "no model loaded: the native tracker loads the same model");
+  VS_REQUIRE(!t->klt, err, "the native replay is of the edge tracker alone");
+  VS_REQUIRE(width > 0 && height > 0, err, "image has a zero dimension");
+  for (unsigned int k = 0; k < count; ++k) {
+    VS_REQUIRE(images[k] != nullptr, err, "null image");
+    VS_REQUIRE((calls[k] & ~static_cast<unsigned int>(VS_REPLAY_START | VS_REPLAY_RESTART | VS_REPLAY_TRACK |
+                                                      VS_REPLAY_REFRESH)) == 0,
+               err, "unknown replay call bits");
+  }
+  VS_TRY {
+    std::unique_ptr<vpMbGenericTracker> native;
+    {
+      std::lock_guard<std::mutex> lock(construction_mutex);
+      native.reset(new vpMbGenericTracker(1, vpMbGenericTracker::EDGE_TRACKER));
+    }
+    vpCameraParameters cam;
+    t->tracker.getCameraParameters(cam);
+    native->setCameraParameters(cam);
+    native->setMovingEdge(t->tracker.getMovingEdge());
+    native->setAngleAppear(t->tracker.getAngleAppear());
+    native->setAngleDisappear(t->tracker.getAngleDisappear());
+    native->setNearClippingDistance(t->tracker.getNearClippingDistance());
+    native->setFarClippingDistance(t->tracker.getFarClippingDistance());
+    native->setClipping(t->tracker.getClipping());
+    if (t->lod_set) {
+      native->setLod(t->lod);
+      native->setMinLineLengthThresh(t->lod_min_line_length);
+      native->setMinPolygonAreaThresh(t->lod_min_polygon_area);
+    }
+    native->setProjectionErrorComputation(true);
+    native->setCovarianceComputation(t->covariance);
+    native->setDisplayFeatures(false);
+    if (int status = load_quietly([&] { native->loadModel(t->model_path, false); }, err)) return status;
+    // As vs_tracker's loader: lines loaded after a camera with distortion lose it (downScale).
+    if (t->distortion) native->setCameraParameters(cam);
+    using Clock = std::chrono::steady_clock;
+    for (unsigned int k = 0; k < count; ++k) {
+      vpImage<unsigned char> I = vs::wrap_image(images[k], width, height);
+      const unsigned int call = calls[k];
+      const double *pose = poses + 16 * k;
+      const auto start = Clock::now();
+      if (call & VS_REPLAY_START) native->initFromPose(I, vs::to_homogeneous(pose));
+      if (call & VS_REPLAY_RESTART) native->initFromPose(I, vs::to_homogeneous(pose + 16 * count));
+      if (call & VS_REPLAY_TRACK) {
+        native->track(I);
+        // What a program judging its frames reads.
+        vpHomogeneousMatrix c_m_o;
+        native->getPose(c_m_o);
+        volatile double judged = native->getProjectionError() + native->getNbFeaturesEdge() + c_m_o[2][3];
+        (void)judged;
+        if (call & VS_REPLAY_REFRESH) native->initFromPose(I, c_m_o);
+      }
+      seconds[k] = std::chrono::duration<double>(Clock::now() - start).count();
+      vpHomogeneousMatrix c_m_o;
+      native->getPose(c_m_o);
+      vs::from_homogeneous(c_m_o, tracked + 16 * k);
+      *replayed = k + 1;
     }
     return vs::ok(err);
   }

@@ -138,6 +138,23 @@ int vs_reference_track(const char *config, const char *camera, const char *camer
                        double *poses, unsigned int *tracked, vs_error *err);
 
 int vs_tracker_set_covariance(vs_tracker *t, int on, vs_error *err);
+
+/* What a frame of vs_tracker_native_replay calls, as bits. */
+#define VS_REPLAY_START 1u   /* initFromPose at the frame's pose, before anything else */
+#define VS_REPLAY_RESTART 2u /* initFromPose at the frame's restart pose (a prediction) */
+#define VS_REPLAY_TRACK 4u   /* track, then read the pose, the projection error, the edge count */
+#define VS_REPLAY_REFRESH 8u /* after the track, initFromPose at the pose it found */
+
+/* A native ViSP program beside t: a plain vpMbGenericTracker (EDGE_TRACKER) with t's settings
+ * (camera, moving edges, face angles, clipping, level of detail, covariance; projection error
+ * on) and t's model, makes on images[k] (width x height) the calls calls[k] says, with the
+ * frame's pose at poses[16 k] (row-major cMo) and its restart pose at poses[16 (count + k)];
+ * seconds[k] is the wall time of frame k's calls, tracked[16 k] the tracker's cMo after them. A
+ * ViSP failure stops the replay, *replayed counting the frames done before it. */
+int vs_tracker_native_replay(const vs_tracker *t, unsigned int width, unsigned int height,
+                             const unsigned char *const *images, const unsigned int *calls, const double *poses,
+                             unsigned int count, double *seconds, double *tracked, unsigned int *replayed,
+                             vs_error *err);
 /* The last pose's covariance (ViSP's, row-major 6x6 over the parameters of cMo: translation,
  * then theta-u, as vpPoseVector orders them), once a frame has been tracked with it on. */
 int vs_tracker_covariance(const vs_tracker *t, double out[36], vs_error *err);

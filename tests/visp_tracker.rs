@@ -343,3 +343,30 @@ fn tracking_from_a_prediction_gives_the_restart_then_track_result() {
     assert_eq!(err.kind, ErrorKind::InvalidArgument);
     assert!(err.message.contains("non-finite"), "{err}");
 }
+
+#[test]
+fn a_native_replay_with_the_same_settings_finds_the_same_poses() {
+    use constrained_servo::visp::ReplayCall;
+    let mut tracker = loaded_tracker();
+    let images: Vec<GrayImage> =
+        (0..8).map(|k| GrayImage::read(&mbt(&format!("cube/image{k:04}.pgm"))).expect("cube image")).collect();
+    let init = read_pose_file(&mbt("cube.0.pos")).expect("init pose");
+    tracker.init_from_pose(&images[0], &init).expect("init");
+    let mut ours = Vec::new();
+    for image in &images {
+        tracker.track(image).expect("track");
+        ours.push(tracker.pose().expect("pose"));
+    }
+    // The calls as the loop records them for a plain track: a start on the first frame.
+    let calls: Vec<ReplayCall> = (0..images.len())
+        .map(|k| ReplayCall { start: (k == 0).then_some(init), track: true, ..ReplayCall::default() })
+        .collect();
+    let refs: Vec<&GrayImage> = images.iter().collect();
+    let replay = tracker.native_replay(&refs, &calls).expect("native replay");
+    assert!(replay.failure.is_none(), "{:?}", replay.failure);
+    assert_eq!(replay.seconds.len(), images.len());
+    assert!(replay.seconds.iter().all(|s| s.is_finite() && *s > 0.0));
+    assert_eq!(replay.poses, ours, "the native program tracks as ours does, bit for bit");
+    let mismatched = tracker.native_replay(&refs[..2], &calls);
+    assert!(mismatched.is_err_and(|e| e.message.contains("2 images for 8 calls")));
+}

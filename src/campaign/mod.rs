@@ -11,6 +11,7 @@
 //! | "98 % converge … with the maximum weight being less than 20" | [`summary`] |
 //! | `summary.json`, `campaign.md`, the histograms | [`output`] |
 //! | `--shard K/N`, `campaign merge` | [`pairs::Shard`], [`merge`] |
+//! | `cservo bench`'s tracker and stall figures | [`speed`] |
 
 pub mod laws;
 pub mod merge;
@@ -20,4 +21,5 @@ pub mod pose_set;
 pub mod poses;
 pub mod run;
 pub mod servoing;
+pub mod speed;
 pub mod summary;

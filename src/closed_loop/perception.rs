@@ -18,7 +18,7 @@ use {
     crate::perception::model_tracking::{FieldOfView, FrameStatus, ObjectTracker},
     crate::perception::object_fusion::ObjectFusion,
     crate::render::scene::SceneRenderer,
-    crate::visp::{EdgeTracker, KltSettings},
+    crate::visp::{EdgeTracker, KltSettings, NativeReplay, ReplayCall, VispError},
     nalgebra::{Point3, Vector2, Vector3},
 };
 
@@ -96,6 +96,29 @@ pub struct ImagePerception {
     /// The images of the last iteration (eye-in-hand, eye-to-hand), for annotated frames.
     pub last: Option<(GrayImage, GrayImage)>,
     pub timings: PerceptionTimings,
+    /// The eye-in-hand frames and the tracker's calls on them, when kept
+    /// ([`Perception::recording_tracker`]).
+    record: Option<TrackerRecord>,
+}
+
+/// The first eye-in-hand frames of a run with the calls its edge tracker made on them and their
+/// time, to replay them in a native ViSP program ([`Perception::native_replay`]).
+#[cfg(feature = "visp")]
+#[derive(Debug, Default)]
+pub struct TrackerRecord {
+    /// Frames kept at most.
+    pub limit: usize,
+    pub frames: Vec<RecordedFrame>,
+}
+
+/// One frame of a [`TrackerRecord`].
+#[cfg(feature = "visp")]
+#[derive(Debug)]
+pub struct RecordedFrame {
+    pub image: GrayImage,
+    pub call: ReplayCall,
+    /// The tracker's part of the frame in the loop (as [`PerceptionTimings::object`]), seconds.
+    pub seconds: f64,
 }
 
 /// Where the image path spends its time (seconds, summed over the iterations).
@@ -260,7 +283,44 @@ impl Perception {
             dots: scene.landmark.dots().iter().map(|d| Point3::from(*d)).collect(),
             last: None,
             timings: PerceptionTimings::default(),
+            record: None,
         })))
+    }
+
+    /// With images, keeps the first `limit` eye-in-hand frames, the edge tracker's calls on them
+    /// and their time ([`TrackerRecord`]); no effect on the other perceptions.
+    pub fn recording_tracker(mut self, limit: usize) -> Self {
+        if let Perception::Images(p) = &mut self {
+            p.record = Some(TrackerRecord { limit, frames: Vec::new() });
+        }
+        self
+    }
+
+    /// The frames kept by [`Self::recording_tracker`].
+    pub fn tracker_record(&self) -> Option<&TrackerRecord> {
+        match self {
+            Perception::Images(p) => p.record.as_ref(),
+            Perception::Ideal(_) | Perception::Custom(_) => None,
+        }
+    }
+
+    /// The frames kept by [`Self::recording_tracker`] replayed by a native ViSP program with the
+    /// same tracker settings ([`EdgeTracker::native_replay`]): with the calls the loop made, or,
+    /// `plain`, started at the first frame's pose and tracking every frame as ViSP's own loop
+    /// does. `None` without a record or a started tracker.
+    pub fn native_replay(&self, plain: bool) -> Option<Result<NativeReplay, VispError>> {
+        let Perception::Images(p) = self else { return None };
+        let (record, object) = (p.record.as_ref()?, p.object.as_ref()?);
+        let images: Vec<&GrayImage> = record.frames.iter().map(|f| &f.image).collect();
+        let calls: Vec<ReplayCall> = if plain {
+            let start = record.frames.first().and_then(|f| f.call.start);
+            (0..record.frames.len())
+                .map(|k| ReplayCall { start: if k == 0 { start } else { None }, track: true, ..ReplayCall::default() })
+                .collect()
+        } else {
+            record.frames.iter().map(|f| f.call).collect()
+        };
+        Some(object.tracker().native_replay(&images, &calls))
     }
 
     /// The images of the last iteration, when rendered.
@@ -295,8 +355,10 @@ impl ImagePerception {
         p.timings.render += clock.elapsed().as_secs_f64();
         p.timings.frames += 1;
         let clock = std::time::Instant::now();
+        let mut call = ReplayCall::default();
         if let Some(tracker) = p.setup.take() {
             let start = scene.c_m_o(f_m_c);
+            call.start = Some(start);
             let field_of_view = FieldOfView {
                 nodes: scene.object.nodes.iter().map(|n| Point3::from(*n)).collect(),
                 camera: scene.eye_in_hand.intrinsics.into(),
@@ -311,6 +373,8 @@ impl ImagePerception {
             Some(fusion) => fusion.c_m_o(f_m_c),
             None => p.predicted.take(),
         };
+        call.track = !object.is_lost();
+        call.restart = predicted.filter(|_| call.track);
         let tracked = match predicted {
             Some(predicted) => object.track_from(&eye_in_hand, &predicted)?,
             None => object.track(&eye_in_hand)?,
@@ -318,7 +382,12 @@ impl ImagePerception {
         if p.predict_from_command {
             p.predicted = tracked.c_m_o;
         }
-        p.timings.object += clock.elapsed().as_secs_f64();
+        let seconds = clock.elapsed().as_secs_f64();
+        p.timings.object += seconds;
+        if let Some(record) = p.record.as_mut().filter(|r| r.frames.len() < r.limit) {
+            call.refresh = call.track && object.refreshed();
+            record.frames.push(RecordedFrame { image: eye_in_hand.clone(), call, seconds });
+        }
         let c_m_o = match (tracked.status, tracked.c_m_o) {
             (FrameStatus::Ok, Some(pose)) => match &mut p.fusion {
                 None => Ok(pose),

@@ -1,17 +1,20 @@
 //! `cservo bench`: the speed figures of docs/speed.md, measured in one run on the default scenario:
 //! rendering, perception per frame pair (and the edge tracker alone), the law against ViSP's
-//! `vpServo::computeControlLaw`, closed-loop iterations per second with images, the ideal
-//! campaign's rate and a sample of the images campaign. Wall-clock times on this machine, single
-//! thread except the campaigns; the loop also as its thread's on-CPU time, which other work on a
-//! shared machine does not inflate.
+//! `vpServo::computeControlLaw`, closed-loop iterations per second with images, the edge tracker
+//! in the loop against a native ViSP program on the same frames (case 3 and a servoing of the
+//! images campaign), the ideal campaign's rate and what its stall criterion saves, and a sample
+//! of the images campaign. Wall-clock times on this machine, single thread except the campaigns;
+//! the loop also as its thread's on-CPU time, which other work on a shared machine does not
+//! inflate.
 
 use super::experiment::{ExperimentError, ExperimentRequest};
 use super::run_control;
-use crate::campaign::pairs::Shard;
+use crate::campaign::pairs::{Pairs, Shard};
 use crate::campaign::pose_set::PoseSet;
 use crate::campaign::poses::{random_poses, PoseSampling};
 use crate::campaign::run::{campaign_perception, Campaign};
-use crate::campaign::servoing::ServoingSetup;
+use crate::campaign::servoing::{servo, ServoingSetup};
+use crate::campaign::speed::{against_native, without_stall, NativeComparison, StallSavings};
 use crate::closed_loop::{LoopError, Method, Perception, PerceptionMode};
 use crate::experiment::config::Experiment;
 use crate::experiment::run::{run_case, Outputs};
@@ -160,6 +163,17 @@ pub fn run(request: &ExperimentRequest, threads: usize) -> Result<String, Experi
         1e3 * median
     );
 
+    // Case 3 again, its eye-in-hand frames and tracker calls kept (the copies stay out of the
+    // loop's figures above), against a native ViSP program on the same frames.
+    let mut perception = Perception::new(PerceptionMode::Images, &scenario, &scene, &experiment.perception_settings())
+        .map_err(failed)?
+        .recording_tracker(RECORDED_FRAMES);
+    let dir = request.out.join("case3_native");
+    let outputs = Outputs { interrupted: &run_control::interrupted_by, ..Outputs::record(&dir) };
+    run_case(&experiment, &scenario, &scene, Case::JointLimits, &mut perception, outputs, false).map_err(failed)?;
+    native_rows(&mut table, "case 3 (track; the moving edges restarted from the pose every 10 frames)", &perception)
+        .map_err(failed)?;
+
     // The campaign of §V-F: case 1, free-flying camera, ideal perception, every ordered pair of
     // 100 random poses (9900 runs), all cores.
     let nodes: Vec<Point3<f64>> = scene.object.nodes.iter().map(|n| Point3::from(*n)).collect();
@@ -197,8 +211,91 @@ pub fn run(request: &ExperimentRequest, threads: usize) -> Result<String, Experi
         rows.len(),
         rows.len() as f64 / wall
     );
+    let without = dir.join("runs_without_stall.csv");
+    let seconds = without_stall(&campaign, &without, &|| run_control::interrupted().is_some())
+        .map_err(|e| ExperimentError::Output { path: without.display().to_string(), message: e.to_string() })?;
+    let Some(seconds) = seconds else {
+        let _ = writeln!(table, "| the same campaign without the stall criterion | interrupted |");
+        return Ok(table);
+    };
+    let savings = StallSavings::compare((&csv, wall), (&without, seconds))
+        .map_err(|message| ExperimentError::Output { path: without.display().to_string(), message })?;
+    let window = setup.settings.stall.map_or_else(|| "off".to_owned(), |w| w.window.to_string());
+    stall_rows(&mut table, &format!("the ideal campaign (window {window})"), &savings);
+    images_servoing_against_native(&experiment, (&scenario, &scene), &poses, &setup, &mut table).map_err(failed)?;
     images_campaign_sample(request, threads, &mut table)?;
     Ok(table)
+}
+
+/// Eye-in-hand frames kept for the native program, at most (each 300 kB at 640×480).
+const RECORDED_FRAMES: usize = 600;
+
+/// The table's rows of a run's edge tracker against the native program: with the loop's calls,
+/// and as ViSP's own loop (a track of each frame from the first pose).
+fn native_rows(table: &mut String, what: &str, perception: &Perception) -> Result<(), LoopError> {
+    let row = |table: &mut String, how: &str, c: Option<NativeComparison>| {
+        let _ = match c {
+            Some(c) => writeln!(
+                table,
+                "| edge tracker, {what}, against a native ViSP program {how} | ours {:.3} ms, native {:.3} ms per frame: {:.2}× ({} frames{}) |",
+                1e3 * c.ours_s,
+                1e3 * c.native_s,
+                c.ratio(),
+                c.frames,
+                c.failure.map_or_else(String::new, |f| format!("; the native program stopped: {}", f.trim()))
+            ),
+            None => writeln!(table, "| edge tracker, {what}, against a native ViSP program {how} | not measured (no frame) |"),
+        };
+    };
+    row(table, "making the same calls on the same frames", against_native(perception, false)?);
+    row(table, "tracking the same frames from the first pose", against_native(perception, true)?);
+    Ok(())
+}
+
+/// The first servoing of the images campaign's sample (pose 0 to pose 1), as `cservo campaign
+/// --perception images` runs it (the prediction from the command, its velocity bound), its
+/// frames kept, against the native program.
+fn images_servoing_against_native(
+    experiment: &Experiment,
+    world: (&Scenario, &Scene),
+    poses: &PoseSet,
+    ideal: &ServoingSetup,
+    table: &mut String,
+) -> Result<(), LoopError> {
+    let mut setup = ideal.clone();
+    setup.predict_from_command = true;
+    setup.max_velocity = match super::campaign::IMAGES_MAX_VELOCITY {
+        super::campaign::MaxVelocity::Bounded { translation, rotation_deg } => {
+            Some((translation, rotation_deg.to_radians()))
+        }
+        super::campaign::MaxVelocity::Unbounded => None,
+    };
+    let laws = [setup];
+    let campaign = Campaign {
+        world,
+        poses,
+        laws: &laws,
+        mode: PerceptionMode::Images,
+        perception: campaign_perception(experiment.perception_settings().landmark),
+        pairs: 0..1,
+        threads: 1,
+    };
+    let (from, to) = Pairs { poses: poses.poses.len() }.pair(0);
+    let mut perception = campaign.perception(0)?.recording_tracker(RECORDED_FRAMES);
+    let outcome = servo(
+        world.1,
+        (&poses.poses[from], None),
+        (&poses.poses[to], None),
+        &laws[0],
+        &mut perception,
+        &mut [],
+        &|| run_control::interrupted().is_some(),
+    )?;
+    let what = format!(
+        "images campaign, pose {from} to {to} ({} iterations, {:?}; each frame restarted from the prediction)",
+        outcome.iterations, outcome.stop_reason
+    );
+    native_rows(table, &what, &perception)
 }
 
 /// Shards of the 9900 pairs; the first is the images campaign's sample (pose 0 to poses 1–20).
@@ -237,7 +334,7 @@ fn images_campaign_sample(
     ]
     .map(str::to_owned);
     let failed = |message: String| ExperimentError::Output { path: out.display().to_string(), message };
-    let line = <Line as clap::Parser>::try_parse_from(words).map_err(|e| failed(e.to_string()))?;
+    let line = <Line as clap::Parser>::try_parse_from(&words).map_err(|e| failed(e.to_string()))?;
     let start = Instant::now();
     let (summary, _) = super::campaign::run(&line.run).map_err(failed)?;
     let wall = start.elapsed().as_secs_f64();
@@ -259,9 +356,53 @@ fn images_campaign_sample(
         status => {
             let _ =
                 writeln!(table, "| images campaign sample: {} after {runs} runs | not measured |", status.describe());
+            return Ok(());
         }
     }
+    // The same sample without the stall criterion, beside it.
+    let out_without = request.out.join("campaign_images_without_stall");
+    let mut words_without = words.to_vec();
+    let at = words_without.iter().position(|w| w == "--out").map_or(words_without.len(), |k| k + 1);
+    words_without[at] = out_without.display().to_string();
+    words_without.extend(["--stall-window".to_owned(), "off".to_owned()]);
+    let line = <Line as clap::Parser>::try_parse_from(&words_without).map_err(|e| failed(e.to_string()))?;
+    let start = Instant::now();
+    let (summary_without, _) = super::campaign::run(&line.run).map_err(failed)?;
+    let wall_without = start.elapsed().as_secs_f64();
+    if summary_without.status != RunEnd::Completed {
+        let _ =
+            writeln!(table, "| the same sample without the stall criterion | {} |", summary_without.status.describe());
+        return Ok(());
+    }
+    let savings = StallSavings::compare((&out.join("runs.csv"), wall), (&out_without.join("runs.csv"), wall_without))
+        .map_err(failed)?;
+    let window = summary.campaign.stall_window.map_or_else(|| "off".to_owned(), |w| w.to_string());
+    stall_rows(table, &format!("the images campaign's sample (window {window})"), &savings);
     Ok(())
+}
+
+/// The table's rows of what the stall criterion saves on a campaign.
+fn stall_rows(table: &mut String, what: &str, s: &StallSavings) {
+    let _ = writeln!(
+        table,
+        "| the stall criterion on {what}: runs stopped as stalled; of them, converging without it | {} of {}; {} |",
+        s.stalled, s.runs, s.converged_cut
+    );
+    let saved = s.iterations_without as f64 - s.iterations_with as f64;
+    let _ = writeln!(
+        table,
+        "| its iterations with the criterion and without it (saved) | {} and {} ({saved:.0}, {:.1} %) |",
+        s.iterations_with,
+        s.iterations_without,
+        100.0 * saved / s.iterations_without.max(1) as f64
+    );
+    let _ = writeln!(
+        table,
+        "| its wall time with the criterion and without it (saved) | {:.2} s and {:.2} s ({:.2} s) |",
+        s.seconds_with,
+        s.seconds_without,
+        s.seconds_without - s.seconds_with
+    );
 }
 
 /// Rounds and frame pairs per round of the rendering measured alone.

@@ -119,6 +119,8 @@ pub struct ObjectTracker {
     field_of_view: Option<FieldOfView>,
     lost: Option<String>,
     frames: u32,
+    /// Whether the last frame's moving edges were restarted from its pose (the refresh).
+    refreshed: bool,
 }
 
 impl ObjectTracker {
@@ -130,7 +132,7 @@ impl ObjectTracker {
         health: TrackingHealth,
     ) -> Result<Self, VispError> {
         tracker.init_from_pose(first, c_m_o)?;
-        Ok(ObjectTracker { tracker, health, field_of_view: None, lost: None, frames: 0 })
+        Ok(ObjectTracker { tracker, health, field_of_view: None, lost: None, frames: 0, refreshed: false })
     }
 
     /// Also marks the object lost when too many of its nodes leave the image.
@@ -141,6 +143,17 @@ impl ObjectTracker {
 
     pub fn tracker(&self) -> &EdgeTracker {
         &self.tracker
+    }
+
+    /// Whether a frame has been lost (the next ones are not tracked until [`Self::resume`]).
+    pub fn is_lost(&self) -> bool {
+        self.lost.is_some()
+    }
+
+    /// Whether the last frame tracked ended with the refresh of its moving edges
+    /// ([`TrackingHealth::refresh_every`]).
+    pub fn refreshed(&self) -> bool {
+        self.refreshed
     }
 
     /// Restarts a lost tracker on `image` at `c_m_o` (the last trusted pose), as ViSP's own loop
@@ -181,6 +194,7 @@ impl ObjectTracker {
         tracked: Result<(), VispError>,
         failure: &str,
     ) -> Result<TrackedFrame, VispError> {
+        self.refreshed = false;
         match tracked {
             Ok(()) => {}
             Err(e) if e.kind == ErrorKind::Tracking || e.kind == ErrorKind::Matrix => {
@@ -209,6 +223,7 @@ impl ObjectTracker {
         self.frames += 1;
         if self.health.refresh_every > 0 && self.frames.is_multiple_of(self.health.refresh_every) {
             self.tracker.init_from_pose(image, &pose)?;
+            self.refreshed = true;
         }
         Ok(TrackedFrame {
             c_m_o: Some(pose),

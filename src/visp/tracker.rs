@@ -490,6 +490,104 @@ impl EdgeTracker {
     }
 }
 
+/// What one frame of [`EdgeTracker::native_replay`] calls, in this order.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ReplayCall {
+    /// `initFromPose` at this pose first (the tracker's start).
+    pub start: Option<Pose>,
+    /// Then `initFromPose` at this pose (a restart from a prediction).
+    pub restart: Option<Pose>,
+    /// Then `track`, and the pose, projection error and edge count read.
+    pub track: bool,
+    /// Then `initFromPose` at the pose the track found (a periodic refresh).
+    pub refresh: bool,
+}
+
+/// What a native ViSP program made of a replay ([`EdgeTracker::native_replay`]).
+#[derive(Debug, Clone)]
+pub struct NativeReplay {
+    /// Wall time of each frame's calls, seconds, from the first frame.
+    pub seconds: Vec<f64>,
+    /// The native tracker's cMo after each frame's calls.
+    pub poses: Vec<Pose>,
+    /// Why it stopped before the last frame: ViSP's failure on frame `seconds.len()`.
+    pub failure: Option<VispError>,
+}
+
+impl EdgeTracker {
+    /// A native ViSP program beside this tracker: a plain `vpMbGenericTracker` with this one's
+    /// settings (camera, moving edges, face angles, clipping, level of detail, covariance;
+    /// projection error on) and model makes on `images[k]` the calls `calls[k]` says, each
+    /// frame timed. The edge tracker alone, after [`Self::load_model`].
+    pub fn native_replay(&self, images: &[&GrayImage], calls: &[ReplayCall]) -> Result<NativeReplay> {
+        const CALL: &str = "vpMbGenericTracker (native replay)";
+        if images.len() != calls.len() {
+            return Err(VispError::invalid(CALL, format!("{} images for {} calls", images.len(), calls.len())));
+        }
+        let Some(first) = images.first() else {
+            return Ok(NativeReplay { seconds: Vec::new(), poses: Vec::new(), failure: None });
+        };
+        let size = (first.width(), first.height());
+        if let Some(k) = images.iter().position(|i| (i.width(), i.height()) != size) {
+            return Err(VispError::invalid(CALL, format!("image {k} is not {}x{} as the first", size.0, size.1)));
+        }
+        let count = u32::try_from(images.len()).map_err(|_| VispError::invalid(CALL, "too many frames"))?;
+        let mut poses = vec![0.0; 32 * images.len()];
+        let mut bits = Vec::with_capacity(calls.len());
+        for (k, call) in calls.iter().enumerate() {
+            for (pose, offset) in [(call.start, 16 * k), (call.restart, 16 * (images.len() + k))] {
+                if let Some(pose) = pose {
+                    if !is_finite_pose(&pose) {
+                        return Err(VispError::invalid(CALL, format!("frame {k}'s pose has a non-finite entry")));
+                    }
+                    poses[offset..offset + 16].copy_from_slice(&to_row_major(&pose));
+                }
+            }
+            bits.push(
+                call.start.map_or(0, |_| sys::VS_REPLAY_START)
+                    | call.restart.map_or(0, |_| sys::VS_REPLAY_RESTART)
+                    | if call.track { sys::VS_REPLAY_TRACK } else { 0 }
+                    | if call.refresh { sys::VS_REPLAY_REFRESH } else { 0 },
+            );
+        }
+        let pointers: Vec<*const u8> = images.iter().map(|i| i.pixels().as_ptr()).collect();
+        let mut seconds = vec![0.0; images.len()];
+        let mut tracked = vec![0.0; 16 * images.len()];
+        let mut replayed = 0u32;
+        let outcome = call(CALL, |e| unsafe {
+            sys::vs_tracker_native_replay(
+                self.raw.as_ptr(),
+                size.0,
+                size.1,
+                pointers.as_ptr(),
+                bits.as_ptr(),
+                poses.as_ptr(),
+                count,
+                seconds.as_mut_ptr(),
+                tracked.as_mut_ptr(),
+                &mut replayed,
+                e,
+            )
+        });
+        seconds.truncate(replayed as usize);
+        let poses = tracked
+            .chunks_exact(16)
+            .take(replayed as usize)
+            .map(|m| {
+                let mut flat = [0.0; 16];
+                flat.copy_from_slice(m);
+                from_row_major(&flat)
+            })
+            .collect();
+        let failure = match outcome {
+            Ok(()) => None,
+            Err(e) if e.kind == super::ErrorKind::Tracking || replayed > 0 => Some(e),
+            Err(e) => return Err(e),
+        };
+        Ok(NativeReplay { seconds, poses, failure })
+    }
+}
+
 impl Drop for EdgeTracker {
     fn drop(&mut self) {
         unsafe { sys::vs_tracker_free(self.raw.as_ptr()) }
