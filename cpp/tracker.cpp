@@ -8,9 +8,11 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <vector>
 
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpXmlParserCamera.h>
@@ -620,6 +622,142 @@ int vs_tracker_covariance(const vs_tracker *t, double out[36], vs_error *err) {
                "no 6x6 covariance yet: track a frame with its computation on");
     for (unsigned int i = 0; i < 6; ++i)
       for (unsigned int j = 0; j < 6; ++j) out[6 * i + j] = covariance[i][j];
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+// The pose covariance of ViSP's trackers (vpMbTracker::computeCovarianceMatrixVVS) builds its
+// diagonal weight matrix W as a dense n x n matrix, and vpMatrix::computeCovarianceMatrix
+// multiplies by it (and by a dense W^2) densely: about 25 n^2 operations and three n^2
+// allocations per frame for n moving edges, more than the tracking itself for a few hundred.
+// This definition takes the place of ViSP's for the process (the trackers call it across
+// libraries) and, when W is diagonal and the inputs finite, forms the products with W from its
+// diagonal. Each entry of such a product is a sum of one product and exact zeros, so the values
+// are ViSP's, and every other step is ViSP's own call on them. Otherwise ViSP's runs.
+namespace {
+
+using CovarianceVvs = vpMatrix (*)(const vpHomogeneousMatrix &, const vpColVector &, const vpMatrix &,
+                                   const vpMatrix &);
+
+const char *const covariance_vvs_symbol =
+    "_ZN8vpMatrix26computeCovarianceMatrixVVSERK19vpHomogeneousMatrixRK11vpColVectorRKS_S7_";
+
+CovarianceVvs visp_covariance_vvs() {
+  static CovarianceVvs next = reinterpret_cast<CovarianceVvs>(dlsym(RTLD_NEXT, covariance_vvs_symbol));
+  return next;
+}
+
+bool all_finite(const double *data, size_t size) {
+  for (size_t k = 0; k < size; ++k)
+    if (!std::isfinite(data[k])) return false;
+  return true;
+}
+
+bool is_finite_diagonal(const vpMatrix &W) {
+  if (W.getRows() != W.getCols()) return false;
+  const unsigned int n = W.getRows();
+  for (unsigned int i = 0; i < n; ++i) {
+    const double *row = W[i];
+    for (unsigned int j = 0; j < n; ++j) {
+      if (i == j ? !std::isfinite(row[j]) : row[j] != 0.0) return false;
+    }
+  }
+  return true;
+}
+
+// sigma^2 (A^T W^2 A)^+ with sigma^2 = |W b - W A x|^2 / sum(W), as vpMatrix::computeCovarianceMatrix
+// with a weight matrix; W diagonal, A and b finite.
+vpMatrix diagonal_weight_covariance(const vpMatrix &A, const vpColVector &x, const vpColVector &b,
+                                    const vpMatrix &W) {
+  const unsigned int n = W.getCols();
+  const unsigned int m = A.getCols();
+  double denom = 0.0;
+  std::vector<double> squared(n);
+  for (unsigned int i = 0; i < n; ++i) {
+    denom += W[i][i];
+    squared[i] = W[i][i] * W[i][i];
+  }
+  if (denom <= std::numeric_limits<double>::epsilon())
+    throw vpMatrixException(vpMatrixException::divideByZeroError,
+                            "Impossible to compute covariance matrix: not enough data");
+  // Each entry as the dense product sums it: 0, plus the one product, plus exact zeros.
+  vpColVector weighted_b(n);
+  vpMatrix weighted_a(n, m);
+  vpMatrix at_w2(m, n);
+  for (unsigned int i = 0; i < n; ++i) {
+    double s = 0;
+    s += W[i][i] * b[i];
+    weighted_b[i] = s;
+    for (unsigned int j = 0; j < m; ++j) {
+      double w = 0;
+      w += W[i][i] * A[i][j];
+      weighted_a[i][j] = w;
+      double t = 0;
+      t += A[i][j] * squared[i];
+      at_w2[j][i] = t;
+    }
+  }
+  double sigma2 = (weighted_b - (weighted_a * x)).t() * (weighted_b - (weighted_a * x));
+  sigma2 /= denom;
+  return (at_w2 * A).pseudoInverse(A.getCols() * std::numeric_limits<double>::epsilon()) * sigma2;
+}
+
+}  // namespace
+
+vpMatrix vpMatrix::computeCovarianceMatrixVVS(const vpHomogeneousMatrix &cMo, const vpColVector &deltaS,
+                                              const vpMatrix &Ls, const vpMatrix &W) {
+  const bool diagonal = W.getRows() == deltaS.getRows() && Ls.getRows() == deltaS.getRows() &&
+                        is_finite_diagonal(W) && all_finite(deltaS.data, deltaS.size()) &&
+                        all_finite(Ls.data, Ls.size());
+  if (!diagonal) {
+    CovarianceVvs next = visp_covariance_vvs();
+    if (next == nullptr)
+      throw vpException(vpException::fatalError, "ViSP's computeCovarianceMatrixVVS is not found");
+    return next(cMo, deltaS, Ls, W);
+  }
+  vpMatrix Js;
+  vpColVector deltaP;
+  vpMatrix::computeCovarianceMatrixVVS(cMo, deltaS, Ls, Js, deltaP);
+  if (!all_finite(Js.data, Js.size()) || !all_finite(deltaP.data, deltaP.size())) {
+    CovarianceVvs next = visp_covariance_vvs();
+    if (next == nullptr)
+      throw vpException(vpException::fatalError, "ViSP's computeCovarianceMatrixVVS is not found");
+    return next(cMo, deltaS, Ls, W);
+  }
+  return diagonal_weight_covariance(Js, deltaP, deltaS, W);
+}
+
+int vs_covariance_vvs_both(const double c_m_o[16], const double *error, const double *interaction,
+                           const double *weights, unsigned int rows, double ours[36], double visp[36],
+                           int *replaced, vs_error *err) {
+  VS_REQUIRE(c_m_o != nullptr && error != nullptr && interaction != nullptr && weights != nullptr &&
+                 ours != nullptr && visp != nullptr && replaced != nullptr,
+             err, "null input or output");
+  // The definition the process's callers bind to is not the library's.
+  *replaced = dlsym(RTLD_DEFAULT, covariance_vvs_symbol) != reinterpret_cast<void *>(visp_covariance_vvs());
+  VS_REQUIRE(rows >= 6, err, "fewer than 6 rows");
+  VS_TRY {
+    CovarianceVvs next = visp_covariance_vvs();
+    VS_REQUIRE(next != nullptr, err, "ViSP's computeCovarianceMatrixVVS is not found");
+    vpColVector deltaS(rows);
+    vpMatrix Ls(rows, 6);
+    vpMatrix W(rows, rows);
+    for (unsigned int i = 0; i < rows; ++i) {
+      deltaS[i] = error[i];
+      W[i][i] = weights[i];
+      for (unsigned int j = 0; j < 6; ++j) Ls[i][j] = interaction[6 * i + j];
+    }
+    const vpHomogeneousMatrix pose = vs::to_homogeneous(c_m_o);
+    const vpMatrix a = vpMatrix::computeCovarianceMatrixVVS(pose, deltaS, Ls, W);
+    const vpMatrix b = next(pose, deltaS, Ls, W);
+    VS_REQUIRE(a.getRows() == 6 && a.getCols() == 6 && b.getRows() == 6 && b.getCols() == 6, err,
+               "a covariance is not 6x6");
+    for (unsigned int i = 0; i < 6; ++i)
+      for (unsigned int j = 0; j < 6; ++j) {
+        ours[6 * i + j] = a[i][j];
+        visp[6 * i + j] = b[i][j];
+      }
     return vs::ok(err);
   }
   VS_CATCH(err)

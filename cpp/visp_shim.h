@@ -159,6 +159,15 @@ int vs_tracker_native_replay(const vs_tracker *t, unsigned int width, unsigned i
  * then theta-u, as vpPoseVector orders them), once a frame has been tracked with it on. */
 int vs_tracker_covariance(const vs_tracker *t, double out[36], vs_error *err);
 
+/* vpMatrix::computeCovarianceMatrixVVS(cMo, error, L, diag(weights)) for `rows` rows (L
+ * row-major rows x 6) twice: through the process's definition (the shim's, which forms the
+ * products with the diagonal weights from the diagonal) into ours, and through ViSP's own
+ * (libvisp_core's) into visp; row-major 6x6. *replaced says whether the process's callers
+ * bind to the shim's definition. */
+int vs_covariance_vvs_both(const double c_m_o[16], const double *error, const double *interaction,
+                           const double *weights, unsigned int rows, double ours[36], double visp[36],
+                           int *replaced, vs_error *err);
+
 /* ---------------------------------------------------------------- pose
  * vpPose from n 2D-3D pairs: points (n*3, object frame, metres), image (n*2, normalized
  * coordinates x = X/Z, y = Y/Z). DEMENTHON and LAGRANGE are tried, the one with the

@@ -370,3 +370,28 @@ fn a_native_replay_with_the_same_settings_finds_the_same_poses() {
     let mismatched = tracker.native_replay(&refs[..2], &calls);
     assert!(mismatched.is_err_and(|e| e.message.contains("2 images for 8 calls")));
 }
+
+/// The covariance of a tracked pose as this process computes it (the weights' products from
+/// their diagonal) and as ViSP's own library does: the same to the bit, on moving edges of
+/// every weight (zero included) and errors of both signs.
+#[test]
+fn the_diagonal_covariance_is_visps_to_the_bit() {
+    use constrained_servo::visp::covariance_vvs_both;
+    let c_m_o = pose_from_vector(&[0.02, -0.01, 0.4, 0.3, -0.2, 2.9]);
+    // A fixed pseudo-random sequence (a linear congruential generator), no crate needed.
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for rows in [6usize, 40, 233] {
+        let error: Vec<f64> = (0..rows).map(|_| 2.0 * next() - 1.0).collect();
+        let interaction: Vec<[f64; 6]> = (0..rows).map(|_| std::array::from_fn(|_| 600.0 * next() - 300.0)).collect();
+        let weights: Vec<f64> = (0..rows).map(|k| if k % 7 == 3 { 0.0 } else { next() }).collect();
+        let (ours, visp, replaced) = covariance_vvs_both(&c_m_o, &error, &interaction, &weights).expect("covariances");
+        assert!(replaced, "ViSP's trackers here call the shim's covariance");
+        let bits = |m: &nalgebra::Matrix6<f64>| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&ours), bits(&visp), "{rows} rows: ours {ours} ViSP's {visp}");
+        assert!(ours.iter().all(|v| v.is_finite()) && ours[(0, 0)] > 0.0);
+    }
+}

@@ -21,6 +21,6 @@ pub use pose::{pose_from_points, refine_pose, PoseEstimate, MAX_NORMALIZED, MAX_
 pub use quadprog::solve_qpi;
 pub use servo::{adaptive_gain_value, Servo, ServoInteraction};
 pub use tracker::{
-    cblas_library, reference_track, EdgeTracker, KltSettings, LevelOfDetail, MovingEdgeSettings, NativeReplay,
-    ReferenceCamera, ReferenceInit, ReferenceRun, ReplayCall,
+    cblas_library, covariance_vvs_both, reference_track, EdgeTracker, KltSettings, LevelOfDetail, MovingEdgeSettings,
+    NativeReplay, ReferenceCamera, ReferenceInit, ReferenceRun, ReplayCall,
 };

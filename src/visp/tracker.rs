@@ -603,6 +603,41 @@ pub fn cblas_library() -> Result<String> {
     Ok(unsafe { std::ffi::CStr::from_ptr(out.as_ptr()) }.to_string_lossy().into_owned())
 }
 
+/// The covariance ViSP's trackers compute for `rows` moving edges (their
+/// `vpMatrix::computeCovarianceMatrixVVS`, diagonal weights) twice: as this process computes
+/// it (the shim's definition, which forms the products with the weights from their diagonal)
+/// and as ViSP's own library does, for the check that both are the same to the bit; and whether
+/// ViSP's trackers in this process call the shim's definition.
+pub fn covariance_vvs_both(
+    c_m_o: &Pose,
+    error: &[f64],
+    interaction: &[[f64; 6]],
+    weights: &[f64],
+) -> Result<(Matrix6<f64>, Matrix6<f64>, bool)> {
+    const CALL: &str = "vpMatrix::computeCovarianceMatrixVVS";
+    if error.len() != interaction.len() || error.len() != weights.len() {
+        return Err(VispError::invalid(CALL, "error, interaction and weights must have as many rows"));
+    }
+    let rows = u32::try_from(error.len()).map_err(|_| VispError::invalid(CALL, "too many rows"))?;
+    let m = to_row_major(c_m_o);
+    let flat: Vec<f64> = interaction.iter().flatten().copied().collect();
+    let (mut ours, mut visp, mut replaced) = ([0.0; 36], [0.0; 36], 0);
+    call(CALL, |e| unsafe {
+        sys::vs_covariance_vvs_both(
+            m.as_ptr(),
+            error.as_ptr(),
+            flat.as_ptr(),
+            weights.as_ptr(),
+            rows,
+            ours.as_mut_ptr(),
+            visp.as_mut_ptr(),
+            &mut replaced,
+            e,
+        )
+    })?;
+    Ok((matrix6_from_row_major(&ours), matrix6_from_row_major(&visp), replaced != 0))
+}
+
 /// How [`reference_track`] reads its initial pose.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ReferenceInit {
