@@ -38,10 +38,12 @@ pub struct Args {
     /// binary carries.)
     #[arg(long)]
     pub scenario: Option<PathBuf>,
-    /// Output folder of the measured runs: DIR/case3/{log.jsonl,log_fields.json,summary.json},
-    /// DIR/campaign/ and DIR/campaign_images/ (the campaigns' files; docs/formats.md). It must be
-    /// new or empty: a folder holding anything is refused, so two runs are never mixed (see
-    /// --force).
+    /// Output folder of the measured runs: DIR/case3/{log.jsonl,log_fields.json,summary.json}
+    /// (and DIR/case3_native/, case 3 again with its frames kept for the native program),
+    /// DIR/campaign/ and DIR/campaign_images/ (the campaigns' files; docs/formats.md), each
+    /// campaign's runs again without the stall criterion (DIR/campaign/runs_without_stall.csv,
+    /// DIR/campaign_images_without_stall/). It must be new or empty: a folder holding anything is
+    /// refused, so two runs are never mixed (see --force).
     #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
     /// Replace the output of an earlier run in --out: the folder is emptied first, and only when
