@@ -4,12 +4,15 @@
 #include <dlfcn.h>
 #include <gsl/gsl_cblas.h>
 
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <vector>
 
 #include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpXmlParserCamera.h>
@@ -60,6 +63,13 @@ struct vs_tracker {
   bool covariance = false;
   unsigned int width = 0;
   unsigned int height = 0;
+  // What a native tracker with the same settings needs that ViSP does not return.
+  std::string model_path;
+  bool lod_set = false;
+  bool lod = false;
+  double lod_min_line_length = 0;
+  double lod_min_polygon_area = 0;
+  bool distortion = false;
 };
 
 namespace {
@@ -145,6 +155,7 @@ int vs_tracker_load_model(vs_tracker *t, const char *path, vs_error *err) {
     t->model_loaded = false;
     t->initialized = false;
     if (int status = load_quietly([&] { t->tracker.loadModel(path, false); }, err)) return status;
+    t->model_path = path;
     t->model_loaded = true;
     t->initialized = false;
     return vs::ok(err);
@@ -157,6 +168,7 @@ int vs_tracker_set_camera(vs_tracker *t, double px, double py, double u0, double
   VS_REQUIRE(px > 0 && py > 0, err, "focal lengths px and py must be positive");
   VS_TRY {
     t->tracker.setCameraParameters(vpCameraParameters(px, py, u0, v0));
+    t->distortion = false;
     return vs::ok(err);
   }
   VS_CATCH(err)
@@ -172,6 +184,7 @@ int vs_tracker_set_camera_with_distortion(vs_tracker *t, double px, double py, d
     vpCameraParameters cam;
     cam.initPersProjWithDistortion(px, py, u0, v0, kud, kdu);
     t->tracker.setCameraParameters(cam);
+    t->distortion = true;
     return vs::ok(err);
   }
   VS_CATCH(err)
@@ -364,6 +377,10 @@ int vs_tracker_set_lod(vs_tracker *t, int use_lod, double min_line_length, doubl
     t->tracker.setLod(use_lod != 0);
     t->tracker.setMinLineLengthThresh(min_line_length);
     t->tracker.setMinPolygonAreaThresh(min_polygon_area);
+    t->lod_set = true;
+    t->lod = use_lod != 0;
+    t->lod_min_line_length = min_line_length;
+    t->lod_min_polygon_area = min_polygon_area;
     return vs::ok(err);
   }
   VS_CATCH(err)
@@ -501,6 +518,78 @@ int vs_reference_track(const char *config, const char *camera, const char *camer
   VS_CATCH(err)
 }
 
+int vs_tracker_native_replay(const vs_tracker *t, unsigned int width, unsigned int height,
+                             const unsigned char *const *images, const unsigned int *calls, const double *poses,
+                             unsigned int count, double *seconds, double *tracked, unsigned int *replayed,
+                             vs_error *err) {
+  VS_REQUIRE(replayed != nullptr, err, "null count output");
+  *replayed = 0;
+  VS_REQUIRE(t != nullptr && images != nullptr && calls != nullptr && poses != nullptr && seconds != nullptr &&
+                 tracked != nullptr,
+             err, "null tracker, images, calls, poses or output");
+  VS_REQUIRE(t->model_loaded, err, "no model loaded: the native tracker loads the same model");
+  VS_REQUIRE(!t->klt, err, "the native replay is of the edge tracker alone");
+  VS_REQUIRE(width > 0 && height > 0, err, "image has a zero dimension");
+  for (unsigned int k = 0; k < count; ++k) {
+    VS_REQUIRE(images[k] != nullptr, err, "null image");
+    VS_REQUIRE((calls[k] & ~static_cast<unsigned int>(VS_REPLAY_START | VS_REPLAY_RESTART | VS_REPLAY_TRACK |
+                                                      VS_REPLAY_REFRESH)) == 0,
+               err, "unknown replay call bits");
+  }
+  VS_TRY {
+    std::unique_ptr<vpMbGenericTracker> native;
+    {
+      std::lock_guard<std::mutex> lock(construction_mutex);
+      native.reset(new vpMbGenericTracker(1, vpMbGenericTracker::EDGE_TRACKER));
+    }
+    vpCameraParameters cam;
+    t->tracker.getCameraParameters(cam);
+    native->setCameraParameters(cam);
+    native->setMovingEdge(t->tracker.getMovingEdge());
+    native->setAngleAppear(t->tracker.getAngleAppear());
+    native->setAngleDisappear(t->tracker.getAngleDisappear());
+    native->setNearClippingDistance(t->tracker.getNearClippingDistance());
+    native->setFarClippingDistance(t->tracker.getFarClippingDistance());
+    native->setClipping(t->tracker.getClipping());
+    if (t->lod_set) {
+      native->setLod(t->lod);
+      native->setMinLineLengthThresh(t->lod_min_line_length);
+      native->setMinPolygonAreaThresh(t->lod_min_polygon_area);
+    }
+    native->setProjectionErrorComputation(true);
+    native->setCovarianceComputation(t->covariance);
+    native->setDisplayFeatures(false);
+    if (int status = load_quietly([&] { native->loadModel(t->model_path, false); }, err)) return status;
+    // As vs_tracker's loader: lines loaded after a camera with distortion lose it (downScale).
+    if (t->distortion) native->setCameraParameters(cam);
+    using Clock = std::chrono::steady_clock;
+    for (unsigned int k = 0; k < count; ++k) {
+      vpImage<unsigned char> I = vs::wrap_image(images[k], width, height);
+      const unsigned int call = calls[k];
+      const double *pose = poses + 16 * k;
+      const auto start = Clock::now();
+      if (call & VS_REPLAY_START) native->initFromPose(I, vs::to_homogeneous(pose));
+      if (call & VS_REPLAY_RESTART) native->initFromPose(I, vs::to_homogeneous(pose + 16 * count));
+      if (call & VS_REPLAY_TRACK) {
+        native->track(I);
+        // What a program judging its frames reads.
+        vpHomogeneousMatrix c_m_o;
+        native->getPose(c_m_o);
+        volatile double judged = native->getProjectionError() + native->getNbFeaturesEdge() + c_m_o[2][3];
+        (void)judged;
+        if (call & VS_REPLAY_REFRESH) native->initFromPose(I, c_m_o);
+      }
+      seconds[k] = std::chrono::duration<double>(Clock::now() - start).count();
+      vpHomogeneousMatrix c_m_o;
+      native->getPose(c_m_o);
+      vs::from_homogeneous(c_m_o, tracked + 16 * k);
+      *replayed = k + 1;
+    }
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
 int vs_cblas_library(char *out, size_t capacity, vs_error *err) {
   VS_REQUIRE(out != nullptr && capacity > 0, err, "null or empty output buffer");
   Dl_info info{};
@@ -533,6 +622,142 @@ int vs_tracker_covariance(const vs_tracker *t, double out[36], vs_error *err) {
                "no 6x6 covariance yet: track a frame with its computation on");
     for (unsigned int i = 0; i < 6; ++i)
       for (unsigned int j = 0; j < 6; ++j) out[6 * i + j] = covariance[i][j];
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+// The pose covariance of ViSP's trackers (vpMbTracker::computeCovarianceMatrixVVS) builds its
+// diagonal weight matrix W as a dense n x n matrix, and vpMatrix::computeCovarianceMatrix
+// multiplies by it (and by a dense W^2) densely: about 25 n^2 operations and three n^2
+// allocations per frame for n moving edges, more than the tracking itself for a few hundred.
+// This definition takes the place of ViSP's for the process (the trackers call it across
+// libraries) and, when W is diagonal and the inputs finite, forms the products with W from its
+// diagonal. Each entry of such a product is a sum of one product and exact zeros, so the values
+// are ViSP's, and every other step is ViSP's own call on them. Otherwise ViSP's runs.
+namespace {
+
+using CovarianceVvs = vpMatrix (*)(const vpHomogeneousMatrix &, const vpColVector &, const vpMatrix &,
+                                   const vpMatrix &);
+
+const char *const covariance_vvs_symbol =
+    "_ZN8vpMatrix26computeCovarianceMatrixVVSERK19vpHomogeneousMatrixRK11vpColVectorRKS_S7_";
+
+CovarianceVvs visp_covariance_vvs() {
+  static CovarianceVvs next = reinterpret_cast<CovarianceVvs>(dlsym(RTLD_NEXT, covariance_vvs_symbol));
+  return next;
+}
+
+bool all_finite(const double *data, size_t size) {
+  for (size_t k = 0; k < size; ++k)
+    if (!std::isfinite(data[k])) return false;
+  return true;
+}
+
+bool is_finite_diagonal(const vpMatrix &W) {
+  if (W.getRows() != W.getCols()) return false;
+  const unsigned int n = W.getRows();
+  for (unsigned int i = 0; i < n; ++i) {
+    const double *row = W[i];
+    for (unsigned int j = 0; j < n; ++j) {
+      if (i == j ? !std::isfinite(row[j]) : row[j] != 0.0) return false;
+    }
+  }
+  return true;
+}
+
+// sigma^2 (A^T W^2 A)^+ with sigma^2 = |W b - W A x|^2 / sum(W), as vpMatrix::computeCovarianceMatrix
+// with a weight matrix; W diagonal, A and b finite.
+vpMatrix diagonal_weight_covariance(const vpMatrix &A, const vpColVector &x, const vpColVector &b,
+                                    const vpMatrix &W) {
+  const unsigned int n = W.getCols();
+  const unsigned int m = A.getCols();
+  double denom = 0.0;
+  std::vector<double> squared(n);
+  for (unsigned int i = 0; i < n; ++i) {
+    denom += W[i][i];
+    squared[i] = W[i][i] * W[i][i];
+  }
+  if (denom <= std::numeric_limits<double>::epsilon())
+    throw vpMatrixException(vpMatrixException::divideByZeroError,
+                            "Impossible to compute covariance matrix: not enough data");
+  // Each entry as the dense product sums it: 0, plus the one product, plus exact zeros.
+  vpColVector weighted_b(n);
+  vpMatrix weighted_a(n, m);
+  vpMatrix at_w2(m, n);
+  for (unsigned int i = 0; i < n; ++i) {
+    double s = 0;
+    s += W[i][i] * b[i];
+    weighted_b[i] = s;
+    for (unsigned int j = 0; j < m; ++j) {
+      double w = 0;
+      w += W[i][i] * A[i][j];
+      weighted_a[i][j] = w;
+      double t = 0;
+      t += A[i][j] * squared[i];
+      at_w2[j][i] = t;
+    }
+  }
+  double sigma2 = (weighted_b - (weighted_a * x)).t() * (weighted_b - (weighted_a * x));
+  sigma2 /= denom;
+  return (at_w2 * A).pseudoInverse(A.getCols() * std::numeric_limits<double>::epsilon()) * sigma2;
+}
+
+}  // namespace
+
+vpMatrix vpMatrix::computeCovarianceMatrixVVS(const vpHomogeneousMatrix &cMo, const vpColVector &deltaS,
+                                              const vpMatrix &Ls, const vpMatrix &W) {
+  const bool diagonal = W.getRows() == deltaS.getRows() && Ls.getRows() == deltaS.getRows() &&
+                        is_finite_diagonal(W) && all_finite(deltaS.data, deltaS.size()) &&
+                        all_finite(Ls.data, Ls.size());
+  if (!diagonal) {
+    CovarianceVvs next = visp_covariance_vvs();
+    if (next == nullptr)
+      throw vpException(vpException::fatalError, "ViSP's computeCovarianceMatrixVVS is not found");
+    return next(cMo, deltaS, Ls, W);
+  }
+  vpMatrix Js;
+  vpColVector deltaP;
+  vpMatrix::computeCovarianceMatrixVVS(cMo, deltaS, Ls, Js, deltaP);
+  if (!all_finite(Js.data, Js.size()) || !all_finite(deltaP.data, deltaP.size())) {
+    CovarianceVvs next = visp_covariance_vvs();
+    if (next == nullptr)
+      throw vpException(vpException::fatalError, "ViSP's computeCovarianceMatrixVVS is not found");
+    return next(cMo, deltaS, Ls, W);
+  }
+  return diagonal_weight_covariance(Js, deltaP, deltaS, W);
+}
+
+int vs_covariance_vvs_both(const double c_m_o[16], const double *error, const double *interaction,
+                           const double *weights, unsigned int rows, double ours[36], double visp[36],
+                           int *replaced, vs_error *err) {
+  VS_REQUIRE(c_m_o != nullptr && error != nullptr && interaction != nullptr && weights != nullptr &&
+                 ours != nullptr && visp != nullptr && replaced != nullptr,
+             err, "null input or output");
+  // The definition the process's callers bind to is not the library's.
+  *replaced = dlsym(RTLD_DEFAULT, covariance_vvs_symbol) != reinterpret_cast<void *>(visp_covariance_vvs());
+  VS_REQUIRE(rows >= 6, err, "fewer than 6 rows");
+  VS_TRY {
+    CovarianceVvs next = visp_covariance_vvs();
+    VS_REQUIRE(next != nullptr, err, "ViSP's computeCovarianceMatrixVVS is not found");
+    vpColVector deltaS(rows);
+    vpMatrix Ls(rows, 6);
+    vpMatrix W(rows, rows);
+    for (unsigned int i = 0; i < rows; ++i) {
+      deltaS[i] = error[i];
+      W[i][i] = weights[i];
+      for (unsigned int j = 0; j < 6; ++j) Ls[i][j] = interaction[6 * i + j];
+    }
+    const vpHomogeneousMatrix pose = vs::to_homogeneous(c_m_o);
+    const vpMatrix a = vpMatrix::computeCovarianceMatrixVVS(pose, deltaS, Ls, W);
+    const vpMatrix b = next(pose, deltaS, Ls, W);
+    VS_REQUIRE(a.getRows() == 6 && a.getCols() == 6 && b.getRows() == 6 && b.getCols() == 6, err,
+               "a covariance is not 6x6");
+    for (unsigned int i = 0; i < 6; ++i)
+      for (unsigned int j = 0; j < 6; ++j) {
+        ours[6 * i + j] = a[i][j];
+        visp[6 * i + j] = b[i][j];
+      }
     return vs::ok(err);
   }
   VS_CATCH(err)
