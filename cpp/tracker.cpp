@@ -60,6 +60,12 @@ struct vs_tracker {
   bool covariance = false;
   unsigned int width = 0;
   unsigned int height = 0;
+  // RGB-D (vs_tracker_use_depth): depth features beside the edges, and the point cloud handed
+  // to them, kept between frames (one vpColVector a pixel: allocated once).
+  bool depth = false;
+  std::vector<vpColVector> cloud;
+  // The box of the cloud holding points (u0, v0, u1, v1, inclusive); empty when u0 > u1.
+  unsigned int cloud_box[4] = {1, 1, 0, 0};
 };
 
 namespace {
@@ -537,3 +543,142 @@ int vs_tracker_covariance(const vs_tracker *t, double out[36], vs_error *err) {
   }
   VS_CATCH(err)
 }
+
+// ---------------------------------------------------------------- RGB-D: depth features
+// An aligned depth image beside the grey one (one camera): ViSP's depth-normal and/or dense
+// depth features join the moving edges in the same pose estimation.
+
+namespace {
+
+// The depth image (metres along the optical axis, 0: no measure) as the point cloud ViSP's
+// depth trackers read: X, Y, Z in the camera frame, one point a pixel, row-major. Only the box
+// `box` of the depth image holds measures: the last frame's box is cleared, this one's filled
+// (the whole image costs a third of a frame's tracking).
+void fill_cloud(vs_tracker *t, const float *depth, unsigned int width, unsigned int height,
+                const unsigned int box[4]) {
+  const size_t n = static_cast<size_t>(width) * height;
+  if (t->cloud.size() != n) {
+    t->cloud.assign(n, vpColVector(3, 0.0));
+    t->cloud_box[0] = t->cloud_box[1] = 1;
+    t->cloud_box[2] = t->cloud_box[3] = 0;
+  }
+  for (unsigned int i = t->cloud_box[1]; i <= t->cloud_box[3] && t->cloud_box[0] <= t->cloud_box[2]; ++i)
+    for (unsigned int j = t->cloud_box[0]; j <= t->cloud_box[2]; ++j) {
+      double *point = t->cloud[static_cast<size_t>(i) * width + j].data;
+      point[0] = point[1] = point[2] = 0.0;
+    }
+  for (int k = 0; k < 4; ++k) t->cloud_box[k] = box[k];
+  vpCameraParameters cam;
+  t->tracker.getCameraParameters(cam);
+  const double px = cam.get_px(), py = cam.get_py(), u0 = cam.get_u0(), v0 = cam.get_v0();
+  for (unsigned int i = box[1]; i <= box[3] && box[0] <= box[2]; ++i) {
+    const double y = (i - v0) / py;
+    for (unsigned int j = box[0]; j <= box[2]; ++j) {
+      const size_t k = static_cast<size_t>(i) * width + j;
+      const double z = depth[k];
+      double *point = t->cloud[k].data;
+      point[0] = (j - u0) / px * z;
+      point[1] = y * z;
+      point[2] = z;
+    }
+  }
+}
+
+int require_depth(const vs_tracker *t, const float *depth, unsigned int width, unsigned int height,
+                  const unsigned int box[4], vs_error *err) {
+  if (!t->depth) return vs::fail(err, VS_INVALID, 0, "no depth features: call vs_tracker_use_depth first");
+  if (depth == nullptr || box == nullptr) return vs::fail(err, VS_INVALID, 0, "depth buffer or box is null");
+  if (box[0] <= box[2] && (box[2] >= width || box[3] >= height || box[1] > box[3]))
+    return vs::fail(err, VS_INVALID, 0, "depth box is not inside the image");
+  return VS_OK;
+}
+
+void track_with_cloud(vs_tracker *t, const vpImage<unsigned char> &I, unsigned int width, unsigned int height) {
+  const std::string name = t->tracker.getReferenceCameraName();
+  std::map<std::string, const vpImage<unsigned char> *> images{{name, &I}};
+  std::map<std::string, const std::vector<vpColVector> *> clouds{{name, &t->cloud}};
+  std::map<std::string, unsigned int> widths{{name, width}}, heights{{name, height}};
+  t->tracker.track(images, clouds, widths, heights);
+}
+
+}  // namespace
+
+extern "C" {
+
+int vs_tracker_use_depth(vs_tracker *t, const vs_depth *depth, vs_error *err) {
+  VS_REQUIRE(t != nullptr && depth != nullptr, err, "null tracker or depth settings");
+  VS_REQUIRE(!t->model_loaded, err, "depth features must be chosen before the model is loaded");
+  VS_REQUIRE(!t->klt, err, "depth features and KLT are not combined here");
+  VS_REQUIRE(depth->normal || depth->dense, err, "choose depth-normal or dense depth features (or both)");
+  VS_REQUIRE(depth->normal_step >= 1 && depth->dense_step >= 1, err, "depth sampling steps must be >= 1 pixel");
+  VS_REQUIRE(depth->normal_method == 0 || depth->normal_method == 1, err,
+             "depth-normal estimation method must be 0 (robust feature) or 1 (robust SVD plane)");
+  VS_REQUIRE(std::isfinite(depth->edge_factor) && depth->edge_factor >= 0 && std::isfinite(depth->normal_factor) &&
+                 depth->normal_factor >= 0 && std::isfinite(depth->dense_factor) && depth->dense_factor >= 0,
+             err, "feature factors must be finite and non-negative");
+  VS_TRY {
+    int type = vpMbGenericTracker::EDGE_TRACKER;
+    if (depth->normal) type |= vpMbGenericTracker::DEPTH_NORMAL_TRACKER;
+    if (depth->dense) type |= vpMbGenericTracker::DEPTH_DENSE_TRACKER;
+    t->tracker.setTrackerType(type);
+    if (depth->normal) {
+      t->tracker.setDepthNormalFeatureEstimationMethod(
+          static_cast<vpMbtFaceDepthNormal::vpFeatureEstimationType>(depth->normal_method));
+      t->tracker.setDepthNormalSamplingStep(depth->normal_step, depth->normal_step);
+    }
+    if (depth->dense) t->tracker.setDepthDenseSamplingStep(depth->dense_step, depth->dense_step);
+    std::map<vpMbGenericTracker::vpTrackerType, double> factors{
+        {vpMbGenericTracker::EDGE_TRACKER, depth->edge_factor},
+        {vpMbGenericTracker::DEPTH_NORMAL_TRACKER, depth->normal_factor},
+        {vpMbGenericTracker::DEPTH_DENSE_TRACKER, depth->dense_factor}};
+    t->tracker.setFeatureFactors(factors);
+    t->depth = true;
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_track_depth(vs_tracker *t, const unsigned char *image, const float *depth, unsigned int width,
+                           unsigned int height, const unsigned int box[4], vs_error *err) {
+  VS_REQUIRE(t != nullptr, err, "null tracker");
+  VS_REQUIRE(t->initialized, err, "tracker not initialized: call init_from_pose first");
+  if (int status = require_image(t, image, width, height, err)) return status;
+  if (int status = require_depth(t, depth, width, height, box, err)) return status;
+  VS_TRY {
+    vpImage<unsigned char> I = vs::wrap_image(image, width, height);
+    fill_cloud(t, depth, width, height, box);
+    track_with_cloud(t, I, width, height);
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_track_depth_from(vs_tracker *t, const unsigned char *image, const float *depth, unsigned int width,
+                                unsigned int height, const unsigned int box[4], const double c_m_o[16], vs_error *err) {
+  VS_REQUIRE(t != nullptr && c_m_o != nullptr, err, "null tracker or pose");
+  VS_REQUIRE(t->initialized, err, "tracker not initialized: call init_from_pose first");
+  if (int status = require_image(t, image, width, height, err)) return status;
+  if (int status = require_depth(t, depth, width, height, box, err)) return status;
+  VS_TRY {
+    vpImage<unsigned char> I = vs::wrap_image(image, width, height);
+    // The restart's search is not skipped here: the depth features are segmented in the same
+    // pre-tracking step the skip would leave out.
+    t->tracker.initFromPose(I, vs::to_homogeneous(c_m_o));
+    fill_cloud(t, depth, width, height, box);
+    track_with_cloud(t, I, width, height);
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+int vs_tracker_depth_features(const vs_tracker *t, unsigned int out[2], vs_error *err) {
+  VS_REQUIRE(t != nullptr && out != nullptr, err, "null tracker or output");
+  VS_TRY {
+    out[0] = t->depth ? t->tracker.getNbFeaturesDepthNormal() : 0;
+    out[1] = t->depth ? t->tracker.getNbFeaturesDepthDense() : 0;
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+}  // extern "C"

@@ -142,6 +142,33 @@ int vs_tracker_set_covariance(vs_tracker *t, int on, vs_error *err);
  * then theta-u, as vpPoseVector orders them), once a frame has been tracked with it on. */
 int vs_tracker_covariance(const vs_tracker *t, double out[36], vs_error *err);
 
+/* RGB-D: depth features beside the edges (EDGE_TRACKER | DEPTH_NORMAL_TRACKER and/or
+ * DEPTH_DENSE_TRACKER), one camera whose depth image is aligned with its grey image. */
+typedef struct vs_depth {
+  int normal;                /* depth-normal features: one plane a face */
+  int dense;                 /* dense depth: point-to-plane distances */
+  unsigned int normal_step;  /* sampling step of each, pixels */
+  unsigned int dense_step;
+  int normal_method;         /* vpMbtFaceDepthNormal: 0 robust feature, 1 robust SVD plane */
+  double edge_factor;        /* vpMbGenericTracker::setFeatureFactors */
+  double normal_factor;
+  double dense_factor;
+} vs_depth;
+
+/* Before a model is loaded, and not with KLT. */
+int vs_tracker_use_depth(vs_tracker *t, const vs_depth *depth, vs_error *err);
+/* Tracks the grey image with the depth image beside it: width*height floats, metres along the
+ * optical axis, 0 where nothing is measured (the caller checks they are finite and >= 0), all
+ * measures inside box (u0, v0, u1, v1, pixels, inclusive; u0 > u1: none). */
+int vs_tracker_track_depth(vs_tracker *t, const unsigned char *image, const float *depth, unsigned int width,
+                           unsigned int height, const unsigned int box[4], vs_error *err);
+/* The same from a predicted pose (the moving edges restart there first, as vs_tracker_track_from). */
+int vs_tracker_track_depth_from(vs_tracker *t, const unsigned char *image, const float *depth, unsigned int width,
+                                unsigned int height, const unsigned int box[4], const double c_m_o[16],
+                                vs_error *err);
+/* out: depth-normal and dense depth features of the last frame. */
+int vs_tracker_depth_features(const vs_tracker *t, unsigned int out[2], vs_error *err);
+
 /* ---------------------------------------------------------------- pose
  * vpPose from n 2D-3D pairs: points (n*3, object frame, metres), image (n*2, normalized
  * coordinates x = X/Z, y = Y/Z). DEMENTHON and LAGRANGE are tried, the one with the

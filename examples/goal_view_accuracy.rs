@@ -98,6 +98,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     let settings = PerceptionSettings {
         hybrid: hybrid.then(HybridSettings::default),
         object_fusion: true,
+        depth: None,
         ..campaign_perception(LandmarkQuality::default())
     };
     let health = settings.health;

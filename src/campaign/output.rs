@@ -37,6 +37,13 @@ pub struct CampaignSpec {
     /// With images, the eye-in-hand tracker; absent (edge) in summaries written before it.
     #[serde(default = "edge_tracker")]
     pub tracker: TrackerKind,
+    /// With images, the RGB-D eye-in-hand camera's depth features (`normal`, `dense`,
+    /// `normal-dense`); absent (none: grey images only) in summaries written before it.
+    #[serde(default)]
+    pub eye_in_hand_depth: Option<String>,
+    /// Its depth noise, σ at 0.5 m in metres (growing with Z²); absent: exact depth.
+    #[serde(default)]
+    pub depth_noise_m: Option<f64>,
     pub max_iterations: usize,
     /// The stall criterion's window (`closed_loop::stall`); absent (off) in summaries before it.
     #[serde(default)]

@@ -41,6 +41,8 @@ pub fn campaign_perception(landmark: LandmarkQuality) -> PerceptionSettings {
         #[cfg(feature = "visp")]
         hybrid: None,
         object_fusion: false,
+        #[cfg(feature = "visp")]
+        depth: None,
     }
 }
 

@@ -17,6 +17,8 @@ use {
     crate::perception::measurement::{LandmarkMeasurement, Lost, Sensor},
     crate::perception::model_tracking::{FieldOfView, FrameStatus, ObjectTracker},
     crate::perception::object_fusion::ObjectFusion,
+    crate::perception::rgbd::RgbdSettings,
+    crate::render::depth::{DepthImage, DepthRenderer},
     crate::render::scene::SceneRenderer,
     crate::visp::{EdgeTracker, KltSettings},
     nalgebra::{Point3, Vector2, Vector3},
@@ -46,6 +48,10 @@ pub struct PerceptionSettings {
     /// ([`crate::perception::object_fusion::ObjectFusion`]); this project's addition, not the
     /// paper's. Off by default.
     pub object_fusion: bool,
+    /// With images, an RGB-D eye-in-hand camera: its depth image beside the grey one, and
+    /// ViSP's depth features beside the edges; this project's addition, not the paper's.
+    #[cfg(feature = "visp")]
+    pub depth: Option<RgbdSettings>,
 }
 
 /// The edge + KLT hybrid: this project's choice for textured objects, not the paper's.
@@ -91,6 +97,9 @@ pub struct ImagePerception {
     /// With [`PerceptionSettings::object_fusion`]: `fMo` fused over the frames; each frame's
     /// tracker then starts from it, and the law reads it.
     fusion: Option<ObjectFusion>,
+    /// With [`PerceptionSettings::depth`]: the eye-in-hand depth image, and the last one's buffer.
+    depth: Option<DepthRenderer>,
+    last_depth: Option<DepthImage>,
     landmark: LandmarkTracker,
     dots: Vec<Point3<f64>>,
     /// The images of the last iteration (eye-in-hand, eye-to-hand), for annotated frames.
@@ -148,6 +157,12 @@ pub fn eye_in_hand_tracker(
         let (appear, disappear) = hybrid.face_angles_deg;
         tracker.set_face_angles(Some(appear.to_radians()), Some(disappear.to_radians()))?;
         tracker.use_klt(&config.map_or(hybrid.klt, |c| c.klt.over(&hybrid.klt)))?;
+    }
+    if let Some(depth) = &settings.depth {
+        if settings.hybrid.is_some() {
+            return Err(setup("depth features and the edge + KLT hybrid are not combined: choose one"));
+        }
+        tracker.use_depth(&depth.features)?;
     }
     if settings.object_fusion {
         tracker.compute_covariance()?;
@@ -256,6 +271,8 @@ impl Perception {
             predict_from_command: false,
             predicted: None,
             fusion: settings.object_fusion.then(ObjectFusion::new),
+            depth: settings.depth.map(|d| DepthRenderer::new(scene, d.noise)).transpose().map_err(setup)?,
+            last_depth: None,
             landmark,
             dots: scene.landmark.dots().iter().map(|d| Point3::from(*d)).collect(),
             last: None,
@@ -292,6 +309,7 @@ impl ImagePerception {
         let clock = std::time::Instant::now();
         // The last pair's buffers: its observers are done with it.
         let (eye_in_hand, eye_to_hand) = p.renderer.render_over(f_m_c, p.last.take()).map_err(setup)?;
+        let depth = p.depth.as_mut().map(|d| d.render(f_m_c, p.last_depth.take()));
         p.timings.render += clock.elapsed().as_secs_f64();
         p.timings.frames += 1;
         let clock = std::time::Instant::now();
@@ -311,10 +329,13 @@ impl ImagePerception {
             Some(fusion) => fusion.c_m_o(f_m_c),
             None => p.predicted.take(),
         };
-        let tracked = match predicted {
-            Some(predicted) => object.track_from(&eye_in_hand, &predicted)?,
-            None => object.track(&eye_in_hand)?,
+        let tracked = match (predicted, &depth) {
+            (Some(predicted), None) => object.track_from(&eye_in_hand, &predicted)?,
+            (None, None) => object.track(&eye_in_hand)?,
+            (Some(predicted), Some(depth)) => object.track_depth_from(&eye_in_hand, depth, &predicted)?,
+            (None, Some(depth)) => object.track_depth(&eye_in_hand, depth)?,
         };
+        p.last_depth = depth;
         if p.predict_from_command {
             p.predicted = tracked.c_m_o;
         }

@@ -133,6 +133,8 @@ pub struct RunArgs {
     /// (`render.object_texture`).
     #[arg(long, value_enum, default_value = "edge")]
     pub tracker: TrackerKind,
+    #[command(flatten)]
+    pub depth: super::rgbd::DepthArgs,
     /// Iteration limit of each servoing.
     #[arg(long, default_value_t = 3000, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub max_iterations: u64,
@@ -270,6 +272,7 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
     };
     let tracker_prediction = images && args.tracker_prediction.unwrap_or(Switch::On) == Switch::On;
     let object_fusion = images && args.object_fusion == Switch::On;
+    let rgbd = args.depth.settings(images, hybrid)?;
     let gantry = args.law.iter().any(|&m| plant_of(m) == PlantKind::Gantry);
     let poses_from = args.poses_from.unwrap_or(if gantry { PosesFrom::Gantry } else { PosesFrom::Object });
 
@@ -346,6 +349,8 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         tracker_prediction,
         object_fusion,
         tracker: args.tracker,
+        eye_in_hand_depth: rgbd.map(|_| args.depth.eye_in_hand_depth.name().to_owned()),
+        depth_noise_m: rgbd.and_then(|r| r.noise).map(|n| n.sigma_at_half_metre),
         max_iterations: args.max_iterations as usize,
         stall_window: args.stall.settings().map(|s| s.window),
         pairs: all_pairs.count(),
@@ -364,6 +369,7 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         perception: PerceptionSettings {
             hybrid: hybrid.then(HybridSettings::default),
             object_fusion,
+            depth: rgbd,
             ..campaign_perception(experiment.perception_settings().landmark)
         },
         pairs: pairs.clone(),
@@ -440,6 +446,7 @@ fn warn_unused(args: &RunArgs) {
     if args.tracker_prediction == Some(Switch::Off) && args.object_fusion == Switch::On {
         warn("--tracker-prediction off has no effect with --object-fusion on: each frame starts from the fused pose");
     }
+    args.depth.warn_unused(args.perception == PerceptionMode::Images);
     if args.tracker_prediction.is_some() && args.perception == PerceptionMode::Ideal {
         warn("--tracker-prediction has no effect with --perception ideal: no tracker runs");
     }

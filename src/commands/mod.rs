@@ -6,6 +6,7 @@ pub mod compare;
 pub mod defaults;
 pub mod experiment;
 pub mod landmark;
+pub mod rgbd;
 pub mod run_control;
 pub mod stall;
 pub mod toy;

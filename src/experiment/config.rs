@@ -210,6 +210,8 @@ impl Experiment {
             #[cfg(feature = "visp")]
             hybrid: None,
             object_fusion: false,
+            #[cfg(feature = "visp")]
+            depth: None,
         }
     }
 

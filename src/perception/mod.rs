@@ -55,6 +55,8 @@ pub mod measurement;
 pub mod model_tracking;
 pub mod object_fusion;
 #[cfg(feature = "visp")]
+pub mod rgbd;
+#[cfg(feature = "visp")]
 pub mod stream;
 #[cfg(feature = "visp")]
 pub mod track_session;

@@ -5,6 +5,7 @@ use crate::camera::{read_camera_xml, CalibratedCamera, CameraFileError};
 use crate::geometry::Pose;
 use crate::image::GrayImage;
 use crate::perception::tracker_config::{TrackerConfig, TrackerConfigError};
+use crate::render::depth::DepthImage;
 use crate::visp::{EdgeTracker, ErrorKind, KltSettings, MovingEdgeSettings, VispError};
 use std::path::Path;
 
@@ -171,6 +172,30 @@ impl ObjectTracker {
             return Ok(lost(format!("lost earlier: {reason}"), None, 0));
         }
         let tracked = self.tracker.track_from(image, predicted);
+        self.judge(image, tracked, "tracker failed from the predicted pose")
+    }
+
+    /// [`Self::track`] with the depth image beside the grey one (an RGB-D camera; the tracker
+    /// was given depth features, [`EdgeTracker::use_depth`]).
+    pub fn track_depth(&mut self, image: &GrayImage, depth: &DepthImage) -> Result<TrackedFrame, VispError> {
+        if let Some(reason) = &self.lost {
+            return Ok(lost(format!("lost earlier: {reason}"), None, 0));
+        }
+        let tracked = self.tracker.track_depth(image, depth);
+        self.judge(image, tracked, "tracker failed")
+    }
+
+    /// [`Self::track_from`] with the depth image beside the grey one.
+    pub fn track_depth_from(
+        &mut self,
+        image: &GrayImage,
+        depth: &DepthImage,
+        predicted: &Pose,
+    ) -> Result<TrackedFrame, VispError> {
+        if let Some(reason) = &self.lost {
+            return Ok(lost(format!("lost earlier: {reason}"), None, 0));
+        }
+        let tracked = self.tracker.track_depth_from(image, depth, predicted);
         self.judge(image, tracked, "tracker failed from the predicted pose")
     }
 

@@ -4,6 +4,7 @@
 
 mod afma6;
 mod apriltag;
+mod depth_tracker;
 mod dot;
 mod error;
 mod handoff;
@@ -14,6 +15,7 @@ mod tracker;
 
 pub use afma6::Afma6;
 pub use apriltag::{AprilTagError, AprilTagFamily, DetectorSettings, TagDetection, TagDetector, TagFamily, TagPattern};
+pub use depth_tracker::{DepthFeatures, DepthNormalMethod};
 pub use dot::Dot2;
 pub use error::{ErrorKind, Result, VispError};
 pub use handoff::{handoff_after, handoff_before};

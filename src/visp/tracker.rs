@@ -156,7 +156,7 @@ impl KltSettings {
 }
 
 pub struct EdgeTracker {
-    raw: NonNull<sys::vs_tracker>,
+    pub(super) raw: NonNull<sys::vs_tracker>,
     /// ViSP applies the level of detail to the faces loaded: kept to apply again after `load_model`.
     level_of_detail: Option<LevelOfDetail>,
     /// The edge + KLT hybrid ([`EdgeTracker::use_klt`]).

@@ -1,0 +1,102 @@
+//! The RGB-D eye-in-hand camera's options (this project's addition, not the paper's), shared by
+//! the commands that run with images.
+
+use super::run_control;
+use crate::perception::rgbd::RgbdSettings;
+use crate::render::depth::DepthNoise;
+use crate::visp::DepthFeatures;
+
+/// Which of ViSP's depth features join the edges.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DepthChoice {
+    /// Grey images alone, as the paper's camera.
+    Off,
+    /// Depth-normal features: one plane a visible face.
+    Normal,
+    /// Dense depth: point-to-plane distances of the sampled pixels.
+    Dense,
+    /// Both.
+    NormalDense,
+}
+
+impl DepthChoice {
+    pub fn name(self) -> &'static str {
+        match self {
+            DepthChoice::Off => "off",
+            DepthChoice::Normal => "normal",
+            DepthChoice::Dense => "dense",
+            DepthChoice::NormalDense => "normal-dense",
+        }
+    }
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct DepthArgs {
+    /// This project's addition, not the paper's: with images, the eye-in-hand camera is an
+    /// RGB-D camera, its depth image (exact at each pixel centre, or noisy with
+    /// --depth-noise) aligned with the grey one, and ViSP's generic tracker fuses depth features
+    /// with the edges (`normal`: a plane a face, `dense`: point-to-plane distances, or both):
+    /// the depth fixes the tilt of a face seen near-frontally, which edges fix only to second
+    /// order. `off`: grey images alone, the paper's camera.
+    #[arg(long, value_enum, value_name = "off|normal|dense|normal-dense", default_value = "off")]
+    pub eye_in_hand_depth: DepthChoice,
+    /// With --eye-in-hand-depth: Gaussian depth noise of σ MM millimetres at 0.5 m, growing
+    /// with Z² (a structured-light sensor's model), seeded; 0: exact depth.
+    #[arg(long, value_name = "MM", default_value_t = 0.0)]
+    pub depth_noise: f64,
+    /// With --eye-in-hand-depth: the weights of the edge, depth-normal and dense depth
+    /// features in ViSP's pose estimation (`setFeatureFactors`), default 1,1,1.
+    #[arg(long, value_name = "E,N,D", value_parser = parse_factors)]
+    pub depth_factors: Option<(f64, f64, f64)>,
+}
+
+fn parse_factors(text: &str) -> Result<(f64, f64, f64), String> {
+    let numbers: Vec<f64> = text
+        .split(',')
+        .map(|s| s.trim().parse::<f64>().ok().filter(|v| v.is_finite() && *v >= 0.0))
+        .collect::<Option<_>>()
+        .ok_or_else(|| format!("`{text}`: expected three non-negative weights E,N,D"))?;
+    match numbers.as_slice() {
+        [e, n, d] => Ok((*e, *n, *d)),
+        _ => Err(format!("`{text}`: expected three weights E,N,D")),
+    }
+}
+
+impl DepthArgs {
+    /// The RGB-D settings of a run (`None`: grey images alone), checked; `images` says the run
+    /// renders, `hybrid` that it uses the edge + KLT tracker (not combined with depth).
+    pub fn settings(&self, images: bool, hybrid: bool) -> Result<Option<RgbdSettings>, String> {
+        if !(self.depth_noise.is_finite() && self.depth_noise >= 0.0) {
+            return Err(format!("--depth-noise {}: expected a non-negative σ in millimetres", self.depth_noise));
+        }
+        let (normal, dense) = match self.eye_in_hand_depth {
+            DepthChoice::Off => return Ok(None),
+            DepthChoice::Normal => (true, false),
+            DepthChoice::Dense => (false, true),
+            DepthChoice::NormalDense => (true, true),
+        };
+        if !images {
+            return Ok(None);
+        }
+        if hybrid {
+            return Err("--eye-in-hand-depth and --tracker hybrid are not combined: choose one".to_owned());
+        }
+        let (edge_factor, normal_factor, dense_factor) = self.depth_factors.unwrap_or((1.0, 1.0, 1.0));
+        let features =
+            DepthFeatures { normal, dense, edge_factor, normal_factor, dense_factor, ..DepthFeatures::default() };
+        features.check().map_err(|m| format!("--eye-in-hand-depth: {m}"))?;
+        let noise = (self.depth_noise > 0.0)
+            .then(|| DepthNoise { sigma_at_half_metre: self.depth_noise * 1e-3, ..DepthNoise::default() });
+        Ok(Some(RgbdSettings { features, noise }))
+    }
+
+    /// Warnings for the options that have no effect in this run.
+    pub fn warn_unused(&self, images: bool) {
+        if self.eye_in_hand_depth != DepthChoice::Off && !images {
+            run_control::warn("--eye-in-hand-depth has no effect with --perception ideal: no tracker runs");
+        }
+        if self.eye_in_hand_depth == DepthChoice::Off && (self.depth_noise > 0.0 || self.depth_factors.is_some()) {
+            run_control::warn("--depth-noise and --depth-factors have no effect with --eye-in-hand-depth off");
+        }
+    }
+}
