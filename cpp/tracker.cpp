@@ -616,6 +616,8 @@ int vs_tracker_use_depth(vs_tracker *t, const vs_depth *depth, vs_error *err) {
   VS_REQUIRE(std::isfinite(depth->edge_factor) && depth->edge_factor >= 0 && std::isfinite(depth->normal_factor) &&
                  depth->normal_factor >= 0 && std::isfinite(depth->dense_factor) && depth->dense_factor >= 0,
              err, "feature factors must be finite and non-negative");
+  VS_REQUIRE(std::isfinite(depth->good_edge_ratio) && depth->good_edge_ratio >= 0 && depth->good_edge_ratio <= 1, err,
+             "good moving-edge ratio must be in [0, 1]");
   VS_TRY {
     int type = vpMbGenericTracker::EDGE_TRACKER;
     if (depth->normal) type |= vpMbGenericTracker::DEPTH_NORMAL_TRACKER;
@@ -632,6 +634,7 @@ int vs_tracker_use_depth(vs_tracker *t, const vs_depth *depth, vs_error *err) {
         {vpMbGenericTracker::DEPTH_NORMAL_TRACKER, depth->normal_factor},
         {vpMbGenericTracker::DEPTH_DENSE_TRACKER, depth->dense_factor}};
     t->tracker.setFeatureFactors(factors);
+    t->tracker.setGoodMovingEdgesRatioThreshold(depth->good_edge_ratio);
     t->depth = true;
     return vs::ok(err);
   }

@@ -153,6 +153,8 @@ typedef struct vs_depth {
   double edge_factor;        /* vpMbGenericTracker::setFeatureFactors */
   double normal_factor;
   double dense_factor;
+  /* vpMbEdgeTracker's least share of good moving edges before track() throws (ViSP: 0.4) */
+  double good_edge_ratio;
 } vs_depth;
 
 /* Before a model is loaded, and not with KLT. */

@@ -48,6 +48,26 @@ pub struct DepthArgs {
     /// features in ViSP's pose estimation (`setFeatureFactors`), default 1,1,1.
     #[arg(long, value_name = "E,N,D", value_parser = parse_factors)]
     pub depth_factors: Option<(f64, f64, f64)>,
+    /// With --eye-in-hand-depth: the least share of moving edges found for a frame to be
+    /// tracked (ViSP's `setGoodMovingEdgesRatioThreshold`; ViSP's default 0.4).
+    #[arg(long, value_name = "RATIO")]
+    pub good_edge_ratio: Option<f64>,
+    /// With --eye-in-hand-depth: faces are tracked up to these angles from their normal
+    /// (appear, disappear; degrees), default 80,85.
+    #[arg(long, value_name = "APPEAR,DISAPPEAR", value_parser = parse_angles)]
+    pub depth_face_angles: Option<(f64, f64)>,
+}
+
+fn parse_angles(text: &str) -> Result<(f64, f64), String> {
+    let numbers: Vec<f64> = text
+        .split(',')
+        .map(|s| s.trim().parse::<f64>().ok().filter(|v| (0.0..=90.0).contains(v)))
+        .collect::<Option<_>>()
+        .ok_or_else(|| format!("`{text}`: expected two angles APPEAR,DISAPPEAR in [0, 90] degrees"))?;
+    match numbers.as_slice() {
+        [appear, disappear] if appear <= disappear => Ok((*appear, *disappear)),
+        _ => Err(format!("`{text}`: expected two angles APPEAR <= DISAPPEAR")),
+    }
 }
 
 fn parse_factors(text: &str) -> Result<(f64, f64, f64), String> {
@@ -82,12 +102,17 @@ impl DepthArgs {
             return Err("--eye-in-hand-depth and --tracker hybrid are not combined: choose one".to_owned());
         }
         let (edge_factor, normal_factor, dense_factor) = self.depth_factors.unwrap_or((1.0, 1.0, 1.0));
-        let features =
+        let mut features =
             DepthFeatures { normal, dense, edge_factor, normal_factor, dense_factor, ..DepthFeatures::default() };
+        if let Some(ratio) = self.good_edge_ratio {
+            features.good_edge_ratio = ratio;
+        }
         features.check().map_err(|m| format!("--eye-in-hand-depth: {m}"))?;
         let noise = (self.depth_noise > 0.0)
             .then(|| DepthNoise { sigma_at_half_metre: self.depth_noise * 1e-3, ..DepthNoise::default() });
-        Ok(Some(RgbdSettings { features, noise }))
+        let defaults = RgbdSettings::default();
+        let face_angles_deg = self.depth_face_angles.unwrap_or(defaults.face_angles_deg);
+        Ok(Some(RgbdSettings { features, noise, face_angles_deg }))
     }
 
     /// Warnings for the options that have no effect in this run.

@@ -36,6 +36,10 @@ pub struct DepthFeatures {
     pub edge_factor: f64,
     pub normal_factor: f64,
     pub dense_factor: f64,
+    /// Least share of the moving edges that must be found for a frame to be tracked
+    /// (`setGoodMovingEdgesRatioThreshold`, ViSP's default 0.4). With faces tracked to grazing
+    /// angles, their short edges lose most of their sites, while the depth holds the pose.
+    pub good_edge_ratio: f64,
 }
 
 impl Default for DepthFeatures {
@@ -51,6 +55,7 @@ impl Default for DepthFeatures {
             edge_factor: 1.0,
             normal_factor: 1.0,
             dense_factor: 1.0,
+            good_edge_ratio: 0.4,
         }
     }
 }
@@ -72,6 +77,7 @@ impl DepthFeatures {
         crate::input::in_range("edge factor", self.edge_factor, Self::FACTOR_RANGE)?;
         crate::input::in_range("normal factor", self.normal_factor, Self::FACTOR_RANGE)?;
         crate::input::in_range("dense factor", self.dense_factor, Self::FACTOR_RANGE)?;
+        crate::input::in_range("good edge ratio", self.good_edge_ratio, 0.0..=1.0)?;
         Ok(())
     }
 }
@@ -111,6 +117,7 @@ impl EdgeTracker {
             edge_factor: features.edge_factor,
             normal_factor: features.normal_factor,
             dense_factor: features.dense_factor,
+            good_edge_ratio: features.good_edge_ratio,
         };
         call(CALL, |e| unsafe { sys::vs_tracker_use_depth(self.raw.as_ptr(), &raw, e) })
     }

@@ -1,0 +1,87 @@
+//! The RGB-D eye-in-hand camera (this project's addition): ViSP's generic tracker with
+//! depth features beside the edges, on the rendered grey and depth images, follows the orbit of
+//! `world_tracking.rs`.
+
+use constrained_servo::geometry::Pose;
+use constrained_servo::perception::model_tracking::{FrameStatus, ObjectTracker, TrackingHealth};
+use constrained_servo::perception::tracker_config::TrackerConfig;
+use constrained_servo::render::depth::{DepthNoise, DepthRenderer};
+use constrained_servo::render::scene::SceneRenderer;
+use constrained_servo::visp::{DepthFeatures, EdgeTracker};
+use constrained_servo::world::robot::Robot;
+use constrained_servo::world::scene::Scene;
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
+use std::path::Path;
+
+/// The orbit of `world_tracking.rs`: ±20° about the vertical through the object, ±6 cm along
+/// the optical axis, rolling ±10°, over `frames` frames.
+fn camera_motion(scene: &Scene, f_m_c0: &Pose, frame: usize, frames: usize) -> Pose {
+    let phase = std::f64::consts::TAU * frame as f64 / frames as f64;
+    let centre = scene.f_m_o.translation.vector + Vector3::new(0.0, 0.0, -0.04);
+    let to_centre = Translation3::from(centre);
+    let orbit = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.35 * phase.sin());
+    let orbit = Pose::from_parts(to_centre, orbit) * Pose::from_parts(to_centre.inverse(), UnitQuaternion::identity());
+    let along_axis = Pose::from_parts(
+        Translation3::new(0.0, 0.0, 0.06 * (2.0 * phase).sin()),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.17 * (1.0 - phase.cos())),
+    );
+    orbit * f_m_c0 * along_axis
+}
+
+/// Worst translation (mm) and rotation (°) error over the orbit, every frame trusted; depth
+/// features when `features`, with depth noise when `noise`.
+fn orbit(features: Option<DepthFeatures>, noise: Option<DepthNoise>, frames: usize) -> (f64, f64) {
+    let (scenario, scene) = Scene::load(Path::new("data/scenarios/world_default.toml")).expect("default scenario");
+    let robot = Robot::new(scenario.q_start(), scenario.robot_settings()).expect("robot");
+    let f_m_c0 = robot.f_m_c().expect("fMc");
+    let mut renderer = SceneRenderer::new(&scene, scenario.render).expect("renderer");
+    let mut depth = DepthRenderer::new(&scene, noise).expect("depth renderer");
+    let mut tracker = EdgeTracker::new().expect("tracker");
+    TrackerConfig::read(Path::new("data/models/hex_prism.xml"))
+        .expect("tracker settings")
+        .apply(&mut tracker)
+        .expect("applied");
+    tracker.set_camera(&scene.eye_in_hand.intrinsics).expect("camera");
+    if let Some(features) = &features {
+        tracker.use_depth(features).expect("depth features");
+    }
+    tracker.load_model(&scenario.object.model).expect("model");
+    let first = renderer.render_eye_in_hand(&f_m_c0).expect("render");
+    let mut tracker =
+        ObjectTracker::start(tracker, &first, &scene.c_m_o(&f_m_c0), TrackingHealth::default()).expect("start");
+    let (mut worst_mm, mut worst_deg) = (0.0f64, 0.0f64);
+    for frame in 0..frames {
+        let f_m_c = camera_motion(&scene, &f_m_c0, frame, frames);
+        let image = renderer.render_eye_in_hand(&f_m_c).expect("render");
+        let tracked = match features {
+            Some(_) => tracker.track_depth(&image, &depth.render(&f_m_c, None)).expect("track"),
+            None => tracker.track(&image).expect("track"),
+        };
+        assert_eq!(tracked.status, FrameStatus::Ok, "frame {frame}");
+        if features.is_some() {
+            let (normal, dense) = tracker.tracker().depth_features().expect("depth features");
+            assert!(normal + dense > 0, "frame {frame}: no depth feature");
+        }
+        let estimate = tracked.c_m_o.expect("pose of an ok frame");
+        let truth = scene.c_m_o(&f_m_c);
+        let mm = 1e3 * (estimate.translation.vector - truth.translation.vector).norm();
+        let deg = (truth.inverse() * estimate).rotation.angle().to_degrees();
+        worst_mm = worst_mm.max(mm);
+        worst_deg = worst_deg.max(deg);
+    }
+    (worst_mm, worst_deg)
+}
+
+#[test]
+fn depth_tracker_follows_a_rendered_orbit() {
+    for (name, features) in [
+        ("edges alone", None),
+        ("depth-normal", Some(DepthFeatures::default())),
+        ("dense depth", Some(DepthFeatures { normal: false, dense: true, ..DepthFeatures::default() })),
+    ] {
+        let (mm, deg) = orbit(features, None, 100);
+        println!("{name}: worst {mm:.3} mm, {deg:.4}°");
+    }
+    let (mm, deg) = orbit(Some(DepthFeatures::default()), Some(DepthNoise::default()), 100);
+    println!("depth-normal, noise 1 mm at 0.5 m: worst {mm:.3} mm, {deg:.4}°");
+}
