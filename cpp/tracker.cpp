@@ -777,8 +777,8 @@ namespace {
 
 // The depth image (metres along the optical axis, 0: no measure) as the point cloud ViSP's
 // depth trackers read: X, Y, Z in the camera frame, one point a pixel, row-major. Only the box
-// `box` of the depth image holds measures: the last frame's box is cleared, this one's filled
-// (the whole image costs a third of a frame's tracking).
+// `box` of the depth image holds measures: it is filled, and of the last frame's box only the
+// pixels outside this one are cleared (the whole image costs a third of a frame's tracking).
 void fill_cloud(vs_tracker *t, const float *depth, unsigned int width, unsigned int height,
                 const unsigned int box[4]) {
   const size_t n = static_cast<size_t>(width) * height;
@@ -787,22 +787,33 @@ void fill_cloud(vs_tracker *t, const float *depth, unsigned int width, unsigned 
     t->cloud_box[0] = t->cloud_box[1] = 1;
     t->cloud_box[2] = t->cloud_box[3] = 0;
   }
-  for (unsigned int i = t->cloud_box[1]; i <= t->cloud_box[3] && t->cloud_box[0] <= t->cloud_box[2]; ++i)
-    for (unsigned int j = t->cloud_box[0]; j <= t->cloud_box[2]; ++j) {
+  const unsigned int *last = t->cloud_box;
+  const bool filled = box[0] <= box[2];
+  for (unsigned int i = last[1]; i <= last[3] && last[0] <= last[2]; ++i) {
+    const bool row_filled = filled && i >= box[1] && i <= box[3];
+    for (unsigned int j = last[0]; j <= last[2]; ++j) {
+      if (row_filled && j >= box[0] && j <= box[2]) {
+        j = box[2];  // this row's filled span is written below
+        continue;
+      }
       double *point = t->cloud[static_cast<size_t>(i) * width + j].data;
       point[0] = point[1] = point[2] = 0.0;
     }
+  }
   for (int k = 0; k < 4; ++k) t->cloud_box[k] = box[k];
+  if (!filled) return;
   vpCameraParameters cam;
   t->tracker.getCameraParameters(cam);
   const double px = cam.get_px(), py = cam.get_py(), u0 = cam.get_u0(), v0 = cam.get_v0();
-  for (unsigned int i = box[1]; i <= box[3] && box[0] <= box[2]; ++i) {
+  std::vector<double> x(box[2] - box[0] + 1);
+  for (unsigned int j = box[0]; j <= box[2]; ++j) x[j - box[0]] = (j - u0) / px;
+  for (unsigned int i = box[1]; i <= box[3]; ++i) {
     const double y = (i - v0) / py;
     for (unsigned int j = box[0]; j <= box[2]; ++j) {
       const size_t k = static_cast<size_t>(i) * width + j;
       const double z = depth[k];
       double *point = t->cloud[k].data;
-      point[0] = (j - u0) / px * z;
+      point[0] = x[j - box[0]] * z;
       point[1] = y * z;
       point[2] = z;
     }

@@ -249,6 +249,31 @@ fn prediction_from_the_command_keeps_the_tracker_on_more_pairs() {
     assert!(converged[1] > converged[0], "converged without / with prediction: {converged:?}");
 }
 
+/// The images campaign on the 12 pairs of 4 poses (seed 1) with `settings`, into `out`: its
+/// summary's `campaign` entry and, per run, whether it converged, its true final error (m, rad)
+/// and its eye-in-hand violations.
+fn images_campaign(out: &Path, settings: &[&str]) -> (serde_json::Value, Vec<(bool, f64, f64, usize)>) {
+    let out_arg = out.display().to_string();
+    let mut args = vec!["campaign", "--poses", "4", "--perception", "images", "--threads", "2", "--out", &out_arg];
+    args.extend_from_slice(settings);
+    let output = cservo(&args);
+    assert!(output.status.success(), "{settings:?}: {}", String::from_utf8_lossy(&output.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).expect("json");
+    let text = std::fs::read_to_string(out.join("runs.csv")).expect("runs.csv");
+    let runs = text
+        .lines()
+        .skip(1)
+        .map(|line| {
+            let row = parse_row(line).expect("row");
+            let fields: Vec<&str> = line.splitn(15, ',').collect();
+            (row.converged, fields[7].parse().expect("m"), fields[8].parse().expect("rad"), row.violations[0])
+        })
+        .collect::<Vec<_>>();
+    assert_eq!(runs.len(), 12, "{settings:?}");
+    (summary["campaign"].clone(), runs)
+}
+
 /// `--tracker hybrid` (this project's addition): ViSP's edge + KLT tracker on the speckled
 /// object, on the same 12 pairs of 4 poses (seed 1) as the test above: more pairs converge than
 /// with the edge tracker (measured: 10 of 12 against 6, both with the prediction), 8 of them
@@ -261,34 +286,14 @@ fn hybrid_tracker_converges_on_more_pairs() {
     let dir = scratch("hybrid");
     let converged_within = |tracker: &str, fusion: &str| {
         let out = dir.join(format!("{tracker}-{fusion}"));
-        let output = cservo(&[
-            "campaign",
-            "--poses",
-            "4",
-            "--perception",
-            "images",
-            "--tracker",
-            tracker,
-            "--object-fusion",
-            fusion,
-            "--threads",
-            "2",
-            "--out",
-            &out.display().to_string(),
-        ]);
-        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
-        let summary: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).expect("json");
-        assert_eq!(summary["campaign"]["tracker"], tracker);
-        assert_eq!(summary["campaign"]["object_fusion"], fusion == "on");
-        let text = std::fs::read_to_string(out.join("runs.csv")).expect("runs.csv");
+        let settings = ["--tracker", tracker, "--object-fusion", fusion, "--eye-in-hand-depth", "off"];
+        let (campaign, runs) = images_campaign(&out, &settings);
+        assert_eq!(campaign["tracker"], tracker);
+        assert_eq!(campaign["object_fusion"], fusion == "on");
         let mut counts = (0, 0);
-        for line in text.lines().skip(1) {
-            let row = parse_row(line).expect("row");
-            assert_eq!(row.violations[0], 0, "a visibility violation: {line}");
-            let fields: Vec<&str> = line.splitn(15, ',').collect();
-            let (metres, radians): (f64, f64) = (fields[7].parse().expect("m"), fields[8].parse().expect("rad"));
-            if row.converged {
+        for &(converged, metres, radians, violations) in &runs {
+            assert_eq!(violations, 0, "a visibility violation: {tracker}, fusion {fusion}");
+            if converged {
                 counts.0 += 1;
                 counts.1 += usize::from(metres < 0.005 && radians < 0.5f64.to_radians());
             }
@@ -302,6 +307,37 @@ fn hybrid_tracker_converges_on_more_pairs() {
     let fused = converged_within("hybrid", "on");
     assert_eq!(fused.0, 12, "hybrid with fusion: {fused:?}");
     assert!(fused.1 > hybrid.1, "within 5 mm and 0.5°: fused {fused:?}, hybrid {hybrid:?}");
+}
+
+/// The images campaign's default (this project's addition): the RGB-D eye-in-hand camera
+/// (depth-normal features beside the edges) with the object's pose fused over frames. On the 12
+/// pairs of 4 poses (seed 1), every run converges with no violation (measured: the worst ends
+/// 1.02 mm and 0.10° from its goal in truth); the same fusion on grey images alone also
+/// converges on all 12, less closely (worst 3.19 mm, 0.25°), and the paper's camera and
+/// measurement (grey images, no fusion) on 6.
+#[test]
+fn the_rgbd_default_converges_closest() {
+    let dir = scratch("rgbd");
+    let worst = |runs: &[(bool, f64, f64, usize)]| {
+        runs.iter().fold((0.0f64, 0.0f64), |(m, r), &(_, metres, radians, _)| (m.max(metres), r.max(radians)))
+    };
+    let (campaign, rgbd) = images_campaign(&dir.join("default"), &[]);
+    assert_eq!(campaign["eye_in_hand_depth"], "normal", "{campaign}");
+    assert_eq!(campaign["object_fusion"], true, "{campaign}");
+    assert!(rgbd.iter().all(|&(converged, _, _, violations)| converged && violations == 0), "{rgbd:?}");
+    let (metres, radians) = worst(&rgbd);
+    assert!(metres < 1.5e-3 && radians < 0.15f64.to_radians(), "RGB-D worst {metres} m, {radians} rad");
+    let (campaign, grey) = images_campaign(&dir.join("grey"), &["--eye-in-hand-depth", "off"]);
+    assert!(campaign["eye_in_hand_depth"].is_null(), "{campaign}");
+    assert!(grey.iter().all(|&(converged, _, _, _)| converged), "{grey:?}");
+    let (grey_metres, grey_radians) = worst(&grey);
+    assert!(
+        grey_metres > 2.0 * metres && grey_radians > 2.0 * radians,
+        "grey worst {grey_metres} m, {grey_radians} rad"
+    );
+    let (_, paper) = images_campaign(&dir.join("paper"), &["--eye-in-hand-depth", "off", "--object-fusion", "off"]);
+    let converged = paper.iter().filter(|r| r.0).count();
+    assert!(converged <= 8, "the paper's measurement converges on {converged} of 12");
 }
 
 /// A copy of shard `from` as `to`, its `runs.csv` and `summary.json` passed through `edit`.

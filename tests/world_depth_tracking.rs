@@ -72,16 +72,25 @@ fn orbit(features: Option<DepthFeatures>, noise: Option<DepthNoise>, frames: usi
     (worst_mm, worst_deg)
 }
 
+/// Measured: edges alone worst 2.354 mm / 0.497°; depth-normal 0.450 mm / 0.152°; dense depth
+/// 0.287 mm / 0.187°; depth-normal with 1 mm noise at 0.5 m 0.538 mm / 0.217°. Depth brings the
+/// worst translation to under half the edges' and the rotation under theirs, noise included.
 #[test]
 fn depth_tracker_follows_a_rendered_orbit() {
-    for (name, features) in [
-        ("edges alone", None),
-        ("depth-normal", Some(DepthFeatures::default())),
-        ("dense depth", Some(DepthFeatures { normal: false, dense: true, ..DepthFeatures::default() })),
+    let (edge_mm, edge_deg) = orbit(None, None, 100);
+    println!("edges alone: worst {edge_mm:.3} mm, {edge_deg:.4}°");
+    assert!(edge_mm < 3.0 && edge_deg < 0.6, "edges alone: {edge_mm} mm, {edge_deg}°");
+    for (name, features, noise, bound_mm, bound_deg) in [
+        ("depth-normal", DepthFeatures::default(), None, 0.6, 0.2),
+        ("dense depth", DepthFeatures { normal: false, dense: true, ..DepthFeatures::default() }, None, 0.4, 0.25),
+        ("depth-normal, noise 1 mm at 0.5 m", DepthFeatures::default(), Some(DepthNoise::default()), 0.7, 0.3),
     ] {
-        let (mm, deg) = orbit(features, None, 100);
+        let (mm, deg) = orbit(Some(features), noise, 100);
         println!("{name}: worst {mm:.3} mm, {deg:.4}°");
+        assert!(mm < bound_mm && deg < bound_deg, "{name}: {mm} mm, {deg}°");
+        assert!(
+            mm < 0.5 * edge_mm && deg < edge_deg,
+            "{name}: {mm} mm, {deg}° against edges' {edge_mm} mm, {edge_deg}°"
+        );
     }
-    let (mm, deg) = orbit(Some(DepthFeatures::default()), Some(DepthNoise::default()), 100);
-    println!("depth-normal, noise 1 mm at 0.5 m: worst {mm:.3} mm, {deg:.4}°");
 }

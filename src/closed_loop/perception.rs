@@ -185,8 +185,9 @@ pub fn eye_in_hand_tracker(
         if settings.hybrid.is_some() {
             return Err(setup("depth features and the edge + KLT hybrid are not combined: choose one"));
         }
-        let (appear, disappear) = depth.face_angles_deg;
-        tracker.set_face_angles(Some(appear.to_radians()), Some(disappear.to_radians()))?;
+        if let Some((appear, disappear)) = depth.face_angles_deg {
+            tracker.set_face_angles(Some(appear.to_radians()), Some(disappear.to_radians()))?;
+        }
         tracker.use_depth(&depth.features)?;
     }
     if settings.object_fusion {

@@ -124,9 +124,10 @@ pub struct RunArgs {
     /// the camera has moved 1 cm or 1° (a view's bias is not fused again and again), each
     /// weighed as its bias is large (its covariance scaled by its own rotation deviation); each
     /// frame's tracker starts from it, in place of `--tracker-prediction`'s, and the law reads
-    /// it. Off by default.
-    #[arg(long, value_enum, value_name = "on|off", default_value = "off")]
-    pub object_fusion: Switch,
+    /// it. Default: on with images (with the RGB-D camera of --eye-in-hand-depth, the
+    /// configuration that measured best on §V-F's campaign); `off` for the paper's measurement.
+    #[arg(long, value_enum, value_name = "on|off")]
+    pub object_fusion: Option<Switch>,
     /// The eye-in-hand tracker with images: `edge`, ViSP's edge tracker on the uniform faces of
     /// §V's figures; `hybrid` (this project's addition), ViSP's edge + KLT tracker with faces
     /// tracked to 85°/88° from their normal, the object rendered with speckles for KLT to follow
@@ -271,7 +272,7 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         MaxVelocity::Unbounded => None,
     };
     let tracker_prediction = images && args.tracker_prediction.unwrap_or(Switch::On) == Switch::On;
-    let object_fusion = images && args.object_fusion == Switch::On;
+    let object_fusion = images && args.object_fusion.unwrap_or(Switch::On) == Switch::On;
     let rgbd = args.depth.settings(images, hybrid)?;
     let gantry = args.law.iter().any(|&m| plant_of(m) == PlantKind::Gantry);
     let poses_from = args.poses_from.unwrap_or(if gantry { PosesFrom::Gantry } else { PosesFrom::Object });
@@ -349,7 +350,7 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         tracker_prediction,
         object_fusion,
         tracker: args.tracker,
-        eye_in_hand_depth: rgbd.map(|_| args.depth.eye_in_hand_depth.name().to_owned()),
+        eye_in_hand_depth: rgbd.map(|_| args.depth.choice(images, hybrid).name().to_owned()),
         depth_noise_m: rgbd.and_then(|r| r.noise).map(|n| n.sigma_at_half_metre),
         max_iterations: args.max_iterations as usize,
         stall_window: args.stall.settings().map(|s| s.window),
@@ -440,13 +441,16 @@ fn warn_unused(args: &RunArgs) {
     if args.tracker == TrackerKind::Hybrid && args.perception == PerceptionMode::Ideal {
         warn("--tracker has no effect with --perception ideal: no tracker runs");
     }
-    if args.object_fusion == Switch::On && args.perception == PerceptionMode::Ideal {
+    if args.object_fusion == Some(Switch::On) && args.perception == PerceptionMode::Ideal {
         warn("--object-fusion has no effect with --perception ideal: no tracker runs");
     }
-    if args.tracker_prediction == Some(Switch::Off) && args.object_fusion == Switch::On {
+    if args.tracker_prediction == Some(Switch::Off)
+        && args.object_fusion != Some(Switch::Off)
+        && args.perception == PerceptionMode::Images
+    {
         warn("--tracker-prediction off has no effect with --object-fusion on: each frame starts from the fused pose");
     }
-    args.depth.warn_unused(args.perception == PerceptionMode::Images);
+    args.depth.warn_unused(args.perception == PerceptionMode::Images, args.tracker == TrackerKind::Hybrid);
     if args.tracker_prediction.is_some() && args.perception == PerceptionMode::Ideal {
         warn("--tracker-prediction has no effect with --perception ideal: no tracker runs");
     }

@@ -6,6 +6,10 @@ use crate::perception::rgbd::RgbdSettings;
 use crate::render::depth::DepthNoise;
 use crate::visp::DepthFeatures;
 
+/// The eye-in-hand camera with images and the edge tracker, unless --eye-in-hand-depth says
+/// otherwise (this project's addition): depth-normal features beside the edges.
+pub const DEFAULT_IMAGES_DEPTH: DepthChoice = DepthChoice::Normal;
+
 /// Which of ViSP's depth features join the edges.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum DepthChoice {
@@ -37,9 +41,11 @@ pub struct DepthArgs {
     /// --depth-noise) aligned with the grey one, and ViSP's generic tracker fuses depth features
     /// with the edges (`normal`: a plane a face, `dense`: point-to-plane distances, or both):
     /// the depth fixes the tilt of a face seen near-frontally, which edges fix only to second
-    /// order. `off`: grey images alone, the paper's camera.
-    #[arg(long, value_enum, value_name = "off|normal|dense|normal-dense", default_value = "off")]
-    pub eye_in_hand_depth: DepthChoice,
+    /// order. Default with images and the edge tracker: `normal` (with --object-fusion on, the
+    /// configuration that measured best on §V-F's campaign: docs/campaign.md); `off`: grey
+    /// images alone, the paper's camera.
+    #[arg(long, value_enum, value_name = "off|normal|dense|normal-dense")]
+    pub eye_in_hand_depth: Option<DepthChoice>,
     /// With --eye-in-hand-depth: Gaussian depth noise of σ MM millimetres at 0.5 m, growing
     /// with Z² (a structured-light sensor's model), seeded; 0: exact depth.
     #[arg(long, value_name = "MM", default_value_t = 0.0)]
@@ -53,7 +59,7 @@ pub struct DepthArgs {
     #[arg(long, value_name = "RATIO")]
     pub good_edge_ratio: Option<f64>,
     /// With --eye-in-hand-depth: faces are tracked up to these angles from their normal
-    /// (appear, disappear; degrees), default 80,85.
+    /// (appear, disappear; degrees) instead of the tracker file's (70,75 for the hexagon).
     #[arg(long, value_name = "APPEAR,DISAPPEAR", value_parser = parse_angles)]
     pub depth_face_angles: Option<(f64, f64)>,
 }
@@ -89,7 +95,7 @@ impl DepthArgs {
         if !(self.depth_noise.is_finite() && self.depth_noise >= 0.0) {
             return Err(format!("--depth-noise {}: expected a non-negative σ in millimetres", self.depth_noise));
         }
-        let (normal, dense) = match self.eye_in_hand_depth {
+        let (normal, dense) = match self.choice(images, hybrid) {
             DepthChoice::Off => return Ok(None),
             DepthChoice::Normal => (true, false),
             DepthChoice::Dense => (false, true),
@@ -110,17 +116,22 @@ impl DepthArgs {
         features.check().map_err(|m| format!("--eye-in-hand-depth: {m}"))?;
         let noise = (self.depth_noise > 0.0)
             .then(|| DepthNoise { sigma_at_half_metre: self.depth_noise * 1e-3, ..DepthNoise::default() });
-        let defaults = RgbdSettings::default();
-        let face_angles_deg = self.depth_face_angles.unwrap_or(defaults.face_angles_deg);
-        Ok(Some(RgbdSettings { features, noise, face_angles_deg }))
+        Ok(Some(RgbdSettings { features, noise, face_angles_deg: self.depth_face_angles }))
+    }
+
+    /// The depth features asked for, or the default: [`DEFAULT_IMAGES_DEPTH`] with images and
+    /// the edge tracker, none otherwise (ideal perception has no camera; the hybrid is not
+    /// combined with depth).
+    pub fn choice(&self, images: bool, hybrid: bool) -> DepthChoice {
+        self.eye_in_hand_depth.unwrap_or(if images && !hybrid { DEFAULT_IMAGES_DEPTH } else { DepthChoice::Off })
     }
 
     /// Warnings for the options that have no effect in this run.
-    pub fn warn_unused(&self, images: bool) {
-        if self.eye_in_hand_depth != DepthChoice::Off && !images {
+    pub fn warn_unused(&self, images: bool, hybrid: bool) {
+        if self.eye_in_hand_depth.is_some_and(|d| d != DepthChoice::Off) && !images {
             run_control::warn("--eye-in-hand-depth has no effect with --perception ideal: no tracker runs");
         }
-        if self.eye_in_hand_depth == DepthChoice::Off && (self.depth_noise > 0.0 || self.depth_factors.is_some()) {
+        if self.choice(images, hybrid) == DepthChoice::Off && (self.depth_noise > 0.0 || self.depth_factors.is_some()) {
             run_control::warn("--depth-noise and --depth-factors have no effect with --eye-in-hand-depth off");
         }
     }
