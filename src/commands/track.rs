@@ -52,7 +52,7 @@ pub struct Args {
     /// XML the tracker XML beside the model (model.xml for model.cao), when there is one, does.
     #[arg(long)]
     pub camera: PathBuf,
-    /// The camera to read from a camera XML of several, by its <name> (ViSP's cam_name); of
+    /// The camera to read from a camera XML of several, by its `<name>` (ViSP's cam_name); of
     /// those, the one calibrated for the images' size (less than 15 px off, as ViSP) is read.
     #[arg(long, value_name = "NAME")]
     pub camera_name: Option<String>,
