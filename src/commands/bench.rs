@@ -343,13 +343,16 @@ fn images_campaign_sample(
     let runs: usize = summary.laws.iter().map(|law| law.runs).sum();
     // What ran, as the campaign's own summary names it (its defaults, not restated here).
     let (laws, tracker) = (summary.campaign.laws.join(", "), summary.campaign.tracker);
+    let depth =
+        summary.campaign.eye_in_hand_depth.as_deref().map_or("grey images".to_owned(), |d| format!("RGB-D ({d})"));
+    let fusion = if summary.campaign.object_fusion { ", fusion" } else { "" };
     let (first, end) = summary.pairs_run;
     let last = end.saturating_sub(1);
     match summary.status {
         RunEnd::Completed => {
             let _ = writeln!(
                 table,
-                "| images campaign, {laws}, {tracker:?} tracker: pairs {first}–{last} of the {} ({runs} runs, {threads} threads) | {wall:.1} s; all {} at that pace ≈ {:.0} min |",
+                "| images campaign, {laws}, {tracker:?} tracker, {depth}{fusion}: pairs {first}–{last} of the {} ({runs} runs, {threads} threads) | {wall:.1} s; all {} at that pace ≈ {:.0} min |",
                 summary.campaign.pairs,
                 summary.campaign.pairs,
                 wall * summary.campaign.pairs as f64 / runs.max(1) as f64 / 60.0
