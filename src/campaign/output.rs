@@ -44,6 +44,15 @@ pub struct CampaignSpec {
     /// Its depth noise, σ at 0.5 m in metres (growing with Z²); absent: exact depth.
     #[serde(default)]
     pub depth_noise_m: Option<f64>,
+    /// Its tracker's tuning: faces tracked to (appear, disappear) degrees instead of the tracker
+    /// file's (null: the file's), the edge, depth-normal and dense factors, and the least share
+    /// of good moving edges; null without depth and in summaries written before them.
+    #[serde(default)]
+    pub depth_face_angles_deg: Option<(f64, f64)>,
+    #[serde(default)]
+    pub depth_factors: Option<(f64, f64, f64)>,
+    #[serde(default)]
+    pub good_edge_ratio: Option<f64>,
     pub max_iterations: usize,
     /// The stall criterion's window (`closed_loop::stall`); absent (off) in summaries before it.
     #[serde(default)]
