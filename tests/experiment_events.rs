@@ -87,4 +87,6 @@ fn switching_each_mechanism_off_changes_the_run() {
     let (normalised, literal) = (row(&rows, "eq 44's band", "normalised"), row(&rows, "eq 44's band", "literal"));
     assert!(normalised.converged && normalised.violations == 0, "{normalised:?}");
     assert_ne!(normalised.max_command_step, literal.max_command_step);
+    // The command changes by at most 10× its median step relative to itself: no weight jumps.
+    assert!(normalised.relative_step_ratio <= 10.0, "{normalised:?}");
 }

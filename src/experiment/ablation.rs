@@ -69,6 +69,10 @@ pub struct AblationRow {
     /// change.
     pub max_command_step: f64,
     pub command_step_ratio: f64,
+    /// Largest change of the command relative to the command before it (‖Δq̇‖ / ‖q̇‖), and its
+    /// ratio to the median: an exponential decay keeps it at λ·T, a weight's jump shows as a spike.
+    pub max_relative_step: f64,
+    pub relative_step_ratio: f64,
 }
 
 /// The variants on the default experiment `base` (world `world`) and Fig. 7's experiment
@@ -154,10 +158,11 @@ fn measure(variant: &Variant, run: &CaseRun, goal: &Vector3<f64>) -> AblationRow
             signs.windows(2).filter(|w| w[0] != w[1]).count()
         })
         .sum();
-    let mut steps: Vec<f64> = h.q_dot.windows(2).map(|w| (&w[1] - &w[0]).norm()).collect();
-    let max_command_step = steps.iter().copied().fold(0.0, f64::max);
-    steps.sort_by(f64::total_cmp);
-    let median = steps.get(steps.len() / 2).copied().unwrap_or(0.0);
+    let steps: Vec<f64> = h.q_dot.windows(2).map(|w| (&w[1] - &w[0]).norm()).collect();
+    let relative: Vec<f64> =
+        h.q_dot.windows(2).filter(|w| w[0].norm() > 0.0).map(|w| (&w[1] - &w[0]).norm() / w[0].norm()).collect();
+    let (max_command_step, command_step_ratio) = largest_against_median(steps);
+    let (max_relative_step, relative_step_ratio) = largest_against_median(relative);
     AblationRow {
         mechanism: variant.mechanism,
         variant: variant.variant,
@@ -175,8 +180,18 @@ fn measure(variant: &Variant, run: &CaseRun, goal: &Vector3<f64>) -> AblationRow
         path_deviation_m,
         oscillations,
         max_command_step,
-        command_step_ratio: if median > 0.0 { max_command_step / median } else { 0.0 },
+        command_step_ratio,
+        max_relative_step,
+        relative_step_ratio,
     }
+}
+
+/// The largest value and its ratio to the median (0 when the median is 0).
+fn largest_against_median(mut values: Vec<f64>) -> (f64, f64) {
+    let largest = values.iter().copied().fold(0.0, f64::max);
+    values.sort_by(f64::total_cmp);
+    let median = values.get(values.len() / 2).copied().unwrap_or(0.0);
+    (largest, if median > 0.0 { largest / median } else { 0.0 })
 }
 
 /// Distance from `p` to the segment [a, b].
@@ -189,7 +204,7 @@ fn distance_to_segment(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> 
 /// The rows as a markdown table.
 pub fn table(rows: &[AblationRow]) -> String {
     let mut out = String::from(
-        "| mechanism | variant | case | converged | iterations | final error | violations | peak joint weight | peak weight | path deviation | oscillations | largest command step (× median) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| mechanism | variant | case | converged | iterations | final error | violations | peak joint weight | peak weight | path deviation | oscillations | largest command step (× median) | largest relative step (× median) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let error = match (r.final_translation_error_m, r.final_rotation_error_rad) {
@@ -197,7 +212,7 @@ pub fn table(rows: &[AblationRow]) -> String {
             _ => "—".into(),
         };
         out.push_str(&format!(
-            "| {} | {}{} | {} | {} | {} | {error} | {} | {:.2} | {:.2} | {:.1} mm | {} | {:.3} ({:.0}×) |\n",
+            "| {} | {}{} | {} | {} | {} | {error} | {} | {:.2} | {:.2} | {:.1} mm | {} | {:.3} ({:.0}×) | {:.3} ({:.1}×) |\n",
             r.mechanism,
             r.variant,
             if r.default { " (default)" } else { "" },
@@ -210,7 +225,9 @@ pub fn table(rows: &[AblationRow]) -> String {
             1e3 * r.path_deviation_m,
             r.oscillations,
             r.max_command_step,
-            r.command_step_ratio
+            r.command_step_ratio,
+            r.max_relative_step,
+            r.relative_step_ratio
         ));
     }
     out
