@@ -1,4 +1,4 @@
-//! §V's events on the default world with ideal perception, each with its margin
+//! §V's events on the default world and on the square world with ideal perception, each with its margin
 //! (`experiment::events`), and the effect of switching each mechanism off
 //! (`experiment::ablation`), as the README states them.
 
@@ -30,17 +30,45 @@ const HOLDING: &[&str] = &[
 
 #[test]
 fn the_events_that_hold_on_the_default_world_hold_with_their_margins() {
-    let experiment = default_experiment();
+    assert_events_hold(&default_experiment(), HOLDING, "default");
+}
+
+/// The events that hold on the square world built from §V's description
+/// (`data/scenarios/square/`, `examples/square_world.rs`).
+const SQUARE_HOLDING: &[&str] = &[
+    "case0_object_leaves_early",
+    "case1_object_held",
+    "case1_backs_away",
+    "case1_landmark_leaves",
+    "case2_views_held",
+    "case2_q2_pass",
+    "case2_pass_caused_by_landmark",
+    "case2_pass_while_views_compete",
+    "case3_all_held",
+    "case3_crux",
+    "case3_eye_in_hand_peak",
+    "case3_long_run",
+];
+
+#[test]
+fn the_events_that_hold_on_the_square_world_hold_with_their_margins() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/scenarios/square/experiment_square.toml");
+    assert_events_hold(&Experiment::read(&path).expect("the square world's experiment"), SQUARE_HOLDING, "square");
+}
+
+/// Runs the four cases with ideal perception and checks that exactly the events of `holding`
+/// hold, each with a non-negative margin.
+fn assert_events_hold(experiment: &Experiment, holding: &[&str], name: &str) {
     let scenario = Scenario::read(&experiment.world_path).expect("world");
-    let events = world_events(&experiment, &scenario, &scratch("default"), 0).expect("four cases");
+    let events = world_events(experiment, &scenario, &scratch(name), 0).expect("four cases");
     let table: Vec<String> =
         events.checks.iter().map(|c| format!("{} {} {:.3} {}", c.id, c.holds, c.margin, c.measured)).collect();
-    for id in HOLDING {
+    for id in holding {
         let check = events.checks.iter().find(|c| c.id == *id).expect("an event of events.rs");
         assert!(check.holds && check.margin >= 0.0, "{id}: {}\n{}", check.measured, table.join("\n"));
     }
     // A check can fail: every event's margin is signed, and the ones not listed do not hold.
-    for check in events.checks.iter().filter(|c| !HOLDING.contains(&c.id)) {
+    for check in events.checks.iter().filter(|c| !holding.contains(&c.id)) {
         assert!(!check.holds && check.margin < 0.0, "{} now holds: list it\n{}", check.id, table.join("\n"));
     }
 }

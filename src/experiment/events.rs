@@ -14,9 +14,9 @@
 //! | 2 | … while the two views compete | both views' weights ≥ [`WEIGHT_UP`] as it passes |
 //! | 3 | every constraint held, converges | |
 //! | 3 | the crux: joint weights (eq 43) while both views' weights are up | one iteration with all three |
-//! | 3 | λ (eq 50) "reduced by 10 at this time", then recovers | falls by [`LAMBDA_FALL`] |
+//! | 3 | λ (eq 50) "reduced by 10 at this time", then recovers | falls by [`LAMBDA_FALL`], back to [`LAMBDA_RECOVERY`] of it |
 //! | 3 | eye-in-hand weights reach 20 | peak ≥ [`PEAK_WEIGHT`] |
-//! | 3 | a second, smaller visibility peak later (≈ 600 of ≈ 1000) | in the second half |
+//! | 3 | a second, smaller visibility peak later (≈ 600 of ≈ 1000) | in the second half, below half of it before and after |
 //! | 3 | the run is long, the crux early (≈ 240 of ≈ 1000) | ≥ [`MIN_ITERATIONS`], crux in [`CRUX_SHARE`] |
 
 use super::run::CaseRun;
@@ -35,6 +35,9 @@ pub const JOINT_PASS_M: f64 = 0.01;
 pub const WEIGHT_UP: f64 = 1.0;
 /// λ at the crux at most its value before the crux divided by this.
 pub const LAMBDA_FALL: f64 = 5.0;
+/// λ after the crux back to at least this share of its value before: eq 50 returns to λ0 only
+/// when no feature is active, and a node left in its band at the goal keeps it a little lower.
+pub const LAMBDA_RECOVERY: f64 = 0.8;
 /// Case 3's eye-in-hand weights peak at least this high (the paper: 20).
 pub const PEAK_WEIGHT: f64 = 10.0;
 /// Case 3 runs at least this many iterations.
@@ -252,14 +255,19 @@ fn case3_checks(r: &CaseRun, push: &mut impl FnMut(u8, &'static str, f64, String
         },
         format!("{} iterations, both views up to {strongest:.2} with joint weights", crux.len()),
     );
-    // λ at the crux against λ before it; recovered when it comes back to that value.
+    // λ at the crux against λ before it; recovered when it comes back to LAMBDA_RECOVERY of it.
     let lowest = crux.iter().copied().min_by(|&a, &b| lambda[a].total_cmp(&lambda[b]));
     match (crux.first(), crux.last(), lowest) {
         (Some(&start), Some(&end), Some(k)) => {
             let before = lambda[..start].iter().copied().fold(0.0, f64::max).max(lambda[start]);
             let after = lambda[end..].iter().copied().fold(0.0, f64::max);
             let fall = before / lambda[k];
-            let margin = beyond(fall, LAMBDA_FALL, LAMBDA_FALL, true).min(beyond(after, before, before, true));
+            let margin = beyond(fall, LAMBDA_FALL, LAMBDA_FALL, true).min(beyond(
+                after,
+                LAMBDA_RECOVERY * before,
+                LAMBDA_RECOVERY * before,
+                true,
+            ));
             push(
                 3,
                 CASE3_IDS[2],
@@ -281,17 +289,23 @@ fn case3_checks(r: &CaseRun, push: &mut impl FnMut(u8, &'static str, f64, String
     let (first, second) = (argmax(0..half), argmax(half..n));
     let (p1, p2) = (at(&visibility, first), at(&visibility, second));
     let dip = (first..second).map(|k| visibility[k]).fold(f64::INFINITY, f64::min);
+    // A peak falls again: weights still up at the goal are not one.
+    let fall = visibility[second..].iter().copied().fold(f64::INFINITY, f64::min);
     let later = if n > 1 {
-        beyond(p2, WEIGHT_UP, WEIGHT_UP, true).min(beyond(p2, p1, p1.max(WEIGHT_UP), false)).min(beyond(
-            dip,
-            0.5 * p2,
-            0.5 * p2.max(WEIGHT_UP),
-            false,
-        ))
+        let below_half = |v: f64| beyond(v, 0.5 * p2, 0.5 * p2.max(WEIGHT_UP), false);
+        beyond(p2, WEIGHT_UP, WEIGHT_UP, true)
+            .min(beyond(p2, p1, p1.max(WEIGHT_UP), false))
+            .min(below_half(dip))
+            .min(below_half(fall))
     } else {
         UNMEASURED
     };
-    push(3, CASE3_IDS[4], later, format!("{p1:.2} at {first}, then {p2:.2} at {second} (dip {dip:.2})"));
+    push(
+        3,
+        CASE3_IDS[4],
+        later,
+        format!("{p1:.2} at {first}, then {p2:.2} at {second} (dip {dip:.2} before, {fall:.2} after)"),
+    );
     push(
         3,
         CASE3_IDS[5],

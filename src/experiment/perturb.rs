@@ -174,7 +174,7 @@ pub struct Perturbation {
     pub seed: u64,
 }
 
-/// The default world (0) and `perturbation.count` nudged ones; one CSV row per world and event
+/// The world as given (0) and `perturbation.count` nudged ones; one CSV row per world and event
 /// into `rows` as each world finishes.
 pub fn hold_rates(
     experiment: &Experiment,
@@ -221,7 +221,7 @@ fn write_rows(rows: &mut RowFile, events: &WorldEvents) -> Result<(), LoopError>
 /// The hold rates as a markdown table.
 pub fn table(rates: &[HoldRate]) -> String {
     let mut out =
-        String::from("| case | event | holds on the default world | holds on perturbed worlds |\n|---|---|---|---|\n");
+        String::from("| case | event | holds on the world as given | holds on perturbed worlds |\n|---|---|---|---|\n");
     for r in rates {
         let share = if r.worlds == 0 { 0.0 } else { 100.0 * r.held as f64 / r.worlds as f64 };
         out.push_str(&format!(
