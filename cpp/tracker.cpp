@@ -37,6 +37,10 @@ class RestartableTracker : public vpMbGenericTracker {
 public:
   using vpMbGenericTracker::vpMbGenericTracker;
 
+  // The tracker's Sobel kernels for the projection error (vpMbTracker keeps them protected).
+  const vpMatrix &sobel_x() const { return m_SobelX; }
+  const vpMatrix &sobel_y() const { return m_SobelY; }
+
   // Set just after a restart of the edge tracker alone, on the image the next track gets.
   bool sites_just_searched = false;
 
@@ -291,6 +295,71 @@ int vs_tracker_projection_error(const vs_tracker *t, double *out, vs_error *err)
   VS_REQUIRE(t != nullptr && out != nullptr, err, "null tracker or output");
   VS_TRY {
     *out = t->tracker.getProjectionError();
+    return vs::ok(err);
+  }
+  VS_CATCH(err)
+}
+
+namespace {
+
+// The gradient of I at (i, j) through a kernel centred on the pixel, the coordinates clamped
+// into the image and truncated to whole pixels.
+double kernel_response(const vpImage<unsigned char> &I, const vpMatrix &kernel, double i, double j) {
+  const double offset = std::floor(kernel.getRows() / 2.0);
+  const double last_row = I.getHeight() - 1.0, last_col = I.getWidth() - 1.0;
+  double sum = 0;
+  for (unsigned int r = 0; r < kernel.getRows(); r++) {
+    const double row = std::min(std::max(i + (r - offset), 0.0), last_row);
+    for (unsigned int c = 0; c < kernel.getCols(); c++) {
+      const double col = std::min(std::max(j + (c - offset), 0.0), last_col);
+      sum += kernel[r][c] * I(static_cast<unsigned int>(row), static_cast<unsigned int>(col));
+    }
+  }
+  return sum;
+}
+
+}  // namespace
+
+// The measure of vpMbEdgeTracker::computeProjectionError over the same sites (each visible,
+// tracked line's moving edges but their two end sites): the mean angle between the line's
+// normal and the image gradient at the site, folded into [0, 90°]. ViSP takes acos of a dot
+// product of unit vectors that rounding can put past 1 (NaN for the whole frame); here its
+// absolute value is clamped to 1 first.
+int vs_tracker_projection_error_clamped(const vs_tracker *t, const unsigned char *image, unsigned int width,
+                                        unsigned int height, double *out, vs_error *err) {
+  VS_REQUIRE(t != nullptr && out != nullptr, err, "null tracker or output");
+  VS_REQUIRE(t->initialized, err, "tracker not initialized: no sites yet");
+  if (int status = require_image(t, image, width, height, err)) return status;
+  VS_TRY {
+    const vpImage<unsigned char> I = vs::wrap_image(image, width, height);
+    std::list<vpMbtDistanceLine *> lines;
+    t->tracker.getLline(lines, 0);
+    double sum = 0;
+    unsigned int sites = 0;
+    for (const vpMbtDistanceLine *line : lines) {
+      if (!line->isVisible() || !line->isTracked()) continue;
+      for (const vpMbtMeLine *me : line->meline) {
+        if (me == nullptr) continue;
+        const double norm = std::hypot(me->get_a(), me->get_b());
+        if (!(norm > 0)) continue;
+        const double na = me->get_a() / norm, nb = me->get_b() / norm;
+        const std::list<vpMeSite> list = me->getMeList();
+        size_t k = 0;
+        for (const vpMeSite &site : list) {
+          const bool end = k == 0 || k + 1 == list.size();
+          k++;
+          if (end) continue;
+          const double gx = kernel_response(I, t->tracker.sobel_x(), site.ifloat, site.jfloat);
+          const double gy = kernel_response(I, t->tracker.sobel_y(), site.ifloat, site.jfloat);
+          // ViSP's gradient direction (cos, sin) of atan2(gx, gy): (gy, gx) normalised, (1, 0) when flat.
+          const double g = std::hypot(gx, gy);
+          const double cosine = g > 0 ? (na * gy + nb * gx) / g : na;
+          sum += std::acos(std::min(std::fabs(cosine), 1.0));
+          sites++;
+        }
+      }
+    }
+    *out = sites > 0 ? vpMath::deg(sum / sites) : 90.0;
     return vs::ok(err);
   }
   VS_CATCH(err)

@@ -80,6 +80,10 @@ int vs_tracker_track(vs_tracker *t, const unsigned char *image, unsigned int wid
 int vs_tracker_pose(const vs_tracker *t, double c_m_o[16], vs_error *err);
 /* Mean angle (degrees) between the model edges and the image gradient. */
 int vs_tracker_projection_error(const vs_tracker *t, double *out, vs_error *err);
+/* The same measure over the same sites, on the image the last track got, with each site's
+ * cosine clamped to 1: ViSP 3.5's is NaN when rounding puts one past it. */
+int vs_tracker_projection_error_clamped(const vs_tracker *t, const unsigned char *image, unsigned int width,
+                                        unsigned int height, double *out, vs_error *err);
 int vs_tracker_edge_features(const vs_tracker *t, unsigned int *out, vs_error *err);
 /* Visible model segments at c_m_o, 4 doubles each (u1, v1, u2, v2 in pixels).
  * Writes at most capacity segments and the total count to *count. */

@@ -347,6 +347,26 @@ fn tracking_from_a_prediction_gives_the_restart_then_track_result() {
     assert!(err.message.contains("non-finite"), "{err}");
 }
 
+/// The clamped projection error is ViSP's own measure over the same sites: on ViSP's cube
+/// sequence, where ViSP's is finite, the two agree to 1e-9 degrees.
+#[test]
+fn the_clamped_projection_error_is_visps_where_visps_is_finite() {
+    let mut tracker = started_tracker();
+    let mut compared = 0;
+    for frame in 1..=40 {
+        let image = GrayImage::read(&mbt(&format!("cube/image{frame:04}.pgm"))).expect("image");
+        tracker.track(&image).expect("track");
+        let (visp, clamped) =
+            (tracker.projection_error().expect("error"), tracker.projection_error_clamped(&image).expect("clamped"));
+        assert!(clamped.is_finite() && (0.0..=90.0).contains(&clamped), "frame {frame}: {clamped}");
+        if visp.is_finite() {
+            assert!((visp - clamped).abs() < 1e-9, "frame {frame}: ViSP {visp}, clamped {clamped}");
+            compared += 1;
+        }
+    }
+    assert!(compared >= 35, "only {compared} frames with a finite ViSP error");
+}
+
 /// A camera file of several cameras, read as `vpXmlParserCamera::parse` reads it: the one of the
 /// images' size (and of `--camera-name`, when given), or an error listing the file's cameras.
 #[test]

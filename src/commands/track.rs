@@ -98,7 +98,9 @@ pub struct Args {
     /// trusted pose (continue, as ViSP's own loop goes on).
     #[arg(long, value_enum, default_value_t = OnLoss::Stop)]
     pub on_loss: OnLoss,
-    /// Frames whose projection error exceeds this (degrees, in (0, 90]) are marked lost.
+    /// Frames whose projection error exceeds this (degrees, in (0, 90]) are marked lost. Where
+    /// ViSP 3.5's error is NaN (its acos of a cosine rounded past 1), ours recomputes it over
+    /// the same sites with the cosine clamped (this project's addition).
     #[arg(long, allow_hyphen_values = true, default_value_t = TrackingHealth::default().max_projection_error_deg, value_parser = parse_projection_error)]
     pub max_projection_error: f64,
     /// Frames whose pose rests on fewer moving edges than this are marked lost.

@@ -231,7 +231,12 @@ impl ObjectTracker {
             }
             Err(e) => return Err(e),
         }
-        let error = self.tracker.projection_error()?;
+        // ViSP's measure; where rounding makes it NaN, the same measure with its cosines clamped
+        // (ours: ViSP 3.5 reads the frame as lost).
+        let error = match self.tracker.projection_error()? {
+            nan if nan.is_nan() => self.tracker.projection_error_clamped(image)?,
+            error => error,
+        };
         let features = self.tracker.edge_features()?;
         let pose = self.tracker.pose()?;
         let reason = if !error.is_finite() || error > self.health.max_projection_error_deg {

@@ -362,6 +362,24 @@ impl EdgeTracker {
         Ok(out)
     }
 
+    /// [`Self::projection_error`] recomputed over the same sites on `image` (the one the last
+    /// track got) with each site's cosine clamped to 1: ViSP 3.5 takes `acos` of a dot product
+    /// of unit vectors, and one site that rounding puts past 1 makes its whole frame NaN.
+    pub fn projection_error_clamped(&self, image: &GrayImage) -> Result<f64> {
+        let mut out = 0.0;
+        call("vpMbtMeLine::computeProjectionError, clamped", |e| unsafe {
+            sys::vs_tracker_projection_error_clamped(
+                self.raw.as_ptr(),
+                image.pixels().as_ptr(),
+                image.width(),
+                image.height(),
+                &mut out,
+                e,
+            )
+        })?;
+        Ok(out)
+    }
+
     /// Number of moving-edge features used at the last iteration.
     pub fn edge_features(&self) -> Result<u32> {
         let mut out = 0;
