@@ -11,6 +11,7 @@
 use clap::Parser;
 use constrained_servo::experiment::config::Experiment;
 use constrained_servo::geometry::{pose_from_vector, pose_to_vector, Pose};
+use constrained_servo::record;
 use constrained_servo::visp::Afma6;
 use constrained_servo::world::scenario::Scenario;
 use constrained_servo::world::scene::Scene;
@@ -196,11 +197,9 @@ fn place_eye_to_hand(a: &Args, scenario: &mut Scenario, start: &Pose, goal: &Pos
     Ok(())
 }
 
-/// Writes `path` whole: a temporary file beside it, then a rename.
+/// Writes `path` whole: a temporary file beside it, then a rename (the error names the file).
 fn write_whole(path: &Path, text: &str) -> Result<(), String> {
-    let partial = path.with_extension("partial");
-    std::fs::write(&partial, text).map_err(|e| read_error(&partial, e))?;
-    std::fs::rename(&partial, path).map_err(|e| read_error(path, e))
+    record::write_whole(path, text).map_err(|e| e.to_string())
 }
 
 fn main() -> Result<(), String> {

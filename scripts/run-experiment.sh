@@ -14,6 +14,11 @@ cservo=target/release/cservo
 # §IV-A, Fig. 7: Algorithm 1 escaping a local minimum (IBVS with joint limits), and without it.
 "$cservo" experiment --scenario data/scenarios/fig7_joint_limits.toml --case 3 --out out/fig7 --force
 "$cservo" experiment --scenario data/scenarios/fig7_joint_limits_no_escape.toml --case 3 --out out/fig7_no_escape --force
+# A §V world built from the paper's description (docs/experiment.md): the four cases on images,
+# then the share of 50 nudged worlds in which each of §V's events holds (ideal perception).
+square=data/scenarios/square/experiment_square.toml
+"$cservo" experiment --scenario "$square" --case all --out out/square --force
+"$cservo" experiment --scenario "$square" --perturb 50 --seed 1 --out out/square-perturb --force
 # §V-F: 9900 servoings between 100 random poses, the paper's case 1 and every other law.
 "$cservo" campaign --law all --out out/campaign --force
 # §III-C and §IV: Figs 5, 6, 8 and 9 on the 2D robot.
@@ -44,6 +49,8 @@ figure experiment/case3/camera_velocity.png case3_camera_velocity.png
 figure experiment/case3/pbvs_error.png case3_pbvs_error.png
 figure experiment/case3/joints.png case3_joints.png
 figure experiment/trajectories.png trajectories.png
+figure square/case2/joints.png square_case2_joints.png
+figure square/case3/weights_eye_in_hand.png square_case3_weights_eye_in_hand.png
 figure fig7/case3/joints.png fig7_joints.png
 figure fig7/case3/weights_joints.png fig7_weights_joints.png
 figure toy_fig5/trajectory.png toy_fig5.png
