@@ -1,11 +1,11 @@
-//! A §V world built from the paper's description rather than tuned on its own runs: a
-//! square-based prism (the turn about the optical axis puts its diagonal across the image half
-//! way, so the camera must back away at an unchanged distance to keep it in view), the camera
-//! turned by −90° about its optical axis between start and goal, the landmark on the optical
-//! axis behind the camera, and the eye-to-hand camera placed so that the landmark's top dot
-//! starts a set number of pixels below the top of its image. It writes
-//! `square_prism.cao`, `square_world.toml` and `experiment_square.toml` into `--out`; score the
-//! world with `cservo experiment --scenario OUT/experiment_square.toml --perturb 50`.
+//! A §V world built from the paper's description rather than tuned on its own runs: a prism on
+//! a square or near-square base (the turn about the optical axis puts its diagonal across the
+//! image half way, so the camera must back away at an unchanged distance to keep it in view),
+//! the camera turned by −90° about its optical axis between start and goal, the landmark on the
+//! optical axis behind the camera, and the eye-to-hand camera placed so that the landmark's top
+//! dot starts a set number of pixels below the top of its image. It writes `square_prism.cao`,
+//! `square_world.toml` and `experiment_square.toml` into `--out`; score the world with
+//! `cservo experiment --scenario OUT/experiment_square.toml --perturb 50`.
 //! `data/scenarios/square/` was written by the command in its experiment file's first line.
 
 use clap::Parser;
