@@ -4,6 +4,7 @@
 #include <dlfcn.h>
 #include <gsl/gsl_cblas.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -324,13 +325,24 @@ double kernel_response(const vpImage<unsigned char> &I, const vpMatrix &kernel, 
 // tracked line's moving edges but their two end sites): the mean angle between the line's
 // normal and the image gradient at the site, folded into [0, 90°]. ViSP takes acos of a dot
 // product of unit vectors that rounding can put past 1 (NaN for the whole frame); here its
-// absolute value is clamped to 1 first.
+// absolute value is clamped to 1 first. Lines only: a model with a visible cylinder or circle
+// (whose sites ViSP also counts) gets NaN, judged as ViSP's own value would be.
 int vs_tracker_projection_error_clamped(const vs_tracker *t, const unsigned char *image, unsigned int width,
                                         unsigned int height, double *out, vs_error *err) {
   VS_REQUIRE(t != nullptr && out != nullptr, err, "null tracker or output");
   VS_REQUIRE(t->initialized, err, "tracker not initialized: no sites yet");
   if (int status = require_image(t, image, width, height, err)) return status;
   VS_TRY {
+    std::list<vpMbtDistanceCylinder *> cylinders;
+    std::list<vpMbtDistanceCircle *> circles;
+    t->tracker.getLcylinder(cylinders, 0);
+    t->tracker.getLcircle(circles, 0);
+    const auto counted = [](const auto *shape) { return shape->isVisible() && shape->isTracked(); };
+    if (std::any_of(cylinders.begin(), cylinders.end(), counted) ||
+        std::any_of(circles.begin(), circles.end(), counted)) {
+      *out = std::numeric_limits<double>::quiet_NaN();
+      return vs::ok(err);
+    }
     const vpImage<unsigned char> I = vs::wrap_image(image, width, height);
     std::list<vpMbtDistanceLine *> lines;
     t->tracker.getLline(lines, 0);

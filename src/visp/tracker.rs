@@ -365,6 +365,7 @@ impl EdgeTracker {
     /// [`Self::projection_error`] recomputed over the same sites on `image` (the one the last
     /// track got) with each site's cosine clamped to 1: ViSP 3.5 takes `acos` of a dot product
     /// of unit vectors, and one site that rounding puts past 1 makes its whole frame NaN.
+    /// Lines only: with a visible cylinder or circle in the model it stays NaN.
     pub fn projection_error_clamped(&self, image: &GrayImage) -> Result<f64> {
         let mut out = 0.0;
         call("vpMbtMeLine::computeProjectionError, clamped", |e| unsafe {
