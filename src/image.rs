@@ -5,12 +5,24 @@ use opencv::imgcodecs;
 use std::path::Path;
 
 /// A row-major 8-bit grayscale image; `pixels.len() == width * height` always holds.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone)]
 pub struct GrayImage {
     width: u32,
     height: u32,
     pixels: Vec<u8>,
+    /// Set by the writer of every pixel (the renderer, [`GrayImage::stamp_drawn`]), cleared by
+    /// any change: a renderer handed back its own untouched image redraws only what it drew.
+    drawn: Option<u64>,
 }
+
+/// Two images are equal when their pixels are, whoever drew them.
+impl PartialEq for GrayImage {
+    fn eq(&self, other: &Self) -> bool {
+        (self.width, self.height) == (other.width, other.height) && self.pixels == other.pixels
+    }
+}
+
+impl Eq for GrayImage {}
 
 #[derive(Debug, thiserror::Error)]
 pub enum ImageError {
@@ -27,7 +39,7 @@ pub enum ImageError {
 impl GrayImage {
     /// A uniform image.
     pub fn filled(width: u32, height: u32, value: u8) -> Self {
-        GrayImage { width, height, pixels: vec![value; width as usize * height as usize] }
+        GrayImage { width, height, pixels: vec![value; width as usize * height as usize], drawn: None }
     }
 
     /// An image over row-major pixels; their count must be width·height.
@@ -36,7 +48,7 @@ impl GrayImage {
         if pixels.len() != expected || width == 0 || height == 0 {
             return Err(ImageError::Size { width, height, expected, actual: pixels.len() });
         }
-        Ok(GrayImage { width, height, pixels })
+        Ok(GrayImage { width, height, pixels, drawn: None })
     }
 
     pub fn width(&self) -> u32 {
@@ -51,8 +63,21 @@ impl GrayImage {
         &self.pixels
     }
 
+    /// The pixels, to change: the image no longer holds what its writer drew.
     pub fn pixels_mut(&mut self) -> &mut [u8] {
+        self.drawn = None;
         &mut self.pixels
+    }
+
+    /// The stamp its writer left ([`GrayImage::stamp_drawn`]), while no pixel has changed since.
+    pub(crate) fn drawn(&self) -> Option<u64> {
+        self.drawn
+    }
+
+    /// Marks the image as drawn by its writer, whole: `stamp` is the writer's, unique to this
+    /// image's content ([`fresh_stamp`]).
+    pub(crate) fn stamp_drawn(&mut self, stamp: u64) {
+        self.drawn = Some(stamp);
     }
 
     /// Pixel at column u, row v.
@@ -86,7 +111,7 @@ impl GrayImage {
             let data = mat.at_row::<u8>(row).map_err(|e| e.message)?;
             pixels.extend_from_slice(&data[..width as usize]);
         }
-        Ok(GrayImage { width, height, pixels })
+        Ok(GrayImage { width, height, pixels, drawn: None })
     }
 
     /// A single-channel 8-bit `Mat` holding a copy of the pixels.
@@ -103,6 +128,12 @@ impl GrayImage {
         let mat = self.to_mat().map_err(|message| ImageError::OpenCv { path: shown.clone(), message })?;
         write_mat(&mat, path)
     }
+}
+
+/// A stamp no image has had in this process.
+pub(crate) fn fresh_stamp() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 /// Writes any `Mat` OpenCV can encode at `path`, whole or not at all (through a temporary file

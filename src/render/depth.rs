@@ -138,7 +138,14 @@ impl DepthRenderer {
         let (width, height) = (self.camera.width, self.camera.height);
         let mut image = match done_with {
             Some(mut image) if (image.width, image.height) == (width, height) => {
-                image.depth.fill(0.0);
+                // Every depth outside the measured box is 0 already: clear the box alone.
+                let [u0, v0, u1, v1] = image.measured;
+                if u0 <= u1 {
+                    let w = width as usize;
+                    for v in v0 as usize..=v1 as usize {
+                        image.depth[v * w + u0 as usize..=v * w + u1 as usize].fill(0.0);
+                    }
+                }
                 image.measured = NO_BOX;
                 image
             }
@@ -160,7 +167,13 @@ impl DepthRenderer {
         draw_plane(&mut image, &intrinsics, &vertices, &(c_m_o2.rotation * Vector3::new(0.0, 0.0, -1.0)));
         self.vertices = vertices;
         if let Some((noise, rng)) = &mut self.noise {
-            add_depth_noise(&mut image.depth, noise.sigma_at_half_metre, rng);
+            // Only measured pixels get noise, in row order: the box's rows hold them all.
+            let [_, v0, _, v1] = image.measured;
+            if v0 <= v1 {
+                let w = width as usize;
+                let rows = &mut image.depth[v0 as usize * w..(v1 as usize + 1) * w];
+                add_depth_noise(rows, noise.sigma_at_half_metre, rng);
+            }
         }
         image
     }

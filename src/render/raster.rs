@@ -12,98 +12,19 @@
 //! A polygon's fully covered pixels that no earlier shape of the row touched take their final
 //! gray level at once (coverage 1 leaves nothing to the background, and nothing to the shapes
 //! after it): the row keeps these spans and the ones touched, and the accumulators see only the
-//! rest.
+//! rest. Each row also restores the background only where an earlier image's shapes were: the
+//! whole background is copied once, not every frame (at 640×480, that copy cost more than
+//! drawing the shapes).
 
 use crate::camera::{Intrinsics, IMAGE_SIDE_RANGE};
-use nalgebra::{Matrix3, Vector2, Vector3};
+use nalgebra::{Vector2, Vector3};
 use std::ops::Range;
 
 /// Points closer than this to the camera plane are clipped (metres).
 pub const NEAR: f64 = 0.01;
 
-/// Square cells on a plane, each opaque or not (an AprilTag's pattern): cell (column, row)
-/// covers `origin + cell · [column, column + 1) × [row, row + 1)`; outside the grid nothing is.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CellGrid {
-    origin: Vector2<f64>,
-    cell: f64,
-    columns: u32,
-    rows: u32,
-    /// Row by row, `columns × rows`.
-    opaque: Vec<bool>,
-    /// Opaque cells in columns `0..c` of rows `0..r`, at `r (columns + 1) + c`.
-    counts: Vec<u32>,
-}
-
-impl CellGrid {
-    pub fn new(origin: Vector2<f64>, cell: f64, columns: u32, rows: u32, opaque: impl Fn(u32, u32) -> bool) -> Self {
-        let opaque: Vec<bool> =
-            (0..rows).flat_map(|r| (0..columns).map(move |c| (c, r))).map(|(c, r)| opaque(c, r)).collect();
-        let stride = columns as usize + 1;
-        let mut counts = vec![0u32; stride * (rows as usize + 1)];
-        for r in 0..rows as usize {
-            for c in 0..columns as usize {
-                counts[(r + 1) * stride + c + 1] = counts[r * stride + c + 1] + counts[(r + 1) * stride + c]
-                    - counts[r * stride + c]
-                    + opaque[r * columns as usize + c] as u32;
-            }
-        }
-        CellGrid { origin, cell, columns, rows, opaque, counts }
-    }
-
-    pub fn origin(&self) -> Vector2<f64> {
-        self.origin
-    }
-
-    /// The grid's size on its plane: (columns, rows) × cell.
-    pub fn extent(&self) -> (f64, f64) {
-        (self.cell * self.columns as f64, self.cell * self.rows as f64)
-    }
-
-    /// The affine map from plane coordinates to cell coordinates (column, row): the sampler
-    /// composes it with its homography once, so that each sample costs two divisions, not four.
-    fn plane_to_cells(&self) -> Matrix3<f64> {
-        let (o, k) = (self.origin, 1.0 / self.cell);
-        Matrix3::new(k, 0.0, -o.x * k, 0.0, k, -o.y * k, 0.0, 0.0, 1.0)
-    }
-
-    /// Whether the point at cell coordinates (column, row) is on an opaque cell. The index is
-    /// not floored: for a non-negative q, ⌊q⌋ ≥ 0 and `q as u32` is ⌊q⌋ already.
-    #[inline]
-    fn is_opaque(&self, column: f64, row: f64) -> bool {
-        column >= 0.0
-            && row >= 0.0
-            && (column as u32) < self.columns
-            && (row as u32) < self.rows
-            && self.opaque[(row as u32 * self.columns + column as u32) as usize]
-    }
-
-    /// Whether the cells of columns `c0..=c1` and rows `r0..=r1` (integers, any range) are all
-    /// opaque (`Some(true)`) or none is (`Some(false)`).
-    fn uniform(&self, (c0, c1): (f64, f64), (r0, r1): (f64, f64)) -> Option<bool> {
-        let clip = |a: f64, b: f64, n: u32| (a.max(0.0), b.min(n as f64 - 1.0));
-        let ((a0, a1), (b0, b1)) = (clip(c0, c1, self.columns), clip(r0, r1, self.rows));
-        let count = if a0 > a1 || b0 > b1 {
-            0
-        } else {
-            let stride = self.columns as usize + 1;
-            let (a0, a1, b0, b1) = (a0 as usize, a1 as usize + 1, b0 as usize, b1 as usize + 1);
-            self.counts[b1 * stride + a1] + self.counts[b0 * stride + a0]
-                - self.counts[b0 * stride + a1]
-                - self.counts[b1 * stride + a0]
-        };
-        if count == 0 {
-            Some(false)
-        } else {
-            (count as f64 == (c1 - c0 + 1.0) * (r1 - r0 + 1.0)).then_some(true)
-        }
-    }
-}
-
-/// Side in pixels of the tiles a decal is first tested by (see [`Sampler::fill`]).
-const DECAL_TILE: usize = 16;
-/// Most sub-samples per pixel side a decal takes ([`Raster::textured`] uses no more).
-pub const MAX_DECAL_SAMPLES: usize = 8;
+/// A row's columns drawn, when none were: an empty range.
+pub const NOTHING_DRAWN: (usize, usize) = (1, 0);
 
 /// 2⁵²: adding and subtracting it rounds a smaller f64 to an integer (to nearest).
 const ROUND_F64: f64 = 4_503_599_627_370_496.0;
@@ -139,9 +60,7 @@ pub struct Raster {
     colour: Vec<f32>,
     coverage: Vec<f32>,
     edges: Vec<Edge>,
-    shapes: Vec<Shape>,
-    /// Covered samples of the decals' pixels, box by box.
-    hits: Vec<u32>,
+    shapes: Vec<Polygon>,
     /// Scratch of [`Raster::polygon`], kept to draw without allocating.
     clipped: Vec<Vector3<f64>>,
     pixels: Vec<Vector2<f64>>,
@@ -209,20 +128,10 @@ struct Edge {
     c: f64,
 }
 
-enum Shape {
-    /// A convex polygon: its edges in [`Raster::edges`], rows `first..=last`.
-    Polygon { edges: Range<usize>, rows: (usize, usize), intensity: f32 },
-    /// A supersampled decal over the pixel box `columns × rows`.
-    Decal(Decal),
-}
-
-/// A decal's box, its pixels' covered samples in [`Raster::hits`] (row by row) and the share of
-/// one sample.
-struct Decal {
-    columns: (usize, usize),
+/// A convex polygon: its edges in [`Raster::edges`], rows `first..=last`.
+struct Polygon {
+    edges: Range<usize>,
     rows: (usize, usize),
-    hits: Range<usize>,
-    weight: f32,
     intensity: f32,
 }
 
@@ -246,7 +155,6 @@ impl Raster {
             coverage: vec![0.0; width as usize],
             edges: Vec::new(),
             shapes: Vec::new(),
-            hits: Vec::new(),
             clipped: Vec::new(),
             pixels: Vec::new(),
             touched: Spans::default(),
@@ -267,7 +175,6 @@ impl Raster {
     pub fn clear(&mut self) {
         self.edges.clear();
         self.shapes.clear();
-        self.hits.clear();
     }
 
     /// A convex polygon given by its vertices in the camera frame (any winding), clipped at the
@@ -303,59 +210,32 @@ impl Raster {
             return;
         }
         let rows = (first_row as usize, last_row as usize);
-        self.shapes.push(Shape::Polygon { edges: start..self.edges.len(), rows, intensity });
+        self.shapes.push(Polygon { edges: start..self.edges.len(), rows, intensity });
     }
 
-    /// A planar decal: for every pixel of the box (u_min, v_min, u_max, v_max), `n × n` samples
-    /// are mapped to plane coordinates by `image_to_plane` (a homography) and `grid` says which
-    /// are covered; the covered share is drawn with `intensity`. `n` is `samples`, at most
-    /// [`MAX_DECAL_SAMPLES`].
-    pub fn textured(
-        &mut self,
-        bbox: [f64; 4],
-        image_to_plane: &Matrix3<f64>,
-        samples: usize,
-        intensity: f32,
-        grid: &CellGrid,
-    ) {
-        let u0 = bbox[0].floor().max(0.0);
-        let v0 = bbox[1].floor().max(0.0);
-        let u1 = bbox[2].ceil().min(self.width as f64 - 1.0);
-        let v1 = bbox[3].ceil().min(self.height as f64 - 1.0);
-        let samples = samples.min(MAX_DECAL_SAMPLES);
-        if u0 > u1 || v0 > v1 || samples == 0 {
-            return;
-        }
-        let (u0, v0, u1, v1) = (u0 as usize, v0 as usize, u1 as usize, v1 as usize);
-        let (width, height) = (u1 - u0 + 1, v1 - v0 + 1);
-        let start = self.hits.len();
-        self.hits.resize(start + width * height, 0);
-        let image_to_cells = grid.plane_to_cells() * image_to_plane;
-        let sampler =
-            Sampler { h: &image_to_cells, n: samples, step: 1.0 / samples as f64, grid, origin: (u0, v0), width };
-        let hits = &mut self.hits[start..];
-        for va in (v0..=v1).step_by(DECAL_TILE) {
-            for ua in (u0..=u1).step_by(DECAL_TILE) {
-                sampler.fill(hits, (ua, (ua + DECAL_TILE - 1).min(u1)), (va, (va + DECAL_TILE - 1).min(v1)));
-            }
-        }
-        self.shapes.push(Shape::Decal(Decal {
-            columns: (u0, u1),
-            rows: (v0, v1),
-            hits: start..self.hits.len(),
-            weight: 1.0 / (samples * samples) as f32,
-            intensity,
-        }));
-    }
-
-    /// Draws the queued shapes over `image` (width × height, holding the background).
-    pub fn resolve(&mut self, image: &mut [u8]) {
-        let rows = self.shapes.iter().map(Shape::rows).fold(None, |all: Option<(usize, usize)>, (a, b)| {
+    /// Draws the queued shapes over `image` (width × height), which holds `background` but in
+    /// the columns `drawn` gives for each row (an earlier image's shapes, [`NOTHING_DRAWN`] for
+    /// none): those are restored first, row by row as they are drawn, and `drawn` then holds the
+    /// columns drawn here. Nothing else is written: a renderer handed back its last image
+    /// redraws only where shapes were and are, not the whole background.
+    pub fn resolve(&mut self, image: &mut [u8], background: &[u8], drawn: &mut [(usize, usize)]) {
+        let width = self.width;
+        let rows = self.shapes.iter().map(|s| s.rows).fold(None, |all: Option<(usize, usize)>, (a, b)| {
             Some(all.map_or((a, b), |(lo, hi)| (lo.min(a), hi.max(b))))
         });
-        let Some((first, last)) = rows else { return };
-        for v in first..=last {
-            let row = &mut image[v * self.width..(v + 1) * self.width];
+        for (v, drawn) in drawn.iter_mut().enumerate().take(self.height) {
+            let shapes_here = rows.is_some_and(|(first, last)| (first..=last).contains(&v));
+            let (a, b) = std::mem::replace(drawn, NOTHING_DRAWN);
+            if a > b && !shapes_here {
+                continue;
+            }
+            let row = &mut image[v * width..(v + 1) * width];
+            if a <= b {
+                row[a..=b].copy_from_slice(&background[v * width + a..=v * width + b]);
+            }
+            if !shapes_here {
+                continue;
+            }
             self.draw_row(v, row);
             let Raster { colour, coverage, touched, solid, .. } = self;
             for &(lo, hi) in &touched.0 {
@@ -371,6 +251,9 @@ impl Raster {
                     }
                 });
             }
+            if let (Some(&(lo, _)), Some(&(_, hi))) = (touched.0.first(), touched.0.last()) {
+                *drawn = (lo, hi);
+            }
         }
     }
 
@@ -378,22 +261,16 @@ impl Raster {
     /// (the image's row), the others into the accumulators. Leaves the row's touched and final
     /// columns in `self.touched` and `self.solid`.
     fn draw_row(&mut self, v: usize, row: &mut [u8]) {
-        let Raster { width, colour, coverage, edges, shapes, hits, touched, solid, fresh, .. } = self;
+        let Raster { width, colour, coverage, edges, shapes, touched, solid, fresh, .. } = self;
         touched.clear();
         solid.clear();
         for shape in shapes.iter() {
-            let (first, last) = shape.rows();
+            let (first, last) = shape.rows;
             if v < first || v > last {
                 continue;
             }
             let mut target = RowTarget { colour, coverage, image: row, touched, solid, fresh };
-            let drawn = match shape {
-                Shape::Polygon { edges: range, intensity, .. } => {
-                    polygon_row(&edges[range.clone()], v, *intensity, *width, &mut target)
-                }
-                Shape::Decal(decal) => decal.row(v, &hits[decal.hits.clone()], &mut target),
-            };
-            if let Some((lo, hi)) = drawn {
+            if let Some((lo, hi)) = polygon_row(&edges[shape.edges.clone()], v, shape.intensity, *width, &mut target) {
                 touched.insert(lo, hi);
             }
         }
@@ -408,15 +285,6 @@ struct RowTarget<'a> {
     touched: &'a Spans,
     solid: &'a mut Spans,
     fresh: &'a mut Vec<(usize, usize)>,
-}
-
-impl Shape {
-    fn rows(&self) -> (usize, usize) {
-        match self {
-            Shape::Polygon { rows, .. } => *rows,
-            Shape::Decal(decal) => decal.rows,
-        }
-    }
 }
 
 /// Adds `cover` of `intensity`, within the coverage still free.
@@ -485,147 +353,6 @@ fn polygon_row(
         }
     });
     Some((lo, hi))
-}
-
-impl Decal {
-    /// Row `v` of the decal, but for the row's final pixels (coverage 1: it would add nothing
-    /// there); the columns it spans.
-    fn row(&self, v: usize, hits: &[u32], target: &mut RowTarget) -> Option<(usize, usize)> {
-        let (u0, u1) = self.columns;
-        let row = &hits[(v - self.rows.0) * (u1 - u0 + 1)..][..u1 - u0 + 1];
-        let RowTarget { colour, coverage, solid, .. } = target;
-        solid.for_each_gap(u0, u1, |a, b| {
-            for ((&hits, colour), coverage) in
-                row[a - u0..=b - u0].iter().zip(&mut colour[a..=b]).zip(&mut coverage[a..=b])
-            {
-                // `add` without its branch, so that the row vectorizes: a pixel without hits, or
-                // with no coverage left, adds 0 and changes nothing.
-                // Through i32 (hits ≤ n² fit): SSE2 converts i32 lanes to f32, not u32 ones.
-                let taken = (hits as i32 as f32 * self.weight).min(1.0 - *coverage);
-                let taken = if taken > 0.0 { taken } else { 0.0 };
-                *coverage += taken;
-                *colour += taken * self.intensity;
-            }
-        });
-        Some((u0, u1))
-    }
-}
-
-/// Counts the covered samples of a decal's pixels: `n × n` per pixel, mapped to the grid's cell
-/// coordinates by the homography `h`.
-struct Sampler<'a> {
-    h: &'a Matrix3<f64>,
-    n: usize,
-    step: f64,
-    grid: &'a CellGrid,
-    /// The box's first pixel and its width, for indexing the counts.
-    origin: (usize, usize),
-    width: usize,
-}
-
-impl Sampler<'_> {
-    /// Sample `j` of pixel coordinate `u` (the same along v).
-    #[inline]
-    fn sample(&self, u: usize, j: usize) -> f64 {
-        u as f64 - 0.5 + (j as f64 + 0.5) * self.step
-    }
-
-    /// The homography's products with an image column u: (h00 u, h10 u, h20 u).
-    #[inline]
-    fn across(&self, u: f64) -> [f64; 3] {
-        let h = self.h;
-        [h[(0, 0)] * u, h[(1, 0)] * u, h[(2, 0)] * u]
-    }
-
-    /// The homography's products with an image row v: (h01 v, h11 v, h21 v).
-    #[inline]
-    fn down(&self, v: f64) -> [f64; 3] {
-        let h = self.h;
-        [h[(0, 1)] * v, h[(1, 1)] * v, h[(2, 1)] * v]
-    }
-
-    /// Cell coordinates (column, row) and denominator w from a column's and a row's products,
-    /// summed as h·(u, v, 1) is.
-    #[inline]
-    fn combine(&self, a: &[f64; 3], d: &[f64; 3]) -> (f64, f64, f64) {
-        let h = self.h;
-        let w = a[2] + d[2] + h[(2, 2)];
-        ((a[0] + d[0] + h[(0, 2)]) / w, (a[1] + d[1] + h[(1, 2)]) / w, w)
-    }
-
-    /// Cell coordinates (column, row) of image point (u, v), with the homography's denominator w.
-    #[inline]
-    fn to_cells(&self, u: f64, v: f64) -> (f64, f64, f64) {
-        self.combine(&self.across(u), &self.down(v))
-    }
-
-    /// Covered samples of pixel (u, v), each sample mapped. The products of [`Self::to_cells`]
-    /// are made once per sample column and once per sample row: the same cell coordinates, bit
-    /// for bit, for a quarter of the multiplications.
-    fn pixel(&self, u: usize, v: usize) -> u32 {
-        let n = self.n.min(MAX_DECAL_SAMPLES);
-        let mut across = [[0.0f64; 3]; MAX_DECAL_SAMPLES];
-        for (j, products) in across[..n].iter_mut().enumerate() {
-            *products = self.across(self.sample(u, j));
-        }
-        let mut hits = 0;
-        for i in 0..n {
-            let down = self.down(self.sample(v, i));
-            for a in &across[..n] {
-                let (column, row, _) = self.combine(a, &down);
-                hits += self.grid.is_opaque(column, row) as u32;
-            }
-        }
-        hits
-    }
-
-    /// Whether every sample of the pixels `us × vs` (inclusive ranges) is covered
-    /// (`Some(true)`) or none is (`Some(false)`); `None` when the corners do not tell. With w
-    /// positive over the rectangle of samples the homography maps it onto the convex hull of
-    /// its corners' images; the cells spanned by these form a rectangle (convex) holding that
-    /// hull, so when those cells agree every sample does.
-    fn uniform(&self, us: (usize, usize), vs: (usize, usize)) -> Option<bool> {
-        let last = self.n - 1;
-        let (u_a, u_b) = (self.sample(us.0, 0), self.sample(us.1, last));
-        let (v_a, v_b) = (self.sample(vs.0, 0), self.sample(vs.1, last));
-        // Cell coordinates, floored once at the end: ⌊min q⌋ = min ⌊q⌋.
-        let (mut columns, mut rows) = ((f64::INFINITY, f64::NEG_INFINITY), (f64::INFINITY, f64::NEG_INFINITY));
-        for (u, v) in [(u_a, v_a), (u_b, v_a), (u_a, v_b), (u_b, v_b)] {
-            let (column, row, w) = self.to_cells(u, v);
-            if !(w > 0.0 && column.is_finite() && row.is_finite()) {
-                return None;
-            }
-            columns = (
-                if column < columns.0 { column } else { columns.0 },
-                if column > columns.1 { column } else { columns.1 },
-            );
-            rows = (if row < rows.0 { row } else { rows.0 }, if row > rows.1 { row } else { rows.1 });
-        }
-        self.grid.uniform((floor(columns.0), floor(columns.1)), (floor(rows.0), floor(rows.1)))
-    }
-
-    /// Counts the pixels `us × vs`: a tile whose corners tell is filled at once, the others are
-    /// split in four down to single pixels, whose samples are then mapped one by one.
-    fn fill(&self, hits: &mut [u32], us: (usize, usize), vs: (usize, usize)) {
-        let index = |u: usize, v: usize| (v - self.origin.1) * self.width + (u - self.origin.0);
-        if let Some(covered) = self.uniform(us, vs) {
-            let value = covered as u32 * (self.n * self.n) as u32;
-            for v in vs.0..=vs.1 {
-                hits[index(us.0, v)..=index(us.1, v)].fill(value);
-            }
-        } else if us.0 == us.1 && vs.0 == vs.1 {
-            hits[index(us.0, vs.0)] = self.pixel(us.0, vs.0);
-        } else {
-            let (u_mid, v_mid) = ((us.0 + us.1) / 2, (vs.0 + vs.1) / 2);
-            for u_half in [(us.0, u_mid), (u_mid + 1, us.1)] {
-                for v_half in [(vs.0, v_mid), (v_mid + 1, vs.1)] {
-                    if u_half.0 <= u_half.1 && v_half.0 <= v_half.1 {
-                        self.fill(hits, u_half, v_half);
-                    }
-                }
-            }
-        }
-    }
 }
 
 /// `value.round().clamp(0.0, 255.0) as u8` (NaN gives 0), in operations that vectorize.
@@ -834,19 +561,5 @@ mod tests {
             assert_eq!(round_to_u8(value), value.round().clamp(0.0, 255.0) as u8, "{value}");
             value += 0.001;
         }
-    }
-
-    #[test]
-    fn a_decal_cell_inside_a_pixel_box_is_found_by_the_samples() {
-        // One opaque cell of 3 px at (10, 10) on an identity homography: the uniform test must
-        // not call a pixel uniform when the cell's border crosses it.
-        let grid = CellGrid::new(Vector2::new(10.2, 10.2), 3.0, 1, 1, |_, _| true);
-        let mut raster = Raster::new(20, 20).expect("raster");
-        raster.textured([5.0, 5.0, 15.0, 15.0], &Matrix3::identity(), 4, 100.0, &grid);
-        let covered = coverage(&mut raster);
-        let area: f32 = covered.iter().sum();
-        assert!((area - 9.0).abs() < 0.3, "area {area}");
-        assert_eq!(covered[11 * 20 + 11], 1.0);
-        assert!(covered[10 * 20 + 10] > 0.0 && covered[10 * 20 + 10] < 1.0);
     }
 }

@@ -10,13 +10,13 @@
 
 use crate::camera::Intrinsics;
 use crate::geometry::Pose;
-use crate::image::GrayImage;
-use crate::render::raster::{clip_near, CellGrid, Raster, NEAR};
+use crate::image::{fresh_stamp, GrayImage};
+use crate::render::raster::{Raster, NOTHING_DRAWN};
 use crate::render::texture::{speckles, Speckle};
 use crate::visp::{AprilTagError, TagFamily, TagPattern};
 use crate::world::scenario::{CameraModel, RenderSection};
 use crate::world::scene::Scene;
-use nalgebra::{Matrix3, Vector2, Vector3};
+use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::cell::RefCell;
@@ -35,8 +35,6 @@ pub mod shade {
 
 /// Vertices of the polygon standing for a dot.
 const DOT_SIDES: usize = 24;
-/// Sub-samples per pixel side for the tag.
-const TAG_SAMPLES: usize = 4;
 
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
@@ -53,6 +51,10 @@ struct View {
     background: Arc<[u8]>,
     /// Scratch: the object's nodes in this view.
     nodes: Vec<Vector3<f64>>,
+    /// The stamp of the last image drawn without blur or noise, and the columns of each row
+    /// its shapes drew ([`Raster::resolve`]): handed back untouched, only those are redrawn.
+    stamp: Option<u64>,
+    drawn: Vec<(usize, usize)>,
 }
 
 impl View {
@@ -62,6 +64,8 @@ impl View {
             raster: Raster::new(camera.width, camera.height).map_err(RenderError::Invalid)?,
             background: shared_backdrop(camera.width, camera.height, phase),
             nodes: Vec::new(),
+            stamp: None,
+            drawn: vec![NOTHING_DRAWN; camera.height as usize],
         })
     }
 }
@@ -72,8 +76,8 @@ pub struct SceneRenderer {
     settings: RenderSection,
     eye_in_hand: View,
     eye_to_hand: View,
-    /// The tag's cells on the plate (plate frame, metres), for [`Raster::textured`].
-    tag_cells: CellGrid,
+    /// The tag's black cells on the plate as rectangles (plate frame, metres).
+    tag_rectangles: Vec<[Vector3<f64>; 4]>,
     /// The dots' centres and a dot's outline around its centre (plate frame, metres).
     dots: Vec<Vector3<f64>>,
     dot_outline: [Vector3<f64>; DOT_SIDES],
@@ -93,7 +97,7 @@ impl SceneRenderer {
             )));
         }
         let tag = TagFamily::tag36h11()?.pattern(scene.landmark.tag_id)?;
-        let tag_cells = tag_cells(&scene.landmark, &tag);
+        let tag_rectangles = tag_rectangles(&scene.landmark, &tag);
         let dot_outline = std::array::from_fn(|k| {
             let a = std::f64::consts::TAU * k as f64 / DOT_SIDES as f64;
             scene.landmark.dot_radius * Vector3::new(a.cos(), a.sin(), 0.0)
@@ -103,7 +107,7 @@ impl SceneRenderer {
             settings,
             eye_in_hand: View::new(scene.eye_in_hand, 0.0)?,
             eye_to_hand: View::new(scene.eye_to_hand, 1.7)?,
-            tag_cells,
+            tag_rectangles,
             dots: scene.landmark.dots(),
             dot_outline,
             light: Vector3::new(0.3, -0.2, -1.0).normalize(),
@@ -178,8 +182,12 @@ impl SceneRenderer {
         let object_depth = nearest_depth(self.scene.object.nodes.iter().map(|n| x_m_o * nalgebra::Point3::from(*n)));
         let landmark_depth =
             nearest_depth(self.scene.landmark.plate_corners().iter().map(|p| x_m_o2 * nalgebra::Point3::from(*p)));
-        let landmark =
-            Landmark { scene: &self.scene, cells: &self.tag_cells, dots: &self.dots, dot_outline: &self.dot_outline };
+        let landmark = Landmark {
+            scene: &self.scene,
+            tag: &self.tag_rectangles,
+            dots: &self.dots,
+            dot_outline: &self.dot_outline,
+        };
         let object = Object { scene: &self.scene, speckles: &self.speckles };
         if landmark_depth < object_depth {
             landmark.draw(&mut view.raster, &intrinsics, x_m_o2);
@@ -190,19 +198,36 @@ impl SceneRenderer {
         }
         let (width, height) = (view.camera.width, view.camera.height);
         let mut image = match done_with {
-            Some(mut image) if (image.width(), image.height()) == (width, height) => {
-                image.pixels_mut().copy_from_slice(&view.background);
-                image
+            Some(image) if (image.width(), image.height()) == (width, height) => {
+                // The last image of this view, untouched: the background is back where its
+                // shapes were once the raster restores those columns. Any other: all of it.
+                if view.stamp.is_none() || image.drawn() != view.stamp {
+                    let mut image = image;
+                    image.pixels_mut().copy_from_slice(&view.background);
+                    view.drawn.fill(NOTHING_DRAWN);
+                    image
+                } else {
+                    image
+                }
             }
-            _ => GrayImage::from_pixels(width, height, view.background.to_vec())
-                .map_err(|e| RenderError::Invalid(e.to_string()))?,
+            _ => {
+                view.drawn.fill(NOTHING_DRAWN);
+                GrayImage::from_pixels(width, height, view.background.to_vec())
+                    .map_err(|e| RenderError::Invalid(e.to_string()))?
+            }
         };
-        view.raster.resolve(image.pixels_mut());
+        view.raster.resolve(image.pixels_mut(), &view.background, &mut view.drawn);
+        view.stamp = None;
         if self.settings.blur_sigma > 0.0 {
             image = blur(&image, self.settings.blur_sigma)?;
         }
         if self.settings.noise_sigma > 0.0 {
             add_noise(image.pixels_mut(), self.settings.noise_sigma, &mut self.rng);
+        }
+        if self.settings.blur_sigma == 0.0 && self.settings.noise_sigma == 0.0 {
+            let stamp = fresh_stamp();
+            image.stamp_drawn(stamp);
+            view.stamp = Some(stamp);
         }
         Ok(image)
     }
@@ -268,7 +293,7 @@ impl Object<'_> {
 /// What the landmark is drawn from.
 struct Landmark<'a> {
     scene: &'a Scene,
-    cells: &'a CellGrid,
+    tag: &'a [[Vector3<f64>; 4]],
     dots: &'a [Vector3<f64>],
     dot_outline: &'a [Vector3<f64>; DOT_SIDES],
 }
@@ -287,47 +312,53 @@ impl Landmark<'_> {
             let outline = self.dot_outline.map(|offset| to_view(&(dot + offset)));
             raster.polygon(intrinsics, &outline, shade::DOT);
         }
-        self.draw_tag(raster, intrinsics, x_m_o2);
-        raster.polygon(intrinsics, &plate, shade::PLATE);
-    }
-
-    /// The tag as a supersampled decal; skipped when any of its corners is behind the near plane
-    /// (its homography would fold the image).
-    fn draw_tag(&self, raster: &mut Raster, intrinsics: &Intrinsics, x_m_o2: &Pose) {
-        let grid = self.cells;
-        let (origin, (extent_x, extent_y)) = (grid.origin(), grid.extent());
-        let corners = [(0.0, 0.0), (extent_x, 0.0), (extent_x, extent_y), (0.0, extent_y)]
-            .map(|(dx, dy)| (x_m_o2 * nalgebra::Point3::new(origin.x + dx, origin.y + dy, 0.0)).coords);
-        if corners.iter().any(|c| c.z < NEAR) || clip_near(&corners).len() < 4 {
-            return;
+        for rectangle in self.tag {
+            raster.polygon(intrinsics, &rectangle.map(|corner| to_view(&corner)), shade::TAG);
         }
-        let pixels = corners.map(|c| intrinsics.to_pixel(&Vector2::new(c.x / c.z, c.y / c.z)));
-        let bbox = pixels.iter().fold([f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY], |b, p| {
-            [b[0].min(p.x), b[1].min(p.y), b[2].max(p.x), b[3].max(p.y)]
-        });
-        let Some(image_to_plane) = plane_to_image(intrinsics, x_m_o2).try_inverse() else { return };
-        raster.textured(bbox, &image_to_plane, TAG_SAMPLES, shade::TAG, grid);
+        raster.polygon(intrinsics, &plate, shade::PLATE);
     }
 }
 
-/// The tag's cells where the layout puts them on the plate.
-fn tag_cells(layout: &crate::world::landmark::LandmarkLayout, tag: &TagPattern) -> CellGrid {
+/// The tag's black cells where the layout puts them on the plate, as few rectangles: each row's
+/// runs of black cells, merged down the rows while a run repeats (the tag's sides).
+fn tag_rectangles(layout: &crate::world::landmark::LandmarkLayout, tag: &TagPattern) -> Vec<[Vector3<f64>; 4]> {
     let (total, at_border) = (tag.total_width, tag.width_at_border);
     let origin = layout.tag_cell_origin(total, at_border, 0, 0);
     let cell = layout.tag_size / at_border as f64;
-    CellGrid::new(Vector2::new(origin.x, origin.y), cell, total, total, |column, row| tag.is_black(column, row))
-}
-
-/// Homography from the plane z = 0 of frame o2 to pixels: K [r1 r2 t].
-fn plane_to_image(intrinsics: &Intrinsics, x_m_o2: &Pose) -> Matrix3<f64> {
-    let r = x_m_o2.rotation.to_rotation_matrix().into_inner();
-    let t = x_m_o2.translation.vector;
-    let k = Matrix3::new(intrinsics.px, 0.0, intrinsics.u0, 0.0, intrinsics.py, intrinsics.v0, 0.0, 0.0, 1.0);
-    let mut m = Matrix3::zeros();
-    m.set_column(0, &r.column(0));
-    m.set_column(1, &r.column(1));
-    m.set_column(2, &t);
-    k * m
+    // Runs (first column, last column, first row, last row), open while the rows repeat them.
+    let mut open: Vec<(u32, u32, u32, u32)> = Vec::new();
+    let mut closed = Vec::new();
+    for row in 0..total {
+        let mut runs = Vec::new();
+        let mut column = 0;
+        while column < total {
+            if tag.is_black(column, row) {
+                let first = column;
+                while column + 1 < total && tag.is_black(column + 1, row) {
+                    column += 1;
+                }
+                runs.push((first, column));
+            }
+            column += 1;
+        }
+        let (kept, ended): (Vec<_>, Vec<_>) = open.into_iter().partition(|r| runs.contains(&(r.0, r.1)));
+        closed.extend(ended);
+        open = kept.into_iter().map(|(a, b, top, _)| (a, b, top, row)).collect();
+        for (a, b) in runs {
+            if !open.iter().any(|r| (r.0, r.1) == (a, b)) {
+                open.push((a, b, row, row));
+            }
+        }
+    }
+    closed.extend(open);
+    closed
+        .into_iter()
+        .map(|(first, last, top, bottom)| {
+            let (x0, x1) = (origin.x + first as f64 * cell, origin.x + (last + 1) as f64 * cell);
+            let (y0, y1) = (origin.y + top as f64 * cell, origin.y + (bottom + 1) as f64 * cell);
+            [Vector3::new(x0, y0, 0.0), Vector3::new(x0, y1, 0.0), Vector3::new(x1, y1, 0.0), Vector3::new(x1, y0, 0.0)]
+        })
+        .collect()
 }
 
 /// [`backdrop`], made once a thread for each size and phase: it is a pure function of them, and
