@@ -33,7 +33,10 @@ namespace {
 // search prefers), but for a site whose range holds, before it, a position of exactly its
 // convolution (a flat rendered edge): the search takes the first of them, so the site steps
 // along the tie. Skipping that search saves a third of the moving edges' work on a restarted
-// frame; it moves a run only through such ties.
+// frame; it moves a run only through such ties. With depth features beside the edges, the same
+// pre-tracking step also segments the frame's point cloud: that part still runs, with the edges
+// left out of the tracker's type for its length (the type is a plain field of each camera's
+// tracker, read by that step).
 class RestartableTracker : public vpMbGenericTracker {
 public:
   using vpMbGenericTracker::vpMbGenericTracker;
@@ -42,7 +45,7 @@ public:
   const vpMatrix &sobel_x() const { return m_SobelX; }
   const vpMatrix &sobel_y() const { return m_SobelY; }
 
-  // Set just after a restart of the edge tracker alone, on the image the next track gets.
+  // Set just after a restart of the edge tracker, on the image the next track gets.
   bool sites_just_searched = false;
 
 protected:
@@ -52,6 +55,16 @@ protected:
                    std::map<std::string, unsigned int> &heights) override {
     if (sites_just_searched) {
       sites_just_searched = false;
+      const int type = getTrackerType();
+      const int without_edges = type & ~EDGE_TRACKER;
+      if (without_edges == 0) return;
+      setTrackerType(without_edges);
+      struct Restored {
+        RestartableTracker &tracker;
+        int type;
+        ~Restored() { tracker.setTrackerType(type); }
+      } restored{*this, type};
+      vpMbGenericTracker::preTracking(images, point_clouds, widths, heights);
       return;
     }
     vpMbGenericTracker::preTracking(images, point_clouds, widths, heights);
@@ -981,9 +994,12 @@ int vs_tracker_track_depth_from(vs_tracker *t, const unsigned char *image, const
   if (int status = require_depth(t, depth, width, height, box, err)) return status;
   VS_TRY {
     vpImage<unsigned char> I = vs::wrap_image(image, width, height);
-    // The restart's search is not skipped here: the depth features are segmented in the same
-    // pre-tracking step the skip would leave out.
     t->tracker.initFromPose(I, vs::to_homogeneous(c_m_o));
+    t->tracker.sites_just_searched = true;
+    struct ClearedOnExit {
+      bool &flag;
+      ~ClearedOnExit() { flag = false; }
+    } cleared{t->tracker.sites_just_searched};
     fill_cloud(t, depth, width, height, box);
     track_with_cloud(t, I, width, height);
     return vs::ok(err);

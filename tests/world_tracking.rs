@@ -180,3 +180,47 @@ fn depth_tracker_follows_a_rendered_orbit() {
         );
     }
 }
+
+/// A restart of the RGB-D tracker from a predicted pose leaves out the second moving-edge
+/// search but still segments the frame's point cloud: on the orbit it tracks as `init_from_pose`
+/// then `track_depth` do, with the same depth features each frame, and on this orbit the same
+/// poses bit for bit (they could part only where a site's second search stepped along a tie of
+/// its convolution).
+#[test]
+fn the_rgbd_restart_skips_the_second_edge_search_and_still_segments_the_cloud() {
+    let (scenario, scene) = Scene::load(Path::new("data/scenarios/world_default.toml")).expect("default scenario");
+    let robot = Robot::new(scenario.q_start(), scenario.robot_settings()).expect("robot");
+    let f_m_c0 = robot.f_m_c().expect("fMc");
+    let mut renderer = SceneRenderer::new(&scene, scenario.render).expect("renderer");
+    let mut depth = DepthRenderer::new(&scene, None).expect("depth renderer");
+    let features = DepthFeatures::default();
+    let mut two_calls = hex_prism_tracker(&scenario, &scene, None, Some(&features));
+    let mut one_call = hex_prism_tracker(&scenario, &scene, None, Some(&features));
+    let first = renderer.render_eye_in_hand(&f_m_c0).expect("render");
+    let mut predicted = scene.c_m_o(&f_m_c0);
+    two_calls.init_from_pose(&first, &predicted).expect("start");
+    one_call.init_from_pose(&first, &predicted).expect("start");
+    let (mut same, mut worst_mm, mut worst_deg) = (0, 0.0f64, 0.0f64);
+    let frames = 60;
+    for frame in 0..frames {
+        let f_m_c = camera_motion(&scene, &f_m_c0, frame, 300);
+        let image = renderer.render_eye_in_hand(&f_m_c).expect("render");
+        let depth_image = depth.render(&f_m_c, None);
+        two_calls.init_from_pose(&image, &predicted).expect("restart");
+        two_calls.track_depth(&image, &depth_image).expect("track");
+        one_call.track_depth_from(&image, &depth_image, &predicted).expect("track from the prediction");
+        let (a, b) = (two_calls.pose().expect("pose"), one_call.pose().expect("pose"));
+        let (normal_a, _) = two_calls.depth_features().expect("features");
+        let (normal_b, _) = one_call.depth_features().expect("features");
+        assert!(
+            normal_b > 0 && normal_b == normal_a,
+            "frame {frame}: depth-normal features {normal_b}, {normal_a} with both calls"
+        );
+        same += (a.to_homogeneous() == b.to_homogeneous()) as usize;
+        worst_mm = worst_mm.max(1e3 * (a.translation.vector - b.translation.vector).norm());
+        worst_deg = worst_deg.max((a.inverse() * b).rotation.angle().to_degrees());
+        predicted = b;
+    }
+    println!("{same} of {frames} frames bit for bit; worst {worst_mm:.2e} mm, {worst_deg:.2e}°");
+    assert_eq!(same, frames, "frames bit for bit; worst {worst_mm} mm, {worst_deg}° apart");
+}
