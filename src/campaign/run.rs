@@ -17,8 +17,8 @@ use crate::world::scene::Scene;
 use std::fs::File;
 use std::io::BufRead;
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::mpsc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{mpsc, RwLock};
 
 /// One servoing of the campaign: law `law` (its index in the campaign), from pose `from` to `to`.
 #[derive(Debug, Clone, PartialEq)]
@@ -117,12 +117,21 @@ impl Campaign<'_> {
             let clock = std::time::Instant::now();
             let next = AtomicUsize::new(self.pairs.start);
             let (send, receive) = mpsc::channel::<RunRow>();
+            // No worker starts a run before every worker is started: one that could not be
+            // leaves the others to stop at once, before they allocate anything (a bounded
+            // address space then ends the campaign with the error, not with a failed allocation).
+            let (gate, abandoned) = (RwLock::new(()), AtomicBool::new(false));
             let written = std::thread::scope(|scope| -> std::io::Result<()> {
                 let mut workers = Vec::new();
+                let closed = gate.write().map_err(|_| std::io::Error::other("the workers' gate is poisoned"))?;
                 for worker in 0..self.threads.max(1) {
                     let send = send.clone();
-                    let next = &next;
+                    let (next, gate, abandoned) = (&next, &gate, &abandoned);
                     let spawned = std::thread::Builder::new().spawn_scoped(scope, move || loop {
+                        drop(gate.read());
+                        if abandoned.load(Ordering::Relaxed) {
+                            break;
+                        }
                         let pair = next.fetch_add(1, Ordering::Relaxed);
                         if pair >= self.pairs.end || interrupted() {
                             break;
@@ -137,16 +146,18 @@ impl Campaign<'_> {
                     });
                     match spawned {
                         Ok(handle) => workers.push(handle),
-                        // The workers started see the closed channel after their run and stop.
                         Err(e) => {
+                            abandoned.store(true, Ordering::Relaxed);
+                            drop(closed);
                             return Err(std::io::Error::other(format!(
                                 "cannot start worker thread {} of {}: {e} (give fewer --threads)",
                                 worker + 1,
                                 self.threads
-                            )))
+                            )));
                         }
                     }
                 }
+                drop(closed);
                 drop(send);
                 for row in receive.iter() {
                     #[cfg(feature = "visp")]
