@@ -73,6 +73,16 @@ protected:
 
 }  // namespace
 
+namespace {
+
+// Clears a flag however the scope ends (a track that throws leaves no skip for the next frame).
+struct ClearedOnExit {
+  bool &flag;
+  ~ClearedOnExit() { flag = false; }
+};
+
+}  // namespace
+
 struct vs_tracker {
   RestartableTracker tracker{1, vpMbGenericTracker::EDGE_TRACKER};
   bool model_loaded = false;
@@ -552,10 +562,7 @@ int vs_tracker_track_from(vs_tracker *t, const unsigned char *image, unsigned in
       t->tracker.initFromPose(I, predicted);
       t->tracker.sites_just_searched = true;
     }
-    struct ClearedOnExit {
-      bool &flag;
-      ~ClearedOnExit() { flag = false; }
-    } cleared{t->tracker.sites_just_searched};
+    const ClearedOnExit cleared{t->tracker.sites_just_searched};
     t->tracker.track(I);
     return vs::ok(err);
   }
@@ -996,10 +1003,7 @@ int vs_tracker_track_depth_from(vs_tracker *t, const unsigned char *image, const
     vpImage<unsigned char> I = vs::wrap_image(image, width, height);
     t->tracker.initFromPose(I, vs::to_homogeneous(c_m_o));
     t->tracker.sites_just_searched = true;
-    struct ClearedOnExit {
-      bool &flag;
-      ~ClearedOnExit() { flag = false; }
-    } cleared{t->tracker.sites_just_searched};
+    const ClearedOnExit cleared{t->tracker.sites_just_searched};
     fill_cloud(t, depth, width, height, box);
     track_with_cloud(t, I, width, height);
     return vs::ok(err);
