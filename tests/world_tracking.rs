@@ -29,6 +29,15 @@ fn camera_motion(scene: &Scene, f_m_c0: &Pose, frame: usize, frames: usize) -> P
     orbit * f_m_c0 * along_axis
 }
 
+/// The default world, the camera's start pose fMc there, and a renderer of its views.
+fn orbit_world() -> (Scenario, Scene, Pose, SceneRenderer) {
+    let (scenario, scene) = Scene::load(Path::new("data/scenarios/world_default.toml")).expect("default scenario");
+    let robot = Robot::new(scenario.q_start(), scenario.robot_settings()).expect("robot");
+    let f_m_c0 = robot.f_m_c().expect("fMc");
+    let renderer = SceneRenderer::new(&scene, scenario.render).expect("renderer");
+    (scenario, scene, f_m_c0, renderer)
+}
+
 /// The world's tracker with `hex_prism.xml`; the edge + KLT hybrid with `klt`; with depth
 /// features beside the edges (the RGB-D camera, this project's addition) with `depth`.
 fn hex_prism_tracker(
@@ -55,10 +64,7 @@ fn hex_prism_tracker(
 
 #[test]
 fn edge_tracker_follows_a_rendered_orbit() {
-    let (scenario, scene) = Scene::load(Path::new("data/scenarios/world_default.toml")).expect("default scenario");
-    let robot = Robot::new(scenario.q_start(), scenario.robot_settings()).expect("robot");
-    let f_m_c0 = robot.f_m_c().expect("fMc");
-    let mut renderer = SceneRenderer::new(&scene, scenario.render).expect("renderer");
+    let (scenario, scene, f_m_c0, mut renderer) = orbit_world();
 
     let tracker = hex_prism_tracker(&scenario, &scene, None, None);
 
@@ -126,10 +132,7 @@ fn hybrid_tracker_follows_the_orbit_on_the_textured_object() {
 /// Worst translation (mm) and rotation (°) error over the orbit, every frame trusted; depth
 /// features when `features`, with depth noise when `noise`.
 fn depth_orbit(features: Option<DepthFeatures>, noise: Option<DepthNoise>, frames: usize) -> (f64, f64) {
-    let (scenario, scene) = Scene::load(Path::new("data/scenarios/world_default.toml")).expect("default scenario");
-    let robot = Robot::new(scenario.q_start(), scenario.robot_settings()).expect("robot");
-    let f_m_c0 = robot.f_m_c().expect("fMc");
-    let mut renderer = SceneRenderer::new(&scene, scenario.render).expect("renderer");
+    let (scenario, scene, f_m_c0, mut renderer) = orbit_world();
     let mut depth = DepthRenderer::new(&scene, noise).expect("depth renderer");
     let tracker = hex_prism_tracker(&scenario, &scene, None, features.as_ref());
     let first = renderer.render_eye_in_hand(&f_m_c0).expect("render");
@@ -188,10 +191,7 @@ fn depth_tracker_follows_a_rendered_orbit() {
 /// its convolution).
 #[test]
 fn the_rgbd_restart_skips_the_second_edge_search_and_still_segments_the_cloud() {
-    let (scenario, scene) = Scene::load(Path::new("data/scenarios/world_default.toml")).expect("default scenario");
-    let robot = Robot::new(scenario.q_start(), scenario.robot_settings()).expect("robot");
-    let f_m_c0 = robot.f_m_c().expect("fMc");
-    let mut renderer = SceneRenderer::new(&scene, scenario.render).expect("renderer");
+    let (scenario, scene, f_m_c0, mut renderer) = orbit_world();
     let mut depth = DepthRenderer::new(&scene, None).expect("depth renderer");
     let features = DepthFeatures::default();
     let mut two_calls = hex_prism_tracker(&scenario, &scene, None, Some(&features));

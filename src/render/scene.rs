@@ -197,18 +197,16 @@ impl SceneRenderer {
             landmark.draw(&mut view.raster, &intrinsics, x_m_o2);
         }
         let (width, height) = (view.camera.width, view.camera.height);
+        let same_size = |image: &GrayImage| (image.width(), image.height()) == (width, height);
         let mut image = match done_with {
-            Some(image) if (image.width(), image.height()) == (width, height) => {
-                // The last image of this view, untouched: the background is back where its
-                // shapes were once the raster restores those columns. Any other: all of it.
-                if view.stamp.is_none() || image.drawn() != view.stamp {
-                    let mut image = image;
-                    image.pixels_mut().copy_from_slice(&view.background);
-                    view.drawn.fill(NOTHING_DRAWN);
-                    image
-                } else {
-                    image
-                }
+            // The last image of this view, untouched: the raster puts the background back in the
+            // columns its shapes drew.
+            Some(image) if same_size(&image) && view.stamp.is_some() && image.drawn() == view.stamp => image,
+            // Any other image of the size: all of the background.
+            Some(mut image) if same_size(&image) => {
+                image.pixels_mut().copy_from_slice(&view.background);
+                view.drawn.fill(NOTHING_DRAWN);
+                image
             }
             _ => {
                 view.drawn.fill(NOTHING_DRAWN);
