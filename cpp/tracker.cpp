@@ -83,6 +83,45 @@ struct ClearedOnExit {
 
 }  // namespace
 
+// The point cloud ViSP's depth trackers read: one vpColVector (X, Y, Z) a pixel, row-major.
+// Each vector's own heap block lies apart from the next, so a frame's fill wrote one scattered
+// cache line a pixel; here every vector's public `data` points into one contiguous buffer
+// instead, which a fill writes in order. ViSP reads the points through `data` (vpColVector's
+// operator[]) and never resizes them (it takes the cloud as const). Each vector gets its own
+// block back before it is destroyed, so that ViSP's destructor frees what it allocated.
+class PointCloud {
+ public:
+  PointCloud() = default;
+  PointCloud(const PointCloud &) = delete;
+  PointCloud &operator=(const PointCloud &) = delete;
+  ~PointCloud() { give_back(); }
+
+  size_t size() const { return points_.size(); }
+  // n points at the origin.
+  void reset(size_t n) {
+    give_back();
+    coordinates_.assign(3 * n, 0.0);
+    points_.assign(n, vpColVector(3, 0.0));
+    own_.resize(n);
+    for (size_t k = 0; k < n; ++k) {
+      own_[k] = points_[k].data;
+      points_[k].data = &coordinates_[3 * k];
+    }
+  }
+  // X, Y, Z of point k.
+  double *at(size_t k) { return coordinates_.data() + 3 * k; }
+  const std::vector<vpColVector> *visp() const { return &points_; }
+
+ private:
+  void give_back() {
+    for (size_t k = 0; k < own_.size(); ++k) points_[k].data = own_[k];
+    own_.clear();
+  }
+  std::vector<double> coordinates_;
+  std::vector<vpColVector> points_;
+  std::vector<double *> own_;
+};
+
 struct vs_tracker {
   RestartableTracker tracker{1, vpMbGenericTracker::EDGE_TRACKER};
   bool model_loaded = false;
@@ -99,9 +138,9 @@ struct vs_tracker {
   double lod_min_polygon_area = 0;
   bool distortion = false;
   // RGB-D (vs_tracker_use_depth): depth features beside the edges, and the point cloud handed
-  // to them, kept between frames (one vpColVector a pixel: allocated once).
+  // to them, kept between frames (allocated once).
   bool depth = false;
-  std::vector<vpColVector> cloud;
+  PointCloud cloud;
   // The box of the cloud holding points (u0, v0, u1, v1, inclusive); empty when u0 > u1.
   unsigned int cloud_box[4] = {1, 1, 0, 0};
 };
@@ -877,28 +916,27 @@ int vs_covariance_vvs_both(const double c_m_o[16], const double *error, const do
 namespace {
 
 // The depth image (metres along the optical axis, 0: no measure) as the point cloud ViSP's
-// depth trackers read: X, Y, Z in the camera frame, one point a pixel, row-major. Only the box
-// `box` of the depth image holds measures: it is filled, and of the last frame's box only the
-// pixels outside this one are cleared (the whole image costs a third of a frame's tracking).
+// depth trackers read (PointCloud). Only the box `box` of the depth image holds measures: it is
+// filled, and of the last frame's box only the pixels outside this one are cleared (the whole
+// image costs a third of a frame's tracking).
 void fill_cloud(vs_tracker *t, const float *depth, unsigned int width, unsigned int height,
                 const unsigned int box[4]) {
   const size_t n = static_cast<size_t>(width) * height;
   if (t->cloud.size() != n) {
-    t->cloud.assign(n, vpColVector(3, 0.0));
+    t->cloud.reset(n);
     t->cloud_box[0] = t->cloud_box[1] = 1;
     t->cloud_box[2] = t->cloud_box[3] = 0;
   }
   const unsigned int *last = t->cloud_box;
   const bool filled = box[0] <= box[2];
   for (unsigned int i = last[1]; i <= last[3] && last[0] <= last[2]; ++i) {
-    const bool row_filled = filled && i >= box[1] && i <= box[3];
-    for (unsigned int j = last[0]; j <= last[2]; ++j) {
-      if (row_filled && j >= box[0] && j <= box[2]) {
-        j = box[2];  // this row's filled span is written below
-        continue;
-      }
-      double *point = t->cloud[static_cast<size_t>(i) * width + j].data;
-      point[0] = point[1] = point[2] = 0.0;
+    const size_t row = static_cast<size_t>(i) * width;
+    if (filled && i >= box[1] && i <= box[3]) {
+      // This row's filled span is written below: clear what lies either side of it.
+      if (last[0] < box[0]) std::fill(t->cloud.at(row + last[0]), t->cloud.at(row + box[0]), 0.0);
+      if (last[2] > box[2]) std::fill(t->cloud.at(row + box[2] + 1), t->cloud.at(row + last[2] + 1), 0.0);
+    } else {
+      std::fill(t->cloud.at(row + last[0]), t->cloud.at(row + last[2] + 1), 0.0);
     }
   }
   for (int k = 0; k < 4; ++k) t->cloud_box[k] = box[k];
@@ -910,10 +948,10 @@ void fill_cloud(vs_tracker *t, const float *depth, unsigned int width, unsigned 
   for (unsigned int j = box[0]; j <= box[2]; ++j) x[j - box[0]] = (j - u0) / px;
   for (unsigned int i = box[1]; i <= box[3]; ++i) {
     const double y = (i - v0) / py;
-    for (unsigned int j = box[0]; j <= box[2]; ++j) {
-      const size_t k = static_cast<size_t>(i) * width + j;
-      const double z = depth[k];
-      double *point = t->cloud[k].data;
+    const size_t row = static_cast<size_t>(i) * width;
+    double *point = t->cloud.at(row + box[0]);
+    for (unsigned int j = box[0]; j <= box[2]; ++j, point += 3) {
+      const double z = depth[row + j];
       point[0] = x[j - box[0]] * z;
       point[1] = y * z;
       point[2] = z;
@@ -933,7 +971,7 @@ int require_depth(const vs_tracker *t, const float *depth, unsigned int width, u
 void track_with_cloud(vs_tracker *t, const vpImage<unsigned char> &I, unsigned int width, unsigned int height) {
   const std::string name = t->tracker.getReferenceCameraName();
   std::map<std::string, const vpImage<unsigned char> *> images{{name, &I}};
-  std::map<std::string, const std::vector<vpColVector> *> clouds{{name, &t->cloud}};
+  std::map<std::string, const std::vector<vpColVector> *> clouds{{name, t->cloud.visp()}};
   std::map<std::string, unsigned int> widths{{name, width}}, heights{{name, height}};
   t->tracker.track(images, clouds, widths, heights);
 }

@@ -53,6 +53,13 @@ pub struct CampaignSpec {
     pub depth_factors: Option<(f64, f64, f64)>,
     #[serde(default)]
     pub good_edge_ratio: Option<f64>,
+    /// With depth, the depth-normal and dense sampling steps, and the moving edges' sample step
+    /// and search range when they replace the tracker file's (null: the file's), pixels; null
+    /// without depth and in summaries written before them.
+    #[serde(default)]
+    pub depth_steps_px: Option<(u32, u32)>,
+    #[serde(default)]
+    pub depth_edges_px: Option<(f64, u32)>,
     pub max_iterations: usize,
     /// The stall criterion's window (`closed_loop::stall`); absent (off) in summaries before it.
     #[serde(default)]

@@ -20,7 +20,7 @@ use {
     crate::perception::rgbd::RgbdSettings,
     crate::render::depth::{DepthImage, DepthRenderer},
     crate::render::scene::SceneRenderer,
-    crate::visp::{EdgeTracker, KltSettings, NativeReplay, ReplayCall, VispError},
+    crate::visp::{EdgeTracker, KltSettings, MovingEdgeSettings, NativeReplay, ReplayCall, VispError},
     nalgebra::{Point3, Vector2, Vector3},
 };
 
@@ -187,6 +187,14 @@ pub fn eye_in_hand_tracker(
         }
         if let Some((appear, disappear)) = depth.face_angles_deg {
             tracker.set_face_angles(Some(appear.to_radians()), Some(disappear.to_radians()))?;
+        }
+        if let Some(sampling) = depth.edge_sampling {
+            let moving_edge = tracker.moving_edge()?;
+            tracker.set_moving_edge(&MovingEdgeSettings {
+                sample_step: sampling.sample_step_px,
+                range: sampling.range_px,
+                ..moving_edge
+            })?;
         }
         tracker.use_depth(&depth.features)?;
     }

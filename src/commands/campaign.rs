@@ -355,6 +355,8 @@ pub fn run(args: &RunArgs) -> Result<(CampaignSummary, String), String> {
         depth_face_angles_deg: rgbd.and_then(|r| r.face_angles_deg),
         depth_factors: rgbd.map(|r| (r.features.edge_factor, r.features.normal_factor, r.features.dense_factor)),
         good_edge_ratio: rgbd.map(|r| r.features.good_edge_ratio),
+        depth_steps_px: rgbd.map(|r| (r.features.normal_step, r.features.dense_step)),
+        depth_edges_px: rgbd.and_then(|r| r.edge_sampling).map(|e| (e.sample_step_px, e.range_px)),
         max_iterations: args.max_iterations as usize,
         stall_window: args.stall.settings().map(|s| s.window),
         pairs: all_pairs.count(),

@@ -2,9 +2,9 @@
 //! the commands that run with images.
 
 use super::run_control;
-use crate::perception::rgbd::RgbdSettings;
+use crate::perception::rgbd::{EdgeSampling, RgbdSettings};
 use crate::render::depth::DepthNoise;
-use crate::visp::DepthFeatures;
+use crate::visp::{DepthFeatures, MovingEdgeSettings};
 
 /// The eye-in-hand camera with images and the edge tracker, unless --eye-in-hand-depth says
 /// otherwise (this project's addition): depth-normal features beside the edges.
@@ -62,6 +62,68 @@ pub struct DepthArgs {
     /// (appear, disappear; degrees) instead of the tracker file's (70,75 for the hexagon).
     #[arg(long, value_name = "APPEAR,DISAPPEAR", value_parser = parse_angles)]
     pub depth_face_angles: Option<(f64, f64)>,
+    /// With --eye-in-hand-depth: the sampling steps of the depth-normal and dense depth
+    /// features, pixels. Default 8,4 (this project's tuning, docs/campaign.md); ViSP's castel
+    /// example (`chateau_depth.xml`) samples 2,4.
+    #[arg(long, value_name = "NORMAL,DENSE", value_parser = parse_steps)]
+    pub depth_steps: Option<(u32, u32)>,
+    /// With --eye-in-hand-depth: the moving edges sampled every STEP pixels and searched over
+    /// ±RANGE pixels, instead of the tracker file's `<sample><step>` and `<range><tracking>`
+    /// (4 and 7 for the hexagon). Default 12,5 (this project's tuning: with the depth holding
+    /// each face's plane, a third of the sites, at the same accuracy on §V-F's campaign:
+    /// docs/campaign.md); `file`: the file's.
+    #[arg(long, value_name = "STEP,RANGE|file", value_parser = parse_edges)]
+    pub depth_edges: Option<EdgeChoice>,
+}
+
+/// The RGB-D camera's depth sampling unless --depth-steps says otherwise (normal, dense; px).
+pub const DEFAULT_DEPTH_STEPS_PX: (u32, u32) = (8, 4);
+/// Its moving edges' sampling unless --depth-edges says otherwise.
+pub const DEFAULT_DEPTH_EDGES: EdgeSampling = EdgeSampling { sample_step_px: 12.0, range_px: 5 };
+
+/// --depth-edges: a sampling, or the tracker file's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EdgeChoice {
+    File,
+    Sampling(EdgeSampling),
+}
+
+fn parse_edges(text: &str) -> Result<EdgeChoice, String> {
+    if text.trim() == "file" {
+        return Ok(EdgeChoice::File);
+    }
+    let expected = || {
+        format!(
+            "`{text}`: expected STEP,RANGE (a sample step in [{}, {}] px and a whole search range in {}..={} px) or `file`",
+            MovingEdgeSettings::SAMPLE_STEP_RANGE_PX.start(),
+            MovingEdgeSettings::SAMPLE_STEP_RANGE_PX.end(),
+            MovingEdgeSettings::SEARCH_RANGE_PX.start(),
+            MovingEdgeSettings::SEARCH_RANGE_PX.end()
+        )
+    };
+    let (step, range) = text.split_once(',').ok_or_else(expected)?;
+    let sample_step_px =
+        step.trim().parse::<f64>().ok().filter(|s| MovingEdgeSettings::SAMPLE_STEP_RANGE_PX.contains(s));
+    let range_px = range.trim().parse::<u32>().ok().filter(|r| MovingEdgeSettings::SEARCH_RANGE_PX.contains(r));
+    match (sample_step_px, range_px) {
+        (Some(sample_step_px), Some(range_px)) => Ok(EdgeChoice::Sampling(EdgeSampling { sample_step_px, range_px })),
+        _ => Err(expected()),
+    }
+}
+
+fn parse_steps(text: &str) -> Result<(u32, u32), String> {
+    let range = DepthFeatures::STEP_RANGE_PX;
+    let numbers: Vec<u32> = text
+        .split(',')
+        .map(|s| s.trim().parse::<u32>().ok().filter(|v| range.contains(v)))
+        .collect::<Option<_>>()
+        .ok_or_else(|| {
+            format!("`{text}`: expected two steps NORMAL,DENSE in pixels, {}..={}", range.start(), range.end())
+        })?;
+    match numbers.as_slice() {
+        [normal, dense] => Ok((*normal, *dense)),
+        _ => Err(format!("`{text}`: expected two steps NORMAL,DENSE")),
+    }
 }
 
 fn parse_angles(text: &str) -> Result<(f64, f64), String> {
@@ -113,10 +175,19 @@ impl DepthArgs {
         if let Some(ratio) = self.good_edge_ratio {
             features.good_edge_ratio = ratio;
         }
+        (features.normal_step, features.dense_step) = self.depth_steps.unwrap_or(DEFAULT_DEPTH_STEPS_PX);
         features.check().map_err(|m| format!("--eye-in-hand-depth: {m}"))?;
         let noise = (self.depth_noise > 0.0)
             .then(|| DepthNoise { sigma_at_half_metre: self.depth_noise * 1e-3, ..DepthNoise::default() });
-        Ok(Some(RgbdSettings { features, noise, face_angles_deg: self.depth_face_angles }))
+        Ok(Some(RgbdSettings {
+            features,
+            noise,
+            face_angles_deg: self.depth_face_angles,
+            edge_sampling: match self.depth_edges.unwrap_or(EdgeChoice::Sampling(DEFAULT_DEPTH_EDGES)) {
+                EdgeChoice::File => None,
+                EdgeChoice::Sampling(sampling) => Some(sampling),
+            },
+        }))
     }
 
     /// The depth features asked for, or the default: [`DEFAULT_IMAGES_DEPTH`] with images and
@@ -131,8 +202,34 @@ impl DepthArgs {
         if self.eye_in_hand_depth.is_some_and(|d| d != DepthChoice::Off) && !images {
             run_control::warn("--eye-in-hand-depth has no effect with --perception ideal: no tracker runs");
         }
-        if self.choice(images, hybrid) == DepthChoice::Off && (self.depth_noise > 0.0 || self.depth_factors.is_some()) {
-            run_control::warn("--depth-noise and --depth-factors have no effect with --eye-in-hand-depth off");
+        let tuned = self.depth_noise > 0.0
+            || self.depth_factors.is_some()
+            || self.depth_steps.is_some()
+            || self.depth_edges.is_some();
+        if self.choice(images, hybrid) == DepthChoice::Off && tuned {
+            run_control::warn(
+                "--depth-noise, --depth-factors, --depth-steps and --depth-edges have no effect with --eye-in-hand-depth off",
+            );
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edge_sampling_and_depth_steps_are_read_and_checked() {
+        assert_eq!(parse_edges("file"), Ok(EdgeChoice::File));
+        assert_eq!(parse_edges(" 12, 5"), Ok(EdgeChoice::Sampling(EdgeSampling { sample_step_px: 12.0, range_px: 5 })));
+        for bad in ["12", "0.1,5", "12,0", "12,101", "12,5.5", "nan,5", "12,5,1"] {
+            let message = parse_edges(bad).expect_err(bad);
+            assert!(message.contains(bad) && message.contains("STEP,RANGE"), "{message}");
+        }
+        assert_eq!(parse_steps("8,4"), Ok((8, 4)));
+        for bad in ["8", "0,4", "8,65", "8,4,2", "a,4"] {
+            let message = parse_steps(bad).expect_err(bad);
+            assert!(message.contains(bad), "{message}");
         }
     }
 }

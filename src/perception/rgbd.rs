@@ -16,4 +16,16 @@ pub struct RgbdSettings {
     /// pairs from start 3 lose the tracker within 65 iterations (projection error above the
     /// health check's), its side faces' slivers then tracked at grazing angles.
     pub face_angles_deg: Option<(f64, f64)>,
+    /// The moving edges' sampling instead of the tracker file's; `None`: the file's.
+    pub edge_sampling: Option<EdgeSampling>,
+}
+
+/// With the depth holding each face's plane, the edges need fewer sites and, with the tracker
+/// started from a predicted pose, a shorter search.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EdgeSampling {
+    /// Distance between sites along an edge (`<sample><step>`), pixels.
+    pub sample_step_px: f64,
+    /// Search range along the normal (`<range><tracking>`), pixels.
+    pub range_px: u32,
 }

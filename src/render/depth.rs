@@ -236,15 +236,13 @@ fn draw_plane(image: &mut DepthImage, camera: &Intrinsics, vertices: &[Vector3<f
         let inverse_at = |u: f64| (normal.x * (u - camera.u0) / camera.px + normal.y * y + normal.z) / d;
         let (inverse_lo, step) = (inverse_at(lo), normal.x / camera.px / d);
         let row = &mut image.depth[v * width..(v + 1) * width];
-        for (k, there) in row[lo as usize..=hi as usize].iter_mut().enumerate() {
-            let inverse = inverse_lo + step * k as f64;
-            if inverse <= 0.0 {
-                continue;
-            }
+        // Without branches (and k an i32, which SSE2 converts four at a time), so that the
+        // compiler vectorises the division: the same values as a pixel-by-pixel test.
+        for (there, k) in row[lo as usize..=hi as usize].iter_mut().zip(0i32..) {
+            let inverse = inverse_lo + step * f64::from(k);
             let z = (1.0 / inverse) as f32;
-            if *there == 0.0 || z < *there {
-                *there = z;
-            }
+            let nearer = (inverse > 0.0) & ((*there == 0.0) | (z < *there));
+            *there = if nearer { z } else { *there };
         }
     }
 }
