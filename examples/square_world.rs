@@ -67,6 +67,10 @@ struct Args {
     q2_max: f64,
     #[arg(long, default_value_t = 0.2643)]
     q3_max: f64,
+    /// q3's lower experiment limit, metres; absent: the base world's. Set near the lowest q3
+    /// case 3 reaches, it holds back the camera's backing away at the crux.
+    #[arg(long, allow_negative_numbers = true)]
+    q3_min: Option<f64>,
     /// The experiment whose controller, tracking and world (cameras, landmark layout, robot)
     /// the new world starts from.
     #[arg(long, default_value = "data/scenarios/experiment_default.toml")]
@@ -153,6 +157,9 @@ fn build(a: &Args) -> Result<(Experiment, Scenario), String> {
     scenario.robot.experiment_q_min[1] = a.q2_min;
     scenario.robot.experiment_q_max[1] = a.q2_max;
     scenario.robot.experiment_q_max[2] = a.q3_max;
+    if let Some(q3_min) = a.q3_min {
+        scenario.robot.experiment_q_min[2] = q3_min;
+    }
     let mut experiment = base;
     experiment.desired_c_m_o = f_m_c_goal.inverse() * pose_from_vector(&f_m_o);
     Ok((experiment, scenario))
