@@ -128,6 +128,12 @@ pub fn whole_in_range(what: &str, text: &str, range: RangeInclusive<u64>) -> Res
     }
 }
 
+/// The numbers of a comma-separated option value (`0.2,40`), each one `accept`ed; `None` when
+/// one does not parse or is refused. The caller checks how many there are.
+pub fn comma_separated<T: std::str::FromStr>(text: &str, accept: impl Fn(&T) -> bool) -> Option<Vec<T>> {
+    text.split(',').map(|s| s.trim().parse::<T>().ok().filter(&accept)).collect()
+}
+
 /// At most 40 characters of a user's text, for messages.
 pub fn shorten(text: &str) -> String {
     const KEEP: usize = 40;

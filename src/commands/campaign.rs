@@ -191,10 +191,7 @@ fn parse_max_velocity(text: &str) -> Result<MaxVelocity, String> {
     if text.trim() == "none" {
         return Ok(MaxVelocity::Unbounded);
     }
-    let numbers: Vec<f64> = text
-        .split(',')
-        .map(|s| s.trim().parse::<f64>().ok().filter(|v| v.is_finite() && *v > 0.0))
-        .collect::<Option<_>>()
+    let numbers = crate::input::comma_separated::<f64>(text, |v| v.is_finite() && *v > 0.0)
         .ok_or_else(|| format!("`{text}`: expected two positive speeds V,W (m/s, °/s) or `none`"))?;
     match numbers.as_slice() {
         [translation, rotation_deg] => {

@@ -2,6 +2,7 @@
 //! the commands that run with images.
 
 use super::run_control;
+use crate::input::comma_separated;
 use crate::perception::rgbd::{EdgeSampling, RgbdSettings};
 use crate::render::depth::DepthNoise;
 use crate::visp::{DepthFeatures, MovingEdgeSettings};
@@ -113,13 +114,9 @@ fn parse_edges(text: &str) -> Result<EdgeChoice, String> {
 
 fn parse_steps(text: &str) -> Result<(u32, u32), String> {
     let range = DepthFeatures::STEP_RANGE_PX;
-    let numbers: Vec<u32> = text
-        .split(',')
-        .map(|s| s.trim().parse::<u32>().ok().filter(|v| range.contains(v)))
-        .collect::<Option<_>>()
-        .ok_or_else(|| {
-            format!("`{text}`: expected two steps NORMAL,DENSE in pixels, {}..={}", range.start(), range.end())
-        })?;
+    let numbers = comma_separated::<u32>(text, |v| range.contains(v)).ok_or_else(|| {
+        format!("`{text}`: expected two steps NORMAL,DENSE in pixels, {}..={}", range.start(), range.end())
+    })?;
     match numbers.as_slice() {
         [normal, dense] => Ok((*normal, *dense)),
         _ => Err(format!("`{text}`: expected two steps NORMAL,DENSE")),
@@ -127,10 +124,7 @@ fn parse_steps(text: &str) -> Result<(u32, u32), String> {
 }
 
 fn parse_angles(text: &str) -> Result<(f64, f64), String> {
-    let numbers: Vec<f64> = text
-        .split(',')
-        .map(|s| s.trim().parse::<f64>().ok().filter(|v| (0.0..=90.0).contains(v)))
-        .collect::<Option<_>>()
+    let numbers = comma_separated::<f64>(text, |v| (0.0..=90.0).contains(v))
         .ok_or_else(|| format!("`{text}`: expected two angles APPEAR,DISAPPEAR in [0, 90] degrees"))?;
     match numbers.as_slice() {
         [appear, disappear] if appear <= disappear => Ok((*appear, *disappear)),
@@ -139,10 +133,7 @@ fn parse_angles(text: &str) -> Result<(f64, f64), String> {
 }
 
 fn parse_factors(text: &str) -> Result<(f64, f64, f64), String> {
-    let numbers: Vec<f64> = text
-        .split(',')
-        .map(|s| s.trim().parse::<f64>().ok().filter(|v| v.is_finite() && *v >= 0.0))
-        .collect::<Option<_>>()
+    let numbers = comma_separated::<f64>(text, |v| v.is_finite() && *v >= 0.0)
         .ok_or_else(|| format!("`{text}`: expected three non-negative weights E,N,D"))?;
     match numbers.as_slice() {
         [e, n, d] => Ok((*e, *n, *d)),
